@@ -1,0 +1,27 @@
+#include "harness/frame.hpp"
+
+namespace drc {
+
+void RayImage::reset(const View& view) {
+  k1_min = view.k1_min();
+  k2_min = view.k2_min();
+  rows = view.k1_count();
+  cols = view.k2_count();
+  const auto n = static_cast<std::size_t>(rows * cols);
+  depth.assign(n, -1);
+  hit_x.assign(n, -1);
+  value.assign(n, 0.0f);
+}
+
+void ScreenImage::reset(int w, int h) {
+  width = w;
+  height = h;
+  const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  hit.assign(n, 0);
+  depth.assign(n, -1.0f);
+  normal.assign(3 * n, 0.0f);
+  value.assign(n, 0.0f);
+  shade.assign(n, 0.0f);
+}
+
+}  // namespace drc

@@ -1,0 +1,58 @@
+// What a frame is made of: the ray image (one entry per FR ray (k1, k2), the paper's
+// "intermediate screen"), the screen image (one entry per pixel of the final screen), and the
+// counters of fr-lines.md §6.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "harness/view.hpp"
+
+namespace drc {
+
+struct Counters {
+  std::uint64_t rays_rectangle = 0;  // (k1, k2) pairs, or screen pixels for per-pixel kernels
+  std::uint64_t rays_crossing = 0;   // rays whose span inside the volume is non-empty
+  std::uint64_t rays_hit = 0;        // rays that found a voxel >= threshold
+  std::uint64_t visits_total = 0;    // voxel value tests
+  Counters& operator+=(const Counters& o) {
+    rays_rectangle += o.rays_rectangle;
+    rays_crossing += o.rays_crossing;
+    rays_hit += o.rays_hit;
+    visits_total += o.visits_total;
+    return *this;
+  }
+  bool operator==(const Counters&) const = default;
+};
+
+/// Per-ray first hits. Row r is k1 = k1_min + r, column c is k2 = k2_min + c.
+struct RayImage {
+  std::int64_t k1_min = 0, k2_min = 0;
+  std::int64_t rows = 0, cols = 0;
+  std::vector<std::int32_t> depth;  // discrete depth (§3) of the hit voxel, -1: no hit
+  std::vector<std::int32_t> hit_x;  // normalized major coordinate of the hit voxel, -1: no hit
+  std::vector<float> value;         // value of the hit voxel, 0: no hit
+
+  void reset(const View& view);
+  std::size_t at(std::int64_t k1, std::int64_t k2) const {
+    return static_cast<std::size_t>((k1 - k1_min) * cols + (k2 - k2_min));
+  }
+  bool hit(std::size_t i) const { return depth[i] >= 0; }
+  bool operator==(const RayImage&) const = default;
+};
+
+/// Per-pixel results on the final screen; every kernel fills the same buffers so images compare
+/// pixel by pixel. Row 0 is the top.
+struct ScreenImage {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> hit;  // 1 where the pixel's ray found the surface
+  std::vector<float> depth;       // continuous depth (View::continuous_depth), -1 for a miss
+  std::vector<float> normal;      // 3 per pixel, unit, facing the viewer; 0 for a miss
+  std::vector<float> value;       // value of the hit voxel or sample
+  std::vector<float> shade;       // shaded intensity in [0, 1]
+
+  void reset(int w, int h);
+  std::size_t at(int x, int y) const { return static_cast<std::size_t>(y) * width + x; }
+};
+
+}  // namespace drc

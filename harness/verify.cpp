@@ -1,0 +1,102 @@
+#include "harness/verify.hpp"
+
+#include <fmt/format.h>
+
+namespace drc {
+
+RayImage reference_ray_image(const Volume& volume, const View& view, double threshold) {
+  RayImage ref;
+  ref.reset(view);
+  with_voxels(volume, [&](const auto* voxels) {
+    using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+    const ThresholdTest<T> is_object(threshold);
+    const Dims& n = volume.dims();
+    for (std::int64_t p2 = 0; p2 < n[2]; ++p2) {
+      for (std::int64_t p1 = 0; p1 < n[1]; ++p1) {
+        for (std::int64_t p0 = 0; p0 < n[0]; ++p0) {
+          const T v = voxels[volume.index(p0, p1, p2)];
+          if (!is_object(v)) continue;
+          const IVec3 q = view.normalize({p0, p1, p2});
+          const auto [k1, k2] = view.ray_of(q);
+          const std::size_t slot = ref.at(k1, k2);
+          const auto depth = static_cast<std::int32_t>(view.naive_depth(q));
+          if (ref.depth[slot] < 0 || depth < ref.depth[slot]) {
+            ref.depth[slot] = depth;
+            ref.hit_x[slot] = static_cast<std::int32_t>(q[0]);
+            ref.value[slot] = static_cast<float>(v);
+          }
+        }
+      }
+    }
+  });
+  return ref;
+}
+
+bool VisitReport::ok() const {
+  if (!checked_fr) return true;
+  return image_exact && (exactly_once || front_set_exact) && first_bad.empty();
+}
+
+VisitReport visit_histogram(const VisitCounts& visits) {
+  VisitReport r;
+  for (std::size_t i = 0; i < visits.size(); ++i) ++r.histogram[std::min<std::size_t>(visits[i], 3)];
+  return r;
+}
+
+VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams& params,
+                      const RayImage& image, const VisitCounts& visits,
+                      const std::string& kernel_name) {
+  VisitReport r = visit_histogram(visits);
+  r.checked_fr = true;
+  const Dims& n = volume.dims();
+  const IVec3& d = view.direction();
+  const std::string where = fmt::format("kernel {} dir ({},{},{}) dims {}x{}x{} threshold {}",
+                                        kernel_name, d[0], d[1], d[2], n[0], n[1], n[2],
+                                        params.threshold);
+  const RayImage ref = reference_ray_image(volume, view, params.threshold);
+  r.image_exact = true;
+  for (std::size_t i = 0; i < ref.depth.size(); ++i) {
+    if (ref.depth[i] != image.depth[i] || ref.hit_x[i] != image.hit_x[i] ||
+        ref.value[i] != image.value[i]) {
+      r.image_exact = false;
+      const auto k1 = ref.k1_min + static_cast<std::int64_t>(i) / ref.cols;
+      const auto k2 = ref.k2_min + static_cast<std::int64_t>(i) % ref.cols;
+      r.first_bad = fmt::format("{}: ray ({},{}) depth {} expected {}", where, k1, k2,
+                                image.depth[i], ref.depth[i]);
+      break;
+    }
+  }
+  // Which voxels must have been visited: all (visit-all), or those not behind their ray's hit.
+  bool once = true, front = true;
+  for (std::int64_t p2 = 0; p2 < n[2] && (once || front); ++p2) {
+    for (std::int64_t p1 = 0; p1 < n[1]; ++p1) {
+      for (std::int64_t p0 = 0; p0 < n[0]; ++p0) {
+        const std::size_t vi = volume.index(p0, p1, p2);
+        const IVec3 q = view.normalize({p0, p1, p2});
+        const auto [k1, k2] = view.ray_of(q);
+        const std::int32_t hit_depth = ref.depth[ref.at(k1, k2)];
+        const bool expected =
+            !params.early_termination || hit_depth < 0 || view.naive_depth(q) <= hit_depth;
+        const unsigned count = visits[vi];
+        once = once && count == 1;
+        const bool good = count == (expected ? 1u : 0u);
+        if (!good && front) {
+          front = false;
+          if (r.first_bad.empty()) {
+            r.first_bad = fmt::format("{}: voxel ({},{},{}) on ray ({},{}) visited {} times, "
+                                      "expected {}",
+                                      where, p0, p1, p2, k1, k2, count, expected ? 1 : 0);
+          }
+        }
+      }
+    }
+  }
+  r.exactly_once = !params.early_termination && once;
+  r.front_set_exact = params.early_termination && front;
+  if (!params.early_termination && !once && r.first_bad.empty()) {
+    r.first_bad = fmt::format("{}: not every voxel visited exactly once", where);
+  }
+  return r;
+}
+
+}  // namespace drc

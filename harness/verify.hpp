@@ -1,0 +1,36 @@
+// The shared verifier (fr-lines.md §3, §6). It recomputes, independently of any kernel, what the
+// FR rays must produce, by scanning every voxel once and assigning it to its ray arithmetically,
+// and checks a kernel's ray image and per-voxel visit counts against it.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "harness/frame.hpp"
+#include "harness/kernel.hpp"
+
+namespace drc {
+
+/// The reference first-hit ray image: per ray the minimal naive depth among its voxels >=
+/// threshold, by a full scan (fr-lines.md §3). Independent of every kernel's traversal.
+RayImage reference_ray_image(const Volume& volume, const View& view, double threshold);
+
+struct VisitReport {
+  std::array<std::uint64_t, 4> histogram{};  // voxels visited 0, 1, 2, 3+ times
+  bool checked_fr = false;         // the FR checks below were made
+  bool image_exact = false;        // ray image == reference_ray_image
+  bool exactly_once = false;       // visit-all mode: every voxel visited exactly once
+  bool front_set_exact = false;    // first-hit mode: visited set == voxels in front of + each hit
+  std::string first_bad;           // replayable description of the first failure, empty if none
+  bool ok() const;
+};
+
+/// Histogram only (per-pixel kernels: their holes and repeats are measured, not asserted).
+VisitReport visit_histogram(const VisitCounts& visits);
+
+/// Full FR check of a ray-space kernel's output.
+VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams& params,
+                      const RayImage& image, const VisitCounts& visits,
+                      const std::string& kernel_name);
+
+}  // namespace drc

@@ -1,0 +1,82 @@
+// fr_ray — the paper's discrete ray caster, ray by ray.
+//
+// Computes: for every FR ray (k1, k2) of the tile, its O(1) span inside the volume (fr-lines.md
+//   §2, entry = max of the projections' entries), then walks it front to back with the
+//   incremental integer walk and records the first voxel >= threshold: discrete depth (§3), its
+//   major coordinate and value.
+// Source: Salam, Nehlig, Andres, "Discrete Ray-Casting", DGCI 1999, §4.3; fr-lines.md §1–3, §6.
+// Guarantees: integer arithmetic only; the rays tile the volume, so in visit-all mode every voxel
+//   is tested exactly once (total = n0*n1*n2) and in first-hit mode exactly the voxels in front of
+//   and including each hit. Its ray image equals full_scan's bit for bit (§3).
+// Cost: O(1) per ray set-up + one add/compare pair per axis per voxel step; memory access follows
+//   the ray, so it strides through the volume (the slice-order kernel fixes that).
+#include "harness/fr_walk.hpp"
+#include "kernels/kernels.hpp"
+
+namespace drc {
+
+namespace {
+
+template <class T, bool Verify>
+void cast_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBuffers& out,
+               Counters& counters) {
+  const View& view = in.view;
+  const ThresholdTest<T> is_object(in.params.threshold);
+  const bool early = in.params.early_termination;
+  RayImage& image = *out.rays;
+  for (std::int64_t k1 = tile.r0; k1 < tile.r1; ++k1) {
+    for (std::int64_t k2 = tile.c0; k2 < tile.c1; ++k2) {
+      ++counters.rays_rectangle;
+      const RaySpan span = view.ray_span(k1, k2);
+      if (span.empty()) continue;
+      ++counters.rays_crossing;
+      FrWalker walk(view, k1, k2, span.entry);
+      std::int64_t steps = 0;
+      bool hit = false;
+      const std::size_t slot = image.at(k1, k2);
+      for (;;) {
+        ++steps;
+        if constexpr (Verify) out.visits->add(static_cast<std::size_t>(walk.index));
+        const T v = voxels[walk.index];
+        if (!hit && is_object(v)) {
+          hit = true;
+          image.depth[slot] = static_cast<std::int32_t>(walk.depth(view.c()));
+          image.hit_x[slot] = static_cast<std::int32_t>(walk.x);
+          image.value[slot] = static_cast<float>(v);
+          if (early) break;
+        }
+        if (walk.x == span.exit) break;
+        walk.step();
+      }
+      counters.visits_total += static_cast<std::uint64_t>(steps);
+      counters.rays_hit += hit ? 1 : 0;
+    }
+  }
+}
+
+void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& counters) {
+  with_voxels(in.volume, [&](const auto* voxels) {
+    if (out.visits != nullptr) {
+      cast_tile<std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>, true>(in, tile, voxels,
+                                                                                 out, counters);
+    } else {
+      cast_tile<std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>, false>(in, tile, voxels,
+                                                                                  out, counters);
+    }
+  });
+}
+
+}  // namespace
+
+KernelInfo fr_ray_kernel() {
+  return {"fr_ray",
+          "discrete FR rays cast one by one, front to back, integer adds only",
+          "Salam-Nehlig-Andres 1999 s4.3; fr-lines.md s1-3",
+          /*integer_only=*/true,
+          /*exactly_once=*/true,
+          IndexSpace::rays,
+          /*computes_normals=*/false,
+          &run};
+}
+
+}  // namespace drc

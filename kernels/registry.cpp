@@ -1,0 +1,27 @@
+// The one table that maps kernel names to their entry points and metadata. Each kernel lives in
+// its own file in kernels/ and exports one KernelInfo; add a line here to register it.
+#include <fmt/format.h>
+#include <stdexcept>
+
+#include "harness/kernel.hpp"
+#include "kernels/kernels.hpp"
+
+namespace drc {
+
+const std::vector<KernelInfo>& kernel_table() {
+  static const std::vector<KernelInfo> table = {
+      fr_ray_kernel(),
+  };
+  return table;
+}
+
+const KernelInfo& find_kernel(const std::string& name) {
+  for (const KernelInfo& k : kernel_table()) {
+    if (k.name == name) return k;
+  }
+  std::string known;
+  for (const KernelInfo& k : kernel_table()) known += (known.empty() ? "" : ", ") + k.name;
+  throw std::invalid_argument(fmt::format("unknown kernel '{}': known kernels are {}", name, known));
+}
+
+}  // namespace drc

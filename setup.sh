@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs the Debian packages drc needs, only those missing. Safe to rerun.
+set -euo pipefail
+PKGS=(g++ cmake make pkg-config libtbb-dev libbenchmark-dev nlohmann-json3-dev libfmt-dev
+      libgtest-dev libgmock-dev libcli11-dev libpng-dev zlib1g-dev libgmp-dev
+      python3-matplotlib python3-numpy)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}" >&2
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+fi

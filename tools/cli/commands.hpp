@@ -1,0 +1,15 @@
+#pragma once
+#include <CLI/CLI.hpp>
+
+namespace drc::cli {
+
+void add_list(CLI::App& app);
+void add_render(CLI::App& app);
+void add_verify(CLI::App& app);
+void add_montage(CLI::App& app);
+
+/// Exit status set by the subcommand that ran (0 unless it found a failure).
+int exit_code();
+void set_exit_code(int code);
+
+}  // namespace drc::cli

@@ -1,0 +1,27 @@
+// drc — the command-line front end. Every subcommand is a thin layer over the harness library.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <fmt/format.h>
+
+#include "tools/cli/commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"drc: discrete volume ray casting with Figueiredo-Reveilles rays (Salam, Nehlig, "
+               "Andres, DGCI 1999)"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Help for every subcommand");
+  drc::cli::add_list(app);
+  drc::cli::add_render(app);
+  drc::cli::add_verify(app);
+  drc::cli::add_montage(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "drc: error: %s\n", e.what());
+    return 2;
+  }
+  return drc::cli::exit_code();
+}

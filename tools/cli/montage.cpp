@@ -1,0 +1,57 @@
+// drc montage: a view preset of one volume rendered into one PNG grid (the paper's Fig. 3 and 4).
+#include <cstdio>
+#include <fmt/format.h>
+
+#include "harness/image_io.hpp"
+#include "harness/views.hpp"
+#include "tools/cli/commands.hpp"
+#include "tools/cli/options.hpp"
+
+namespace drc::cli {
+
+namespace {
+
+struct MontageCommand {
+  RenderOptions opt;
+  std::string views = "paper12", out;
+  int columns = 4;
+};
+
+void run(MontageCommand& c) {
+  if (c.out.empty()) throw std::invalid_argument("--out is required");
+  if (c.columns < 1) throw std::invalid_argument("--columns must be >= 1");
+  const KernelInfo& kernel = find_kernel(c.opt.kernel);
+  const RenderParams params = c.opt.params();
+  const ParallelOptions parallel = c.opt.parallel();
+  const Vec3 up = c.opt.up_vector();
+  const auto views = preset_views(c.views, c.opt.precision);
+  const LoadedVolume loaded = load_volume(c.opt.volume_source());
+  const ThreadLimit limit(c.opt.threads);
+  std::vector<Image8> tiles;
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const View view(loaded.volume.dims(), views[i].direction);
+    const Screen screen = make_screen(view, c.opt.size, up);
+    const Frame frame = render_frame(kernel, {loaded.volume, view, screen, params}, parallel);
+    tiles.push_back(shade_image(frame.screen));
+    std::fprintf(stderr, "\rmontage: view %zu of %zu", i + 1, views.size());
+  }
+  std::fprintf(stderr, "\n");
+  write_png(c.out, montage(tiles, c.columns));
+  fmt::print("wrote {} ({} views, kernel {})\n", c.out, views.size(), kernel.name);
+}
+
+}  // namespace
+
+void add_montage(CLI::App& app) {
+  auto c = std::make_shared<MontageCommand>();
+  auto* cmd = app.add_subcommand("montage", "Render a view preset of one volume into a PNG grid");
+  c->opt.add_volume(cmd);
+  c->opt.add_view(cmd, false);
+  c->opt.add_kernel(cmd);
+  cmd->add_option("--views", c->views, "View preset: paper12, axes6")->capture_default_str();
+  cmd->add_option("--columns", c->columns, "Tiles per row")->capture_default_str();
+  cmd->add_option("--out", c->out, "Output PNG")->required();
+  cmd->callback([c] { run(*c); });
+}
+
+}  // namespace drc::cli

@@ -1,0 +1,171 @@
+// drc render: one view of one volume through one kernel, with images, JSON and verification.
+#include <chrono>
+#include <cstdio>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "harness/fr_walk.hpp"
+#include "harness/image_io.hpp"
+#include "harness/record.hpp"
+#include "harness/render.hpp"
+#include "harness/verify.hpp"
+#include "tools/cli/commands.hpp"
+#include "tools/cli/options.hpp"
+
+namespace drc::cli {
+
+namespace {
+
+struct RenderCommand {
+  RenderOptions opt;
+  std::string out, json, ray_image, depth, ray;
+  int repeat = 1;
+  bool verify = false;
+};
+
+void print_ray(const View& view, const Volume& volume, const std::string& spec) {
+  std::int64_t k1 = 0, k2 = 0;
+  int consumed = 0;
+  if (std::sscanf(spec.c_str(), "%ld,%ld%n", &k1, &k2, &consumed) != 2 ||
+      consumed != static_cast<int>(spec.size())) {
+    throw std::invalid_argument(fmt::format("bad --ray '{}': expected K1,K2", spec));
+  }
+  fmt::print("{}\n", view.describe());
+  if (k1 < view.k1_min() || k1 > view.k1_max() || k2 < view.k2_min() || k2 > view.k2_max()) {
+    throw std::invalid_argument(fmt::format("ray ({},{}) is outside the rectangle k1 [{}, {}] k2 [{}, {}]",
+                                            k1, k2, view.k1_min(), view.k1_max(), view.k2_min(),
+                                            view.k2_max()));
+  }
+  const RaySpan span = view.ray_span(k1, k2);
+  if (span.empty()) {
+    fmt::print("ray ({},{}) misses the volume\n", k1, k2);
+    return;
+  }
+  fmt::print("ray ({},{}) entry x={} exit x={} ({} voxels)\n", k1, k2, span.entry, span.exit,
+             span.length());
+  fmt::print("{:>6} {:>6} {:>6} {:>6} {:>10} {:>10}   {:>18} {:>8} {:>7}\n", "x", "y", "z", "", "r1",
+             "r2", "voxel (original)", "value", "depth");
+  FrWalker walk(view, k1, k2, span.entry);
+  for (;;) {
+    const IVec3 p = view.denormalize({walk.x, walk.y, walk.z});
+    fmt::print("{:>6} {:>6} {:>6} {:>6} {:>10} {:>10}   {:>18} {:>8} {:>7}\n", walk.x, walk.y,
+               walk.z, "", walk.r1, walk.r2, fmt::format("({},{},{})", p[0], p[1], p[2]),
+               volume.value(p), walk.depth(view.c()));
+    if (walk.x == span.exit) break;
+    walk.step();
+  }
+}
+
+void run(RenderCommand& c) {
+  using Clock = std::chrono::steady_clock;
+  // Everything that can be refused is checked before any output is written.
+  const KernelInfo& kernel = find_kernel(c.opt.kernel);
+  const RenderParams params = c.opt.params();
+  const ParallelOptions parallel = c.opt.parallel();
+  const IVec3 dir = c.opt.direction();
+  const Vec3 up = c.opt.up_vector();
+  if (c.repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
+  if (c.out.empty() && c.json.empty() && c.ray_image.empty() && c.depth.empty() && c.ray.empty() &&
+      !c.verify) {
+    throw std::invalid_argument("nothing to do: give --out, --json, --ray-image, --depth, --ray or --verify");
+  }
+  if (!c.ray_image.empty() && kernel.space != IndexSpace::rays) {
+    throw std::invalid_argument(fmt::format("--ray-image needs a ray-space kernel; {} renders pixels", kernel.name));
+  }
+  const auto t_load = Clock::now();
+  const LoadedVolume loaded = load_volume(c.opt.volume_source());
+  const double load_s = std::chrono::duration<double>(Clock::now() - t_load).count();
+  const Volume& volume = loaded.volume;
+  const View view(volume.dims(), dir);
+  if (!c.ray.empty()) {
+    print_ray(view, volume, c.ray);
+    return;
+  }
+  const Screen screen = make_screen(view, c.opt.size, up);
+  const ThreadLimit limit(c.opt.threads);
+  const KernelInput in{volume, view, screen, params};
+
+  Frame frame = render_frame(kernel, in, parallel);  // warm-up
+  TimeSummary times;
+  for (int i = 0; i < c.repeat; ++i) {
+    const auto t0 = Clock::now();
+    frame = render_frame(kernel, in, parallel);
+    times.seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+  }
+
+  nlohmann::json rec;
+  rec["kernel"] = kernel.name;
+  rec["volume"] = {{"source", c.opt.volume_source().describe()},
+                   {"dims", volume.dims()},
+                   {"dtype", dtype_name(volume.dtype())},
+                   {"load_s", load_s}};
+  rec["direction"] = dir;
+  if (c.opt.dir.empty()) {
+    rec["angles"] = {{"azimuth", c.opt.azimuth.value_or(0)}, {"elevation", c.opt.elevation.value_or(0)}};
+  }
+  rec["precision"] = c.opt.precision;
+  rec["threshold"] = params.threshold;
+  rec["early_termination"] = params.early_termination;
+  rec["threads"] = active_threads();
+  rec["grain"] = parallel.grain;
+  rec["partitioner"] = partitioner_name(parallel.partitioner);
+  rec["view"] = view_json(view);
+  rec["screen"] = screen_json(screen);
+  rec["time"] = time_json(times);
+  const nlohmann::json counts = counters_json(frame.counters);
+  rec["rays"] = counts["rays"];
+  rec["visits"] = counts["visits"];
+
+  bool failed = false;
+  if (c.verify) {
+    VisitCounts visits(volume.voxel_count());
+    const Frame checked = render_frame(kernel, in, parallel, &visits);
+    const VisitReport report =
+        kernel.space == IndexSpace::rays
+            ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
+            : visit_histogram(visits);
+    add_verification(rec["visits"], report, params.early_termination);
+    if (!report.ok()) {
+      failed = true;
+      std::fprintf(stderr, "drc: verification failed: %s\n", report.first_bad.c_str());
+    }
+  }
+
+  if (!c.out.empty()) write_png(c.out, shade_image(frame.screen));
+  if (!c.depth.empty()) write_pfm(c.depth, screen.width, screen.height, frame.screen.depth);
+  if (!c.ray_image.empty()) {
+    std::vector<float> depth(frame.rays.depth.begin(), frame.rays.depth.end());
+    write_pfm(c.ray_image, static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows), depth);
+  }
+  if (!c.json.empty()) write_text_atomic(c.json, rec.dump(2) + "\n");
+  std::fprintf(stderr, "%s: %s median %.3f ms, rays hit %llu of %llu, visits %llu\n",
+               kernel.name.c_str(), view.describe().c_str(), 1e3 * times.median(),
+               static_cast<unsigned long long>(frame.counters.rays_hit),
+               static_cast<unsigned long long>(frame.counters.rays_rectangle),
+               static_cast<unsigned long long>(frame.counters.visits_total));
+  if (failed) set_exit_code(1);
+}
+
+}  // namespace
+
+void add_render(CLI::App& app) {
+  auto c = std::make_shared<RenderCommand>();
+  auto* cmd = app.add_subcommand("render", "Render one view of a volume with one kernel");
+  c->opt.add_volume(cmd);
+  c->opt.add_view(cmd, true);
+  c->opt.add_kernel(cmd);
+  cmd->add_option("--out", c->out, "Shaded image (PNG)");
+  cmd->add_option("--json", c->json, "Write the frame's record (JSON)");
+  cmd->add_option("--ray-image", c->ray_image,
+                  "Ray image as one-channel PFM: row r is k1 = k1min + r, column c is "
+                  "k2 = k2min + c, value the discrete depth or -1");
+  cmd->add_option("--depth", c->depth, "Screen depth (PFM), -1 where the pixel misses");
+  cmd->add_option("--ray", c->ray, "Print one ray's voxels, remainders and depths: K1,K2");
+  cmd->add_option("--repeat", c->repeat, "Frames timed after one warm-up (median recorded)")
+      ->capture_default_str();
+  cmd->add_flag("--verify", c->verify,
+                "Count visits per voxel in a separate untimed pass and check them");
+  cmd->callback([c] { run(*c); });
+}
+
+}  // namespace drc::cli

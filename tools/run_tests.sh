@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Builds drc and runs the whole test suite twice: a Release build with warnings as errors, then an
+# ASan+UBSan build. Exits non-zero on any failure. Usage: tools/run_tests.sh [--no-sanitize]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+JOBS=${JOBS:-$(nproc)}
+sanitize=1
+[[ "${1:-}" == "--no-sanitize" ]] && sanitize=0
+
+echo "== Release build, warnings as errors ==" >&2
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDRC_WERROR=ON >/dev/null
+cmake --build build -j "$JOBS"
+ctest --test-dir build --output-on-failure -j "$JOBS"
+
+if ((sanitize)); then
+  echo "== ASan+UBSan build ==" >&2
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDRC_SANITIZE=ON -DDRC_WERROR=ON \
+        -DDRC_BUILD_BENCH=OFF >/dev/null
+  cmake --build build-asan -j "$JOBS"
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir build-asan --output-on-failure -j "$JOBS" -L '^(|fast)$|.*' 
+fi
