@@ -5,6 +5,7 @@
 #pragma once
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,9 @@ struct KernelInput {
   const View& view;
   const Screen& screen;
   const RenderParams& params;
+  /// What the kernel's `prepare` built for this volume (a re-laid-out copy, a min-max grid...),
+  /// or null for kernels without one. The harness times preparation apart from frames.
+  const void* prepared = nullptr;
 };
 
 /// Where a kernel writes. Ray-space kernels fill `rays`; pixel-space kernels fill `screen`
@@ -64,6 +68,9 @@ struct Tile {
 };
 
 using KernelFn = void (*)(const KernelInput&, const Tile&, FrameBuffers&, Counters&);
+/// Optional per-volume (and per-view, per-parameter) preparation, run once before frames and
+/// timed apart. Returns an opaque object the harness passes back as KernelInput::prepared.
+using PrepareFn = std::shared_ptr<const void> (*)(const Volume&, const View&, const RenderParams&);
 
 struct KernelInfo {
   std::string name;
@@ -74,6 +81,7 @@ struct KernelInfo {
   IndexSpace space;
   bool computes_normals;    // fills ScreenImage::normal itself
   KernelFn run;
+  PrepareFn prepare = nullptr;
 };
 
 /// The one table of kernels (kernels/registry.cpp).

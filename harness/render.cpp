@@ -214,13 +214,24 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
   shade_lambert(s, u);
 }
 
+std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volume& volume,
+                                           const View& view, const RenderParams& params) {
+  return kernel.prepare ? kernel.prepare(volume, view, params) : nullptr;
+}
+
 Frame render_frame(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions& parallel,
                    VisitCounts* visits) {
+  std::shared_ptr<const void> prepared;
+  KernelInput input = in;
+  if (input.prepared == nullptr && kernel.prepare != nullptr) {
+    prepared = prepare_kernel(kernel, in.volume, in.view, in.params);
+    input.prepared = prepared.get();
+  }
   Frame frame;
-  prepare_frame(kernel, in.view, in.screen, frame);
+  prepare_frame(kernel, input.view, input.screen, frame);
   FrameBuffers buffers{&frame.rays, &frame.screen, visits};
-  cast(kernel, in, parallel, buffers, frame.counters);
-  finish_screen(kernel, in, frame);
+  cast(kernel, input, parallel, buffers, frame.counters);
+  finish_screen(kernel, input, frame);
   return frame;
 }
 

@@ -54,7 +54,12 @@ void prepare_frame(const KernelInfo& kernel, const View& view, const Screen& scr
 /// unless the kernel computed its own; then Lambert shading with a headlight.
 void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame);
 
-/// cast + finish_screen. `visits` non-null selects the kernels' verification path.
+/// Runs the kernel's preparation if it has one (null otherwise).
+std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volume& volume,
+                                           const View& view, const RenderParams& params);
+
+/// cast + finish_screen. If `in.prepared` is null and the kernel has a preparation, it is run
+/// first (untimed callers only; timed callers prepare once and pass it in). `visits` non-null selects the kernels' verification path.
 Frame render_frame(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions& parallel,
                    VisitCounts* visits = nullptr);
 
