@@ -46,11 +46,14 @@ target_link_libraries(drc_harness PUBLIC TBB::tbb fmt::fmt nlohmann_json::nlohma
                       PNG::PNG ZLIB::ZLIB Threads::Threads)
 target_compile_definitions(drc_harness PUBLIC DRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-find_package(benchmark QUIET)
-if(benchmark_FOUND)
-  target_link_libraries(drc_harness PUBLIC benchmark::benchmark)
-  target_compile_definitions(drc_harness PUBLIC DRC_HAVE_BENCHMARK=1)
-endif()
+# drc run times every case through Google Benchmark.
+find_package(benchmark REQUIRED)
+target_link_libraries(drc_harness PUBLIC benchmark::benchmark)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" DRC_BUILD_TYPE_UPPER)
+get_directory_property(DRC_COMPILE_OPTIONS COMPILE_OPTIONS)
+string(REPLACE ";" " " DRC_COMPILE_OPTIONS "${DRC_COMPILE_OPTIONS}")
+target_compile_definitions(drc_harness PRIVATE
+  DRC_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${DRC_BUILD_TYPE_UPPER}} ${DRC_COMPILE_OPTIONS}")
 
 file(GLOB DRC_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/cli/*.cpp)
 add_executable(drc ${DRC_CLI_SOURCES})

@@ -7,6 +7,7 @@
 #include <ctime>
 #include <fstream>
 #include <oneapi/tbb/version.h>
+#include <fmt/format.h>
 #include <thread>
 
 namespace drc {
@@ -82,15 +83,12 @@ std::string cpu_model() {
 
 nlohmann::json caches() {
   nlohmann::json out = nlohmann::json::object();
-  for (int i = 0; i < 8; ++i) {
-    const std::string base = "/sys/devices/system/cpu/cpu0/cache/index" + std::to_string(i) + "/";
-    std::ifstream level(base + "level"), type(base + "type"), size(base + "size");
-    if (!level) break;
-    std::string l, t, s;
-    level >> l;
-    type >> t;
-    size >> s;
-    out["L" + l + (t == "Data" ? "d" : t == "Instruction" ? "i" : "")] = s;
+  const std::pair<const char*, int> levels[] = {{"L1d", _SC_LEVEL1_DCACHE_SIZE},
+                                                {"L2", _SC_LEVEL2_CACHE_SIZE},
+                                                {"L3", _SC_LEVEL3_CACHE_SIZE}};
+  for (const auto& [name, key] : levels) {
+    const long bytes = sysconf(key);
+    if (bytes > 0) out[name] = fmt::format("{}K", bytes / 1024);
   }
   return out;
 }

@@ -4,6 +4,7 @@
 #include <exception>
 #include <fmt/format.h>
 
+#include "harness/config.hpp"
 #include "tools/cli/commands.hpp"
 
 int main(int argc, char** argv) {
@@ -15,10 +16,14 @@ int main(int argc, char** argv) {
   drc::cli::add_render(app);
   drc::cli::add_verify(app);
   drc::cli::add_montage(app);
+  drc::cli::add_run(app, argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const drc::ConfigError& e) {
+    std::fprintf(stderr, "drc: config error at %s\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drc: error: %s\n", e.what());
     return 2;

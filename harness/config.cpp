@@ -1,0 +1,442 @@
+#include "harness/config.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <set>
+
+#include "harness/kernel.hpp"
+#include "harness/scene.hpp"
+
+namespace drc {
+
+namespace {
+
+using nlohmann::json;
+
+// Reads an object's keys, remembering which were read; finish() reports the rest.
+class Node {
+ public:
+  Node(const json& j, std::string path) : j_(j), path_(std::move(path)) {
+    if (!j_.is_object()) throw ConfigError(path_.empty() ? "/" : path_, "expected an object");
+  }
+  bool has(const std::string& key) const { return j_.contains(key); }
+  const json& at(const std::string& key) {
+    used_.insert(key);
+    return j_.at(key);
+  }
+  std::string path(const std::string& key) const { return path_ + "/" + key; }
+  void finish() const {
+    for (auto it = j_.begin(); it != j_.end(); ++it) {
+      if (!used_.count(it.key())) throw ConfigError(path(it.key()), "unknown key");
+    }
+  }
+
+ private:
+  const json& j_;
+  std::string path_;
+  std::set<std::string> used_;
+};
+
+std::string type_name(const json& v) { return v.type_name(); }
+
+std::string get_string(const json& v, const std::string& path) {
+  if (!v.is_string()) throw ConfigError(path, "expected a string, got " + type_name(v));
+  return v.get<std::string>();
+}
+bool get_bool(const json& v, const std::string& path) {
+  if (!v.is_boolean()) throw ConfigError(path, "expected true or false, got " + type_name(v));
+  return v.get<bool>();
+}
+std::int64_t get_int(const json& v, const std::string& path) {
+  if (!v.is_number_integer()) throw ConfigError(path, "expected an integer, got " + v.dump());
+  return v.get<std::int64_t>();
+}
+double get_number(const json& v, const std::string& path) {
+  if (!v.is_number()) throw ConfigError(path, "expected a number, got " + v.dump());
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) throw ConfigError(path, "expected a finite number");
+  return d;
+}
+
+// An axis: a scalar or a list of scalars; each element read by `read`.
+template <class T, class Read>
+std::vector<T> axis(const json& v, const std::string& path, Read&& read) {
+  std::vector<T> out;
+  if (v.is_array()) {
+    if (v.empty()) throw ConfigError(path, "empty list");
+    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(read(v[i], fmt::format("{}/{}", path, i)));
+  } else {
+    out.push_back(read(v, path));
+  }
+  return out;
+}
+
+Dims read_dims(const json& v, const std::string& path) {
+  Dims d{};
+  if (v.is_array()) {
+    if (v.size() != 3) throw ConfigError(path, "dims are N or [X, Y, Z]");
+    for (int i = 0; i < 3; ++i) d[i] = get_int(v[i], fmt::format("{}/{}", path, i));
+  } else {
+    const std::int64_t n = get_int(v, path);
+    d = {n, n, n};
+  }
+  for (auto x : d) {
+    if (x <= 0) throw ConfigError(path, fmt::format("dims must be positive, got {}", v.dump()));
+    if (x > (1 << 16)) throw ConfigError(path, "dims above 65536 are not supported");
+  }
+  return d;
+}
+
+std::vector<Dims> read_dims_axis(const json& v, const std::string& path) {
+  // A list of integers is a list of cubes; a list of 3-lists is a list of boxes; [X,Y,Z] alone
+  // would be ambiguous, so a single box must be written [[X, Y, Z]].
+  return axis<Dims>(v, path, read_dims);
+}
+
+std::vector<ViewSpec> read_views(const json& v, const std::string& path) {
+  std::vector<ViewSpec> out;
+  auto add_preset = [&](const std::string& name, const std::string& p) {
+    try {
+      // Presets are float directions re-quantized with each case's S.
+      for (const NamedView& nv : preset_views(name, std::int64_t{1} << 40)) {
+        ViewSpec s;
+        s.label = name + "/" + nv.label;
+        s.quantize = true;
+        for (int i = 0; i < 3; ++i) s.unit[i] = static_cast<double>(nv.direction[i]);
+        out.push_back(s);
+      }
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(p, e.what());
+    }
+  };
+  auto read_one = [&](const json& e, const std::string& p) {
+    if (e.is_string()) {
+      add_preset(e.get<std::string>(), p);
+    } else if (e.is_array()) {
+      if (e.size() != 3) throw ConfigError(p, "a direction is [DX, DY, DZ]");
+      ViewSpec s;
+      for (int i = 0; i < 3; ++i) s.direction[i] = get_int(e[i], fmt::format("{}/{}", p, i));
+      if (s.direction == IVec3{0, 0, 0}) throw ConfigError(p, "the view direction is zero");
+      s.label = fmt::format("dir({},{},{})", s.direction[0], s.direction[1], s.direction[2]);
+      out.push_back(s);
+    } else if (e.is_object()) {
+      Node n(e, p);
+      const auto az = axis<double>(n.at("azimuth"), n.path("azimuth"), get_number);
+      const auto el = axis<double>(n.at("elevation"), n.path("elevation"), get_number);
+      n.finish();
+      for (double a : az) {
+        for (double b : el) {
+          ViewSpec s;
+          s.label = fmt::format("az{}el{}", a, b);
+          s.quantize = true;
+          s.unit = direction_from_angles(a, b);
+          out.push_back(s);
+        }
+      }
+    } else {
+      throw ConfigError(p, "a view is a preset name, [DX, DY, DZ] or {\"azimuth\": .., \"elevation\": ..}");
+    }
+  };
+  if (v.is_array() && !(v.size() == 3 && v[0].is_number())) {
+    if (v.empty()) throw ConfigError(path, "empty list");
+    for (std::size_t i = 0; i < v.size(); ++i) read_one(v[i], fmt::format("{}/{}", path, i));
+  } else {
+    read_one(v, path);
+  }
+  return out;
+}
+
+SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t default_seed) {
+  SceneSetup s;
+  s.source.seed = default_seed;
+  if (v.is_string()) {
+    s.source.scene = v.get<std::string>();
+  } else {
+    Node n(v, path);
+    if (n.has("name")) s.source.scene = get_string(n.at("name"), n.path("name"));
+    if (n.has("file")) s.source.file = get_string(n.at("file"), n.path("file"));
+    if (n.has("seed")) {
+      const std::int64_t seed = get_int(n.at("seed"), n.path("seed"));
+      if (seed < 0) throw ConfigError(n.path("seed"), "seed must be >= 0");
+      s.source.seed = static_cast<std::uint64_t>(seed);
+    }
+    if (n.has("dims")) {
+      s.source.dims = read_dims(n.at("dims"), n.path("dims"));
+      s.has_fixed_dims = true;
+    }
+    if (n.has("dtype")) {
+      try {
+        s.source.dtype = parse_dtype(get_string(n.at("dtype"), n.path("dtype")));
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(n.path("dtype"), e.what());
+      }
+    }
+    if (n.has("label")) s.label = get_string(n.at("label"), n.path("label"));
+    n.finish();
+    if (s.source.scene.empty() == s.source.file.empty()) {
+      throw ConfigError(path, "a scene has exactly one of \"name\" (built-in) or \"file\" (raw volume)");
+    }
+    if (!s.source.file.empty()) {
+      s.has_fixed_dims = true;
+      if (s.source.dims[0] == 0) {
+        const RawSpec spec = parse_raw_name(s.source.file);
+        if (!spec.found) throw ConfigError(path, "a raw file needs \"dims\" or an Open SciVis name");
+        s.source.dims = spec.dims;
+      }
+    }
+  }
+  if (!s.source.scene.empty()) {
+    bool known = false;
+    for (const auto& info : scene_table()) known = known || s.source.scene == info.name;
+    if (!known) {
+      try {
+        make_scene(s.source.scene, {1, 1, 1}, 0);
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(path, e.what());
+      }
+    }
+  }
+  if (s.label.empty()) s.label = s.source.scene.empty() ? s.source.file : s.source.scene;
+  return s;
+}
+
+}  // namespace
+
+IVec3 Case::direction() const {
+  return view.quantize ? quantize_direction(view.unit, precision) : view.direction;
+}
+
+std::string config_defaults() {
+  return R"(drc run CONFIG.json -- config keys (JSON paths), defaults and meaning
+
+/experiment              string, required     name of the experiment
+/output                  string               results file; default results/<experiment>.json
+/images                  string               folder for per-case shaded PNGs; default none
+/setup/seed              integer >= 0, 1      seed of random scenes without their own
+/setup/scenes            list, required       each "name" or {"name"|"file", "seed", "dims",
+                                              "dtype", "label"}: built-in scenes (drc list) or
+                                              raw files (dims and dtype from the Open SciVis
+                                              name when absent)
+/sweep/kernels           list, required       kernel names (drc list)
+/sweep/dims              N | [N..] | [[X,Y,Z]..]  volume sizes of built-in scenes; required
+                                              unless every scene is a file
+/sweep/views             required             preset name ("paper12", "axes6"), [DX,DY,DZ],
+                                              {"azimuth": [..], "elevation": [..]}, or a list
+/sweep/threads           int | list, 0        oneTBB threads, 0 = all cores
+/sweep/grain             int | list, 16       blocked_range2d grain
+/sweep/partitioner       str | list, "auto"   auto | simple | static
+/sweep/precision         int | list, 1024     S for float directions (presets, angles)
+/sweep/early_termination bool | list, true    false = visit all
+/sweep/threshold         num | list, 1        voxel is object iff value >= threshold
+/sweep/step              num | list, 0.5      raymarch step h (voxel units)
+/sweep/refine            bool | list, true    raymarch bisection of the iso-crossing
+/timing/repetitions      int >= 1, 5          Google Benchmark repetitions (timed samples)
+/timing/iterations       int >= 1, 1          fixed frames per repetition; the first frame of a
+                                              case (recorded as first_frame_s) is the warm-up
+/timing/min_time_s       number > 0           instead of iterations: Google Benchmark picks them
+/timing/warmup_s         number >= 0, 0       Google Benchmark MinWarmUpTime (with min_time_s)
+/verify                  bool, true           shared verifier after each trial (untimed)
+/verify_max_voxels       int, 33554432        no verification for larger volumes
+)";
+}
+
+Config parse_config(const json& j) {
+  Config cfg;
+  cfg.source = j;
+  Node root(j, "");
+  cfg.experiment = get_string(root.at("experiment"), "/experiment");
+  if (cfg.experiment.empty() || cfg.experiment.find('/') != std::string::npos) {
+    throw ConfigError("/experiment", "must be a non-empty name without '/'");
+  }
+  cfg.output = root.has("output") ? get_string(root.at("output"), "/output")
+                                  : "results/" + cfg.experiment + ".json";
+  if (root.has("images")) cfg.images_dir = get_string(root.at("images"), "/images");
+  if (root.has("verify")) cfg.verify = get_bool(root.at("verify"), "/verify");
+  if (root.has("verify_max_voxels")) {
+    const auto v = get_int(root.at("verify_max_voxels"), "/verify_max_voxels");
+    if (v < 0) throw ConfigError("/verify_max_voxels", "must be >= 0");
+    cfg.verify_max_voxels = static_cast<std::uint64_t>(v);
+  }
+
+  if (!root.has("setup")) throw ConfigError("/setup", "required");
+  Node setup(root.at("setup"), "/setup");
+  std::uint64_t seed = 1;
+  if (setup.has("seed")) {
+    const auto s = get_int(setup.at("seed"), "/setup/seed");
+    if (s < 0) throw ConfigError("/setup/seed", "must be >= 0");
+    seed = static_cast<std::uint64_t>(s);
+  }
+  if (!setup.has("scenes")) throw ConfigError("/setup/scenes", "required");
+  const json& scenes = setup.at("scenes");
+  if (!scenes.is_array() || scenes.empty()) throw ConfigError("/setup/scenes", "expected a non-empty list");
+  for (std::size_t i = 0; i < scenes.size(); ++i) {
+    cfg.scenes.push_back(read_scene(scenes[i], fmt::format("/setup/scenes/{}", i), seed));
+  }
+  setup.finish();
+
+  if (root.has("timing")) {
+    Node t(root.at("timing"), "/timing");
+    if (t.has("repetitions")) {
+      cfg.timing.repetitions = static_cast<int>(get_int(t.at("repetitions"), "/timing/repetitions"));
+      if (cfg.timing.repetitions < 1 || cfg.timing.repetitions > 1000) {
+        throw ConfigError("/timing/repetitions", "must be in [1, 1000]");
+      }
+    }
+    if (t.has("warmup_s")) {
+      cfg.timing.warmup_s = get_number(t.at("warmup_s"), "/timing/warmup_s");
+      if (cfg.timing.warmup_s < 0) throw ConfigError("/timing/warmup_s", "must be >= 0");
+    }
+    if (t.has("iterations")) {
+      cfg.timing.iterations = get_int(t.at("iterations"), "/timing/iterations");
+      if (cfg.timing.iterations < 1) throw ConfigError("/timing/iterations", "must be >= 1");
+    }
+    if (t.has("min_time_s")) {
+      cfg.timing.min_time_s = get_number(t.at("min_time_s"), "/timing/min_time_s");
+      if (cfg.timing.min_time_s <= 0) throw ConfigError("/timing/min_time_s", "must be > 0");
+      if (t.has("iterations")) {
+        throw ConfigError("/timing/min_time_s", "give either iterations or min_time_s, not both");
+      }
+    }
+    if (cfg.timing.warmup_s > 0 && cfg.timing.min_time_s <= 0) {
+      throw ConfigError("/timing/warmup_s",
+                        "Google Benchmark warms up only with adaptive iterations: give min_time_s "
+                        "too (with fixed iterations the untimed first frame is the warm-up)");
+    }
+    t.finish();
+  }
+
+  if (!root.has("sweep")) throw ConfigError("/sweep", "required");
+  Node sw(root.at("sweep"), "/sweep");
+  if (!sw.has("kernels")) throw ConfigError("/sweep/kernels", "required");
+  const auto kernels = axis<std::string>(sw.at("kernels"), "/sweep/kernels", [](const json& v, const std::string& p) {
+    const std::string name = get_string(v, p);
+    try {
+      find_kernel(name);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(p, e.what());
+    }
+    return name;
+  });
+  bool all_files = true;
+  for (const auto& s : cfg.scenes) all_files = all_files && s.has_fixed_dims;
+  std::vector<Dims> dims_axis;
+  if (sw.has("dims")) {
+    dims_axis = read_dims_axis(sw.at("dims"), "/sweep/dims");
+  } else if (!all_files) {
+    throw ConfigError("/sweep/dims", "required for built-in scenes");
+  }
+  if (!sw.has("views")) throw ConfigError("/sweep/views", "required");
+  const auto views = read_views(sw.at("views"), "/sweep/views");
+  auto ints = [&](const char* key, std::int64_t def, std::int64_t lo, std::int64_t hi) {
+    if (!sw.has(key)) return std::vector<std::int64_t>{def};
+    return axis<std::int64_t>(sw.at(key), sw.path(key), [&](const json& v, const std::string& p) {
+      const std::int64_t x = get_int(v, p);
+      if (x < lo || x > hi) throw ConfigError(p, fmt::format("must be in [{}, {}]", lo, hi));
+      return x;
+    });
+  };
+  auto bools = [&](const char* key, bool def) {
+    if (!sw.has(key)) return std::vector<bool>{def};
+    return axis<bool>(sw.at(key), sw.path(key), get_bool);
+  };
+  auto numbers = [&](const char* key, double def, double lo) {
+    if (!sw.has(key)) return std::vector<double>{def};
+    return axis<double>(sw.at(key), sw.path(key), [&](const json& v, const std::string& p) {
+      const double x = get_number(v, p);
+      if (x < lo) throw ConfigError(p, fmt::format("must be >= {}", lo));
+      return x;
+    });
+  };
+  const auto threads = ints("threads", 0, 0, 4096);
+  const auto grains = ints("grain", 16, 1, std::int64_t{1} << 30);
+  const auto precisions = ints("precision", kDefaultPrecision, 1, std::int64_t{1} << 40);
+  const auto earlies = bools("early_termination", true);
+  const auto refines = bools("refine", true);
+  const auto thresholds = numbers("threshold", 1.0, -1e30);
+  const auto steps = numbers("step", 0.5, 1e-6);
+  std::vector<Partitioner> partitioners{Partitioner::automatic};
+  if (sw.has("partitioner")) {
+    partitioners = axis<Partitioner>(sw.at("partitioner"), "/sweep/partitioner", [](const json& v, const std::string& p) {
+      try {
+        return parse_partitioner(get_string(v, p));
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(p, e.what());
+      }
+    });
+  }
+  sw.finish();
+  root.finish();
+
+  // Cartesian product, scene and dims outermost so one volume serves a run of cases.
+  for (std::size_t si = 0; si < cfg.scenes.size(); ++si) {
+    const SceneSetup& scene = cfg.scenes[si];
+    const std::vector<Dims> scene_dims =
+        scene.has_fixed_dims ? std::vector<Dims>{scene.source.dims} : dims_axis;
+    for (const Dims& dims : scene_dims) {
+      for (const auto& kernel : kernels) {
+        for (const ViewSpec& view : views) {
+          for (std::size_t pi = 0; pi < precisions.size(); ++pi) {
+            if (!view.quantize && pi > 0) continue;  // S only matters for float views
+            const std::int64_t s = precisions[pi];
+            for (auto th : threads) {
+              for (auto g : grains) {
+                for (auto part : partitioners) {
+                  for (bool early : earlies) {
+                    for (double thr : thresholds) {
+                      const bool marches = kernel == "raymarch";
+                      for (double step : marches ? steps : std::vector<double>{steps.front()}) {
+                        for (bool refine : marches ? refines : std::vector<bool>{refines.front()}) {
+                          Case c;
+                          c.scene = si;
+                          c.dims = dims;
+                          c.kernel = kernel;
+                          c.view = view;
+                          c.precision = s;
+                          c.threads = static_cast<int>(th);
+                          c.grain = g;
+                          c.partitioner = part;
+                          c.params.early_termination = early;
+                          c.params.threshold = thr;
+                          c.params.step = step;
+                          c.params.refine = refine;
+                          c.id = fmt::format("{}|{}x{}x{}|{}|{}|S{}|t{}|g{}|{}|{}|thr{}",
+                                             scene.label, dims[0], dims[1], dims[2], kernel,
+                                             view.label, view.quantize ? s : 0, th, g,
+                                             partitioner_name(part), early ? "first_hit" : "visit_all",
+                                             thr);
+                          if (marches) c.id += fmt::format("|h{}|{}", step, refine ? "refine" : "norefine");
+                          try {
+                            (void)View(dims, c.direction());
+                          } catch (const std::invalid_argument& e) {
+                            throw ConfigError("/sweep/views", fmt::format("{}: {}", view.label, e.what()));
+                          }
+                          cfg.cases.push_back(std::move(c));
+                        }
+                      }
+                    }
+                  }
+                }
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+  return cfg;
+}
+
+Config load_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path, "cannot open config file");
+  json j;
+  try {
+    j = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw ConfigError(path, fmt::format("not valid JSON: {}", e.what()));
+  }
+  return parse_config(j);
+}
+
+}  // namespace drc

@@ -1,0 +1,285 @@
+#include "harness/runner.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include "harness/image_io.hpp"
+#include "harness/record.hpp"
+#include "harness/verify.hpp"
+
+namespace drc {
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string run_command(const std::string& cmd) {
+  std::string out;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  if (!pipe) return out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, pipe.get()) != nullptr) out += buf;
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+// Collects each repetition's wall-clock seconds per frame; Google Benchmark prints nothing.
+class CollectingReporter : public benchmark::BenchmarkReporter {
+ public:
+  bool ReportContext(const Context&) override { return true; }
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.run_type != Run::RT_Iteration) continue;
+      if (r.error_occurred) {
+        error = r.error_message;
+        continue;
+      }
+      seconds.push_back(r.real_accumulated_time / static_cast<double>(r.iterations));
+      iterations = r.iterations;
+    }
+  }
+  std::vector<double> seconds;
+  std::int64_t iterations = 0;
+  std::string error;
+};
+
+void ensure_benchmark_initialized() {
+  static bool done = false;
+  if (done) return;
+  done = true;
+  static char name[] = "drc";
+  static char* argv[] = {name, nullptr};
+  int argc = 1;
+  benchmark::Initialize(&argc, argv);
+}
+
+json load_previous(const std::string& path, const std::string& experiment) {
+  std::ifstream in(path);
+  if (!in) return json();
+  try {
+    json j = json::parse(in);
+    if (j.value("schema_version", 0) != kResultsSchemaVersion) return json();
+    if (j.value("experiment", std::string()) != experiment) return json();
+    if (!j.contains("cases") || !j["cases"].is_array()) return json();
+    return j;
+  } catch (const json::exception&) {
+    return json();
+  }
+}
+
+std::string safe_file_name(const std::string& id) {
+  std::string s;
+  for (char c : id) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.') ? c : '_';
+  return s;
+}
+
+}  // namespace
+
+json results_context(const std::string& command_line) {
+  json ctx = machine_context();
+  const std::string src = DRC_SOURCE_DIR;
+  const std::string commit = run_command("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
+  ctx["git_commit"] = commit.empty() ? "unknown" : commit;
+  ctx["git_dirty"] = !run_command("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null").empty();
+  ctx["command_line"] = command_line;
+  ctx["timing"] = "Google Benchmark, UseRealTime, one sample per repetition";
+  return ctx;
+}
+
+void check_output_writable(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path p(path);
+  if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
+  if (fs::is_directory(p, ec)) throw ConfigError("/output", fmt::format("'{}' is a directory", path));
+  const std::string probe = path + ".tmp";
+  {
+    std::ofstream out(probe);
+    if (!out) throw ConfigError("/output", fmt::format("cannot write results file '{}'", path));
+  }
+  fs::remove(probe, ec);
+}
+
+RunSummary run_experiment(const Config& config, const RunOptions& options) {
+  ensure_benchmark_initialized();
+  check_output_writable(config.output);
+  if (!config.images_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(config.images_dir, ec);
+    if (ec) throw ConfigError("/images", fmt::format("cannot create '{}'", config.images_dir));
+  }
+  RunSummary summary;
+  summary.total = config.cases.size();
+
+  json doc = options.force ? json() : load_previous(config.output, config.experiment);
+  std::map<std::string, json> done;
+  if (doc.is_object()) {
+    for (const json& rec : doc["cases"]) done[rec.value("id", std::string())] = rec;
+  }
+  json results = {{"schema_version", kResultsSchemaVersion},
+                  {"experiment", config.experiment},
+                  {"context", results_context(options.command_line)},
+                  {"config", config.source},
+                  {"cases", json::array()}};
+  auto write_results = [&](const std::vector<json>& records) {
+    results["cases"] = records;
+    write_text_atomic(config.output, results.dump(1) + "\n");
+  };
+
+  std::vector<json> records;
+  // Keep the order of the config; cases already present are carried over.
+  std::optional<std::pair<std::size_t, Dims>> loaded_key;
+  LoadedVolume loaded;
+  double load_s = 0;
+  const auto t_start = Clock::now();
+  std::size_t to_run = 0;
+  for (const Case& c : config.cases) to_run += done.count(c.id) ? 0 : 1;
+  std::size_t ran = 0;
+
+  for (std::size_t ci = 0; ci < config.cases.size(); ++ci) {
+    const Case& c = config.cases[ci];
+    if (auto it = done.find(c.id); it != done.end()) {
+      records.push_back(it->second);
+      ++summary.skipped;
+      continue;
+    }
+    if (options.stop != nullptr && options.stop->load()) {
+      summary.interrupted = true;  // keep going only to carry over finished cases
+      continue;
+    }
+    const SceneSetup& scene = config.scenes[c.scene];
+    if (!loaded_key || loaded_key->first != c.scene || loaded_key->second != c.dims) {
+      VolumeSource src = scene.source;
+      if (!scene.has_fixed_dims) src.dims = c.dims;
+      const auto t0 = Clock::now();
+      loaded = load_volume(src);
+      load_s = seconds_since(t0);
+      loaded_key = {c.scene, c.dims};
+    }
+    const Volume& volume = loaded.volume;
+    const KernelInfo& kernel = find_kernel(c.kernel);
+    const IVec3 dir = c.direction();
+    const View view(volume.dims(), dir);
+    const Screen screen = make_screen(view);
+    const ThreadLimit limit(c.threads);
+    ParallelOptions parallel;
+    parallel.grain = c.grain;
+    parallel.partitioner = c.partitioner;
+
+    auto t0 = Clock::now();
+    const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, c.params);
+    const double prepare_s = seconds_since(t0);
+    const KernelInput in{volume, view, screen, c.params, prepared.get()};
+
+    t0 = Clock::now();
+    Frame frame = render_frame(kernel, in, parallel);
+    const double first_frame_s = seconds_since(t0);
+
+    // The timed trial: Google Benchmark owns the loop.
+    CollectingReporter reporter;
+    benchmark::internal::Benchmark* bench = benchmark::RegisterBenchmark(c.id.c_str(), [&](benchmark::State& state) {
+      for (auto _ : state) {
+        prepare_frame(kernel, view, screen, frame);
+        FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
+        cast(kernel, in, parallel, buffers, frame.counters);
+        finish_screen(kernel, in, frame);
+        benchmark::DoNotOptimize(frame.counters);
+      }
+    });
+    bench->UseRealTime()->Repetitions(config.timing.repetitions)->Unit(benchmark::kMillisecond);
+    if (config.timing.min_time_s > 0) {
+      bench->MinTime(config.timing.min_time_s)->MinWarmUpTime(config.timing.warmup_s);
+    } else {
+      bench->Iterations(config.timing.iterations);
+    }
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    benchmark::ClearRegisteredBenchmarks();
+    if (!reporter.error.empty() || reporter.seconds.empty()) {
+      throw std::runtime_error(fmt::format("case {}: benchmark failed: {}", c.id, reporter.error));
+    }
+    TimeSummary times{reporter.seconds};
+
+    json rec;
+    rec["id"] = c.id;
+    rec["scene"] = scene.label;
+    VolumeSource described = scene.source;
+    if (!scene.has_fixed_dims) described.dims = c.dims;
+    rec["source"] = described.describe();
+    rec["dims"] = volume.dims();
+    rec["kernel"] = kernel.name;
+    rec["view"] = {{"label", c.view.label}, {"direction", dir}};
+    if (c.view.quantize) rec["precision"] = c.precision;
+    rec["threads"] = c.threads;
+    rec["threads_used"] = active_threads();
+    rec["grain"] = c.grain;
+    rec["partitioner"] = partitioner_name(c.partitioner);
+    rec["threshold"] = c.params.threshold;
+    rec["early_termination"] = c.params.early_termination;
+    if (kernel.name == "raymarch") {
+      rec["step"] = c.params.step;
+      rec["refine"] = c.params.refine;
+    }
+    rec["volume"] = {{"dtype", dtype_name(volume.dtype())}, {"load_s", load_s}};
+    rec["prepare_s"] = prepare_s;
+    rec["first_frame_s"] = first_frame_s;
+    rec["time"] = time_json(times);
+    rec["time"]["iterations"] = reporter.iterations;
+    const json counts = counters_json(frame.counters);
+    rec["rays"] = counts["rays"];
+    rec["visits"] = counts["visits"];
+    rec["screen"] = {{"width", screen.width}, {"height", screen.height}, {"pitch", screen.pitch}};
+
+    json verdict = {{"ran", false}};
+    if (config.verify && volume.voxel_count() <= config.verify_max_voxels) {
+      t0 = Clock::now();
+      VisitCounts visits(volume.voxel_count());
+      const Frame checked = render_frame(kernel, in, parallel, &visits);
+      const VisitReport report = kernel.space == IndexSpace::rays
+                                     ? verify_fr(volume, view, c.params, checked.rays, visits, kernel.name)
+                                     : visit_histogram(visits);
+      add_verification(rec["visits"], report, c.params.early_termination);
+      const bool same_counters = checked.counters == frame.counters;
+      const bool ok = report.ok() && same_counters;
+      verdict = {{"ran", true}, {"ok", ok}, {"time_s", seconds_since(t0)},
+                 {"checks", kernel.space == IndexSpace::rays
+                                ? "ray image == full-scan reference; visit set exact; counters of the verify pass == timed pass"
+                                : "visit histogram (holes and repeats measured, not asserted)"}};
+      if (!report.first_bad.empty()) verdict["message"] = report.first_bad;
+      if (!same_counters) verdict["message"] = "counters of the verification pass differ from the timed pass";
+      if (!ok) ++summary.verify_failures;
+    }
+    rec["verify"] = verdict;
+    if (!config.images_dir.empty()) {
+      const std::string png = (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();
+      write_png(png, shade_image(frame.screen));
+      rec["images"] = {{"shade", png}};
+    }
+    records.push_back(rec);
+    ++summary.ran;
+    ++ran;
+    write_results(records);
+    if (!options.quiet) {
+      const double el = seconds_since(t_start);
+      std::fprintf(stderr, "[%zu/%zu] %s  median %.3f ms  (%.0f s elapsed, ~%.0f s left)\n", ci + 1,
+                   config.cases.size(), c.id.c_str(), 1e3 * times.median(), el,
+                   el / static_cast<double>(ran) * static_cast<double>(to_run - ran));
+    }
+  }
+  write_results(records);
+  return summary;
+}
+
+}  // namespace drc

@@ -1,0 +1,170 @@
+// drc run end to end on a tiny config, and the config validator's refusals.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "harness/config.hpp"
+#include "harness/runner.hpp"
+#include "harness/scene.hpp"
+
+namespace drc {
+namespace {
+
+using nlohmann::json;
+
+std::string temp_dir(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / ("drc_test_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+json read_json(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+TEST(HarnessRun, TinyConfigEndToEnd) {
+  const std::string dir = temp_dir("tiny");
+  json j = json::parse(R"({
+    "experiment": "tiny",
+    "setup": {"scenes": ["c60"], "seed": 3},
+    "sweep": {"kernels": ["fr_ray"], "dims": 16, "views": [[1, 2, 3], [-5, 1, 2]],
+              "early_termination": [true, false]},
+    "timing": {"repetitions": 2}
+  })");
+  j["output"] = dir + "/tiny.json";
+  j["images"] = dir + "/img";
+  const Config cfg = parse_config(j);
+  ASSERT_EQ(cfg.cases.size(), 4u);
+  RunOptions opt;
+  opt.quiet = true;
+  opt.command_line = "test";
+  const RunSummary s = run_experiment(cfg, opt);
+  EXPECT_EQ(s.ran, 4u);
+  EXPECT_EQ(s.verify_failures, 0u);
+
+  const json r = read_json(cfg.output);
+  EXPECT_EQ(r["schema_version"], kResultsSchemaVersion);
+  for (const char* key : {"git_commit", "git_dirty", "compiler", "build_type", "cpu", "cores",
+                          "tbb_version", "host", "date", "command_line"}) {
+    EXPECT_TRUE(r["context"].contains(key)) << key;
+  }
+  ASSERT_EQ(r["cases"].size(), 4u);
+  // Counters in the file equal what the kernel reports for the same frame, computed here.
+  const Volume volume = voxelize(make_scene("c60", {16, 16, 16}, 3), {16, 16, 16});
+  for (const json& rec : r["cases"]) {
+    const IVec3 dir3 = rec["view"]["direction"].get<IVec3>();
+    RenderParams params;
+    params.early_termination = rec["early_termination"].get<bool>();
+    const View view(volume.dims(), dir3);
+    const Screen screen = make_screen(view);
+    const Frame f = render_frame(find_kernel("fr_ray"), {volume, view, screen, params}, {});
+    EXPECT_EQ(rec["visits"]["total"].get<std::uint64_t>(), f.counters.visits_total);
+    EXPECT_EQ(rec["rays"]["hit"].get<std::uint64_t>(), f.counters.rays_hit);
+    EXPECT_EQ(rec["rays"]["crossing"].get<std::uint64_t>(), f.counters.rays_crossing);
+    EXPECT_EQ(rec["rays"]["rectangle"].get<std::uint64_t>(), f.counters.rays_rectangle);
+    EXPECT_EQ(rec["time"]["all_s"].size(), 2u);
+    EXPECT_GT(rec["time"]["median_s"].get<double>(), 0.0);
+    EXPECT_TRUE(rec["verify"]["ran"].get<bool>());
+    EXPECT_TRUE(rec["verify"]["ok"].get<bool>());
+    EXPECT_TRUE(std::filesystem::exists(rec["images"]["shade"].get<std::string>()));
+    if (!params.early_termination) {
+      EXPECT_EQ(f.counters.visits_total, volume.voxel_count());
+      EXPECT_TRUE(rec["visits"]["exactly_once"].get<bool>());
+    } else {
+      EXPECT_TRUE(rec["visits"]["front_set_exact"].get<bool>());
+    }
+  }
+  // A rerun skips everything already present.
+  const RunSummary again = run_experiment(cfg, opt);
+  EXPECT_EQ(again.ran, 0u);
+  EXPECT_EQ(again.skipped, 4u);
+  EXPECT_EQ(read_json(cfg.output)["cases"].size(), 4u);
+}
+
+TEST(HarnessRun, StopLeavesValidFileAndResumes) {
+  const std::string dir = temp_dir("stop");
+  json j = json::parse(R"({
+    "experiment": "stop",
+    "setup": {"scenes": ["spheres"]},
+    "sweep": {"kernels": ["fr_ray"], "dims": 12, "views": "paper12"},
+    "timing": {"repetitions": 1}
+  })");
+  j["output"] = dir + "/stop.json";
+  const Config cfg = parse_config(j);
+  ASSERT_EQ(cfg.cases.size(), 12u);
+  std::atomic<bool> stop{true};  // as if SIGINT arrived before the first case
+  RunOptions opt;
+  opt.quiet = true;
+  opt.stop = &stop;
+  RunSummary s = run_experiment(cfg, opt);
+  EXPECT_TRUE(s.interrupted);
+  EXPECT_EQ(read_json(cfg.output)["cases"].size(), 0u);
+  stop = false;
+  s = run_experiment(cfg, opt);
+  EXPECT_EQ(s.ran, 12u);
+  EXPECT_EQ(read_json(cfg.output)["cases"].size(), 12u);
+}
+
+void expect_config_error(const std::string& text, const std::string& path) {
+  try {
+    parse_config(json::parse(text));
+    ADD_FAILURE() << "accepted: " << text;
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), path) << e.what();
+  }
+}
+
+TEST(Config, BadConfigsNameTheirPath) {
+  const std::string base =
+      R"("experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]})";
+  expect_config_error("{" + base + R"(, "colour": 1})", "/colour");
+  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"], "sed": 1}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})",
+                      "/setup/sed");
+  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": [8, -1], "views": [[1,2,3]]}})",
+                      "/sweep/dims/1");
+  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["warp_drive"], "dims": 8, "views": [[1,2,3]]}})",
+                      "/sweep/kernels/0");
+  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["teapot"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})",
+                      "/setup/scenes/0");
+  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": "8", "views": [[1,2,3]]}})",
+                      "/sweep/dims");
+  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[0,0,0]]}})",
+                      "/sweep/views/0");
+  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]], "threads": "all"}})",
+                      "/sweep/threads");
+  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}, "timing": {"repetitions": 0}})",
+                      "/timing/repetitions");
+  expect_config_error(R"({"setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})",
+                      "/experiment");
+}
+
+TEST(Config, UnwritableOutputFailsBeforeAnyWork) {
+  json j = json::parse(R"({"experiment": "x", "setup": {"scenes": ["c60"]},
+                           "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})");
+  j["output"] = "/proc/drc_cannot_write_here/x.json";
+  const Config cfg = parse_config(j);
+  RunOptions opt;
+  opt.quiet = true;
+  EXPECT_THROW(run_experiment(cfg, opt), ConfigError);
+  EXPECT_FALSE(std::filesystem::exists(cfg.output));
+}
+
+TEST(Config, CartesianProduct) {
+  const Config cfg = parse_config(json::parse(R"({"experiment": "x",
+      "setup": {"scenes": ["c60", "molecule"]},
+      "sweep": {"kernels": ["fr_ray"], "dims": [8, 12], "views": ["paper12", [1, 0, 0]],
+                "threads": [1, 2], "precision": [64, 1024]}})"));
+  // 2 scenes x 2 dims x 1 kernel x (12 views x 2 S + 1 integer view x 1) x 2 threads
+  EXPECT_EQ(cfg.cases.size(), 2u * 2u * (12u * 2u + 1u) * 2u);
+  std::set<std::string> ids;
+  for (const Case& c : cfg.cases) ids.insert(c.id);
+  EXPECT_EQ(ids.size(), cfg.cases.size());
+}
+
+}  // namespace
+}  // namespace drc
