@@ -7,3 +7,4 @@ gtest_discover_tests(drc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The CLI end to end: the exactly-once sweep as the user runs it.
 add_test(NAME cli_verify_sweep COMMAND drc verify --directions 2000 --seed 7 --quiet)
+add_test(NAME cli_run_interrupt_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_interrupt.sh $<TARGET_FILE:drc>)
