@@ -1,0 +1,129 @@
+// Parallel invariance (style.md: serial and parallel runs go through the same body): the ray
+// image, the counters and the per-voxel visit counts are identical for 1 and 2 threads, the auto,
+// simple and static partitioners and grains 1, 3, 16, 1000, in both modes, on the c60 scene at
+// 48^3 and on a random non-cubic volume; and equal to one serial call of the kernel on the whole
+// k1/k2 rectangle made in the test thread without TBB, which itself equals the full-scan reference.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <fmt/format.h>
+#include <string>
+#include <vector>
+
+#include "harness/render.hpp"
+#include "harness/scene.hpp"
+#include "harness/screen.hpp"
+#include "harness/verify.hpp"
+#include "harness/verify_sweep.hpp"
+
+namespace drc {
+namespace {
+
+struct Result {
+  RayImage rays;
+  Counters counters;
+  std::vector<std::uint16_t> visits;  // empty for the timed path
+  ScreenImage screen;
+};
+
+std::vector<std::uint16_t> copy_visits(const VisitCounts& v) {
+  std::vector<std::uint16_t> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = v[i];
+  return out;
+}
+
+// One call of the kernel body on the whole rectangle, in this thread.
+Result serial_reference(const KernelInfo& kernel, const KernelInput& in, bool with_visits) {
+  Frame frame;
+  prepare_frame(kernel, in.view, in.screen, frame);
+  VisitCounts visits(in.volume.voxel_count());
+  FrameBuffers buffers{&frame.rays, &frame.screen, with_visits ? &visits : nullptr};
+  const Tile all{in.view.k1_min(), in.view.k1_max() + 1, in.view.k2_min(), in.view.k2_max() + 1};
+  kernel.run(in, all, buffers, frame.counters);
+  return {frame.rays, frame.counters, with_visits ? copy_visits(visits) : std::vector<std::uint16_t>{},
+          frame.screen};
+}
+
+Result parallel_run(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions& p,
+                    bool with_visits) {
+  VisitCounts visits(in.volume.voxel_count());
+  Frame frame = render_frame(kernel, in, p, with_visits ? &visits : nullptr);
+  return {frame.rays, frame.counters, with_visits ? copy_visits(visits) : std::vector<std::uint16_t>{},
+          frame.screen};
+}
+
+std::string counters_str(const Counters& c) {
+  return fmt::format("rectangle {} crossing {} hit {} visits {}", c.rays_rectangle, c.rays_crossing,
+                     c.rays_hit, c.visits_total);
+}
+
+void check_invariance(const Volume& volume, const IVec3& d, double threshold, const std::string& name) {
+  const KernelInfo& kernel = find_kernel("fr_ray");
+  const View view(volume.dims(), d);
+  const Screen screen = make_screen(view, 32);
+  const Dims& n = volume.dims();
+  const RayImage full_scan = reference_ray_image(volume, view, threshold);
+  for (bool early : {true, false}) {
+    RenderParams params;
+    params.threshold = threshold;
+    params.early_termination = early;
+    const KernelInput in{volume, view, screen, params};
+    const std::string ctx = fmt::format("{} dir ({},{},{}) dims {}x{}x{} {}", name, d[0], d[1], d[2],
+                                        n[0], n[1], n[2], early ? "first-hit" : "visit-all");
+    for (bool with_visits : {false, true}) {
+      const Result ref = serial_reference(kernel, in, with_visits);
+      ASSERT_TRUE(ref.rays == full_scan) << ctx << ": serial kernel call vs full-scan reference";
+      ASSERT_GT(ref.counters.rays_hit, 0u) << ctx << ": the scene should be hit";
+      if (!early) {
+        ASSERT_EQ(ref.counters.visits_total, volume.voxel_count()) << ctx;
+      }
+      ScreenImage first_screen;
+      bool have_screen = false;
+      for (int threads : {1, 2}) {
+        const ThreadLimit limit(threads);
+        if (threads == 1) {
+          ASSERT_EQ(active_threads(), 1);
+        }
+        for (Partitioner part : {Partitioner::automatic, Partitioner::simple, Partitioner::fixed}) {
+          for (std::int64_t grain : {1, 3, 16, 1000}) {
+            const ParallelOptions p{grain, part};
+            const std::string cfg = fmt::format("{} threads {} partitioner {} grain {}{}", ctx, threads,
+                                                partitioner_name(part), grain,
+                                                with_visits ? " (verification path)" : "");
+            const Result r = parallel_run(kernel, in, p, with_visits);
+            EXPECT_TRUE(r.rays == ref.rays) << cfg << ": ray image differs from the serial call";
+            EXPECT_TRUE(r.counters == ref.counters)
+                << cfg << ": counters " << counters_str(r.counters) << " vs serial "
+                << counters_str(ref.counters);
+            EXPECT_TRUE(r.visits == ref.visits) << cfg << ": per-voxel visit counts differ";
+            if (!have_screen) {
+              first_screen = r.screen;
+              have_screen = true;
+            } else {
+              EXPECT_TRUE(r.screen.shade == first_screen.shade && r.screen.depth == first_screen.depth &&
+                          r.screen.hit == first_screen.hit)
+                  << cfg << ": screen image differs";
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(ParallelInvariance, C60Scene48) {
+  const Dims n{48, 48, 48};
+  const Volume volume = voxelize(make_scene("c60", n, 1), n);
+  check_invariance(volume, {7, -3, 5}, 1.0, "scene c60 seed 1");
+  check_invariance(volume, quantize_direction(direction_from_angles(30, 20), 1024), 1.0,
+                   "scene c60 seed 1 azimuth 30 elevation 20");
+}
+
+TEST(ParallelInvariance, RandomVolume) {
+  const Dims n{37, 23, 29};
+  const Volume volume = random_volume(n, 0.02, 12345);
+  check_invariance(volume, {-5, 11, 2}, 128.0, "random volume fill 0.02 seed 12345");
+}
+
+}  // namespace
+}  // namespace drc
