@@ -8,3 +8,9 @@ gtest_discover_tests(drc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # The CLI end to end: the exactly-once sweep as the user runs it.
 add_test(NAME cli_verify_sweep COMMAND drc verify --directions 2000 --seed 7 --quiet)
 add_test(NAME cli_run_interrupt_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_interrupt.sh $<TARGET_FILE:drc>)
+# The FR ray caster's CLI (issue 2): clean refusals, a numpy-written raw volume whose JSON counters
+# are recomputed from the spec, and `--ray` printing exactly the ray's span. Exit 77 = skipped.
+add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_errors.sh $<TARGET_FILE:drc>)
+add_test(NAME cli_raw_volume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_raw_volume.sh $<TARGET_FILE:drc>)
+add_test(NAME cli_print_ray COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_print_ray.sh $<TARGET_FILE:drc>)
+set_tests_properties(cli_raw_volume cli_print_ray PROPERTIES SKIP_RETURN_CODE 77)
