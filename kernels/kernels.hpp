@@ -5,5 +5,6 @@
 namespace drc {
 
 KernelInfo fr_ray_kernel();     // kernels/fr_ray.cpp
+KernelInfo fr_slice_kernel();   // kernels/fr_slice.cpp
 
 }  // namespace drc

@@ -11,6 +11,7 @@ namespace drc {
 const std::vector<KernelInfo>& kernel_table() {
   static const std::vector<KernelInfo> table = {
       fr_ray_kernel(),
+      fr_slice_kernel(),
   };
   return table;
 }

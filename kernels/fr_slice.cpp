@@ -1,0 +1,399 @@
+// fr_slice — the FR rays of fr_ray, traversed slice by slice (shear-warp order, integer shifts).
+//
+// Computes: for the rays (k1, k2) of a tile, front to back over the slices x = 0..X-1 of the
+//   normalized frame, each slice shifted by the whole-voxel offset (F1(x), F2(x)) onto the ray
+//   image (fr-lines.md §4). In slice x the tile's rays that meet the volume are the rows
+//   k1 in [F1(x)-Y+1, F1(x)] and, in every row, the contiguous run k2 in [F2(x)-Z+1, F2(x)]; each
+//   run is tested 64 rays at a time (one SIMD compare -> a 64-bit object mask). Per ray it keeps
+//   the first hit: discrete depth (§3, from per-view tables, no division), hit_x = x, value.
+// Layout: the `prepare` hook builds a SliceLayout (harness/slice_layout.hpp), the volume copied
+//   into the view's normalized frame with y and z reversed, so every run of a slice is
+//   contiguous in memory whatever the major axis and signs. Without a prepared layout (a bare
+//   cast()) the same sweep reads the original volume in place, with a stride, scalar.
+// Early termination: a "done" bit per ray of the band; a ray's bit is set at its first hit and
+//   the ray is no longer tested (64-lane chunks that are all done are not loaded); each row keeps
+//   the span [lo, hi) of k2 outside which every ray is done, and the band the rows still active.
+//   With early termination off every voxel is tested exactly once (the done bits only keep the
+//   first hit).
+// Source: fr-lines.md §2-4, §6; Lacroute & Levoy 1994 for the slice order.
+// Guarantees: integer arithmetic only; bit-identical to fr_ray in both modes: ray image (depth,
+//   hit_x, value) and every counter (rays in the rectangle and crossing the volume are counted in
+//   closed form per row, tested voxels as the active lanes of every chunk).
+// Cost: per 64 voxels one vector load + compare, a few scalar bit operations, a popcount; per row
+//   of a slice O(1) set-up; per hit O(1). The timed path never touches the visit counts: --verify
+//   runs a separate instantiation.
+#include <algorithm>
+#include <bit>
+#include <fmt/format.h>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+#if defined(__AVX512BW__) || defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
+#include "harness/slice_layout.hpp"
+#include "kernels/kernels.hpp"
+
+namespace drc {
+
+namespace {
+
+constexpr std::int64_t kLanes = 64;
+// Done bits of a band: 2^18 rays = 32 KiB, so they stay in L1 while the band sweeps its slices.
+constexpr std::int64_t kBandWords = std::int64_t{1} << 12;
+
+/// The "voxel >= threshold" test of ThresholdTest<T>, as a compare in T itself (what a SIMD
+/// compare needs): integer thresholds are clamped into T's range, `possible` is 0 if no value of T
+/// reaches them.
+template <class T>
+struct LaneTest {
+  T t{};
+  std::uint64_t possible = ~std::uint64_t{0};
+  explicit LaneTest(double threshold) {
+    const ThresholdTest<T> exact(threshold);
+    if constexpr (std::is_integral_v<T>) {
+      constexpr auto hi = static_cast<std::int64_t>(std::numeric_limits<T>::max());
+      if (exact.t > hi) possible = 0;
+      t = static_cast<T>(std::clamp<std::int64_t>(exact.t, 0, hi));
+    } else {
+      t = exact.t;
+    }
+  }
+};
+
+/// Bit l set iff voxels[index + l*stride] >= t, for l < count (count <= 64). Any stride; scalar.
+template <class T>
+std::uint64_t object_bits_strided(const T* voxels, std::int64_t index, std::int64_t stride,
+                                  std::int64_t count, T t) {
+  std::uint64_t bits = 0;
+  for (std::int64_t l = 0; l < count; ++l) {
+    bits |= std::uint64_t{voxels[index + l * stride] >= t} << l;
+  }
+  return bits;
+}
+
+/// Bit l set iff v[l] >= t, for the 64 consecutive elements at v (all of them readable).
+#if defined(__AVX512BW__)
+inline std::uint64_t object_bits64(const std::uint8_t* v, std::uint8_t t) {
+  return _mm512_cmpge_epu8_mask(_mm512_loadu_si512(v), _mm512_set1_epi8(static_cast<char>(t)));
+}
+inline std::uint64_t object_bits64(const std::uint16_t* v, std::uint16_t t) {
+  const __m512i tv = _mm512_set1_epi16(static_cast<short>(t));
+  const std::uint64_t lo = _mm512_cmpge_epu16_mask(_mm512_loadu_si512(v), tv);
+  const std::uint64_t hi = _mm512_cmpge_epu16_mask(_mm512_loadu_si512(v + 32), tv);
+  return lo | hi << 32;
+}
+inline std::uint64_t object_bits64(const float* v, float t) {
+  const __m512 tv = _mm512_set1_ps(t);
+  std::uint64_t bits = 0;
+  for (int k = 0; k < 4; ++k) {
+    const std::uint64_t m = _mm512_cmp_ps_mask(_mm512_loadu_ps(v + 16 * k), tv, _CMP_GE_OQ);
+    bits |= m << (16 * k);
+  }
+  return bits;
+}
+#elif defined(__AVX2__)
+inline std::uint64_t object_bits64(const std::uint8_t* v, std::uint8_t t) {
+  const __m256i tv = _mm256_set1_epi8(static_cast<char>(t));
+  std::uint64_t bits = 0;
+  for (int k = 0; k < 2; ++k) {
+    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + 32 * k));
+    const __m256i ge = _mm256_cmpeq_epi8(_mm256_max_epu8(a, tv), a);
+    bits |= std::uint64_t{static_cast<std::uint32_t>(_mm256_movemask_epi8(ge))} << (32 * k);
+  }
+  return bits;
+}
+inline std::uint64_t object_bits64(const std::uint16_t* v, std::uint16_t t) {
+  const __m256i tv = _mm256_set1_epi16(static_cast<short>(t));
+  std::uint64_t bits = 0;
+  for (int k = 0; k < 2; ++k) {
+    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + 32 * k));
+    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + 32 * k + 16));
+    const __m256i ga = _mm256_cmpeq_epi16(_mm256_max_epu16(a, tv), a);
+    const __m256i gb = _mm256_cmpeq_epi16(_mm256_max_epu16(b, tv), b);
+    // packs interleaves the 128-bit halves: a0-7 b0-7 a8-15 b8-15; the permute restores order.
+    const __m256i ab = _mm256_permute4x64_epi64(_mm256_packs_epi16(ga, gb), 0xD8);
+    bits |= std::uint64_t{static_cast<std::uint32_t>(_mm256_movemask_epi8(ab))} << (32 * k);
+  }
+  return bits;
+}
+inline std::uint64_t object_bits64(const float* v, float t) {
+  const __m256 tv = _mm256_set1_ps(t);
+  std::uint64_t bits = 0;
+  for (int k = 0; k < 8; ++k) {
+    const int m = _mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(v + 8 * k), tv, _CMP_GE_OQ));
+    bits |= std::uint64_t{static_cast<std::uint32_t>(m)} << (8 * k);
+  }
+  return bits;
+}
+#else
+template <class T>
+std::uint64_t object_bits64(const T* v, T t) {
+  return object_bits_strided(v, 0, 1, kLanes, t);
+}
+#endif
+
+/// 64 bits of a bit row starting at bit b (the row has a spare word past its last bit).
+inline std::uint64_t bits_at(const std::uint64_t* row, std::int64_t b) {
+  const auto q = static_cast<std::size_t>(b >> 6);
+  const int r = static_cast<int>(b & 63);
+  // (next << 1) << (63 - r) is next << (64 - r) without the undefined shift by 64 when r = 0.
+  return (row[q] >> r) | ((row[q + 1] << 1) << (63 - r));
+}
+inline bool bit_set(const std::uint64_t* row, std::int64_t b) {
+  return ((row[b >> 6] >> (b & 63)) & 1) != 0;
+}
+
+/// Linear index of the normalized voxel (x, y, z) = origin + x*sx + y*sy + z*sz.
+struct Addressing {
+  std::int64_t origin, sx, sy, sz;
+};
+
+/// The original volume in the normalized frame (mirrors fold into signed strides).
+Addressing original_addressing(const View& view) {
+  const Dims& n = view.dims();
+  const std::int64_t stride[3] = {1, n[0], n[0] * n[1]};
+  const auto& ax = view.axes();
+  const auto& sg = view.signs();
+  const IVec3 o = view.denormalize({0, 0, 0});
+  return {o[0] + n[0] * (o[1] + n[1] * o[2]), sg[ax[0]] * stride[ax[0]],
+          sg[ax[1]] * stride[ax[1]], sg[ax[2]] * stride[ax[2]]};
+}
+
+/// The SliceLayout copy: (x, y, z) at x*Y*Z + (Y-1-y)*Z + (Z-1-z).
+Addressing layout_addressing(const View& view) {
+  const std::int64_t Y = view.Y(), Z = view.Z();
+  return {(Y - 1) * Z + (Z - 1), Y * Z, -Z, -1};
+}
+
+/// Rays (k1, k2), k2 in [c0, c1), that cross the volume, in closed form: the y projection keeps
+/// x in [xa, xb] (§2); there F2 climbs by steps of 0 or 1, so the k2 whose z is inside for some
+/// such x form the one interval [F2(xa) - Z + 1, F2(xb)].
+std::int64_t crossing_in_row(const View& v, std::int64_t k1, std::int64_t c0, std::int64_t c1) {
+  std::int64_t xa = 0, xb = v.X() - 1;
+  if (v.a1() == 0) {
+    const std::int64_t y = v.F1(0) - k1;
+    if (y < 0 || y > v.Y() - 1) return 0;
+  } else {
+    xa = std::max(xa, ceil_div(k1 * v.w() - v.c(), v.a1()));
+    xb = std::min(xb, floor_div((k1 + v.Y()) * v.w() - v.c() - 1, v.a1()));
+    if (xa > xb) return 0;
+  }
+  const std::int64_t lo = std::max(c0, v.F2(xa) - v.Z() + 1);
+  const std::int64_t hi = std::min(c1 - 1, v.F2(xb));
+  return std::max<std::int64_t>(0, hi - lo + 1);
+}
+
+template <class T>
+struct Sweep {
+  const View& view;
+  const T* voxels;     // what the sweep reads: the SliceLayout copy or the original volume
+  Addressing read;     // addressing of `voxels`
+  Addressing original; // addressing of the original volume (visit counts)
+  const DepthTables& depth;
+  LaneTest<T> test;
+  RayImage& image;
+  VisitCounts* visits;
+};
+
+/// Per-thread scratch, reused across tiles.
+struct Scratch {
+  std::vector<std::uint64_t> done;           // one bit per ray of the band, row by row
+  std::vector<std::int64_t> span_lo, span_hi;  // per row: k2 outside [lo, hi) are all done
+};
+
+struct SweepCount {
+  std::uint64_t tests = 0, hits = 0;
+};
+
+/// Rows [b0, b1) x cols [c0, c1) of the ray image, front to back over every slice.
+/// Contiguous: `read` steps by +1 along a run of k2 (the SliceLayout copy).
+template <class T, bool Contiguous, bool Early, bool Verify>
+void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_t c0,
+                std::int64_t c1, Scratch& scratch, SweepCount& count) {
+  const View& v = s.view;
+  const std::int64_t X = v.X(), Y = v.Y(), Z = v.Z(), w = v.w(), a1 = v.a1(), a2 = v.a2();
+  const std::int64_t words = (c1 - c0 + kLanes - 1) / kLanes + 1;
+  scratch.done.assign(static_cast<std::size_t>((b1 - b0) * words), 0);
+  std::int64_t* span_lo = nullptr;
+  std::int64_t* span_hi = nullptr;
+  if constexpr (Early) {
+    scratch.span_lo.assign(static_cast<std::size_t>(b1 - b0), c0);
+    scratch.span_hi.assign(static_cast<std::size_t>(b1 - b0), c1);
+    span_lo = scratch.span_lo.data();
+    span_hi = scratch.span_hi.data();
+  }
+  // Step of the read index along a run (k2 + 1 is z - 1) and across rows (k1 + 1 is y - 1).
+  const std::int64_t run_step = -s.read.sz, row_step = -s.read.sy;
+  const std::int64_t orig_run_step = -s.original.sz, orig_row_step = -s.original.sy;
+  std::int64_t row_lo = b0, row_hi = b1;  // rows that may still hold active rays
+  std::int64_t F1 = v.F1(0), F2 = v.F2(0);
+  std::int64_t r1 = floor_mod(v.c(), w), r2 = r1;  // (a*0 + c) mod w
+  for (std::int64_t x = 0; x < X; ++x) {
+    // F1, F2 never decrease: once the slice's window is past the band, so are all later ones.
+    if (F1 - Y + 1 >= row_hi || F2 - Z + 1 >= c1) break;
+    const std::int64_t k1a = std::max(row_lo, F1 - Y + 1), k1b = std::min(row_hi, F1 + 1);
+    const std::int64_t k2a = std::max(c0, F2 - Z + 1), k2b = std::min(c1, F2 + 1);
+    if (k1a < k1b && k2a < k2b) {
+      // Read index of ray (k1, k2) in this slice: slice0 + k1*row_step + k2*run_step.
+      const std::int64_t slice0 = s.read.origin + x * s.read.sx + F1 * s.read.sy + F2 * s.read.sz;
+      const std::int64_t orig0 =
+          s.original.origin + x * s.original.sx + F1 * s.original.sy + F2 * s.original.sz;
+      for (std::int64_t k1 = k1a; k1 < k1b; ++k1) {
+        const std::int64_t i = k1 - b0;
+        std::int64_t lo = k2a, hi = k2b;
+        if constexpr (Early) {
+          lo = std::max(lo, span_lo[i]);
+          hi = std::min(hi, span_hi[i]);
+          if (lo >= hi) continue;
+        }
+        std::uint64_t* done = scratch.done.data() + i * words;
+        const std::int64_t first = slice0 + k1 * row_step + lo * run_step;
+        const std::int64_t n = hi - lo;
+        if constexpr (!Early) count.tests += static_cast<std::uint64_t>(n);
+        bool row_hit = false;
+        for (std::int64_t j = 0; j < n; j += kLanes) {
+          const std::int64_t lanes = std::min(kLanes, n - j);
+          const std::uint64_t valid =
+              lanes == kLanes ? ~std::uint64_t{0} : (std::uint64_t{1} << lanes) - 1;
+          const std::uint64_t done_bits = bits_at(done, lo - c0 + j);
+          const std::uint64_t active = valid & ~done_bits;
+          if constexpr (Early) {
+            if (active == 0) continue;  // every ray of the chunk has hit: nothing is tested
+            count.tests += static_cast<std::uint64_t>(std::popcount(active));
+          }
+          if constexpr (Verify) {
+            const std::int64_t o = orig0 + k1 * orig_row_step + (lo + j) * orig_run_step;
+            for (std::uint64_t m = Early ? active : valid; m != 0; m &= m - 1) {
+              s.visits->add(static_cast<std::size_t>(o + std::countr_zero(m) * orig_run_step));
+            }
+          }
+          std::uint64_t object;
+          if constexpr (Contiguous) {
+            object = object_bits64(s.voxels + first + j, s.test.t);  // padded: may read past n
+          } else {
+            object = object_bits_strided(s.voxels, first + j * run_step, run_step, lanes, s.test.t);
+          }
+          std::uint64_t fresh = object & s.test.possible & active;
+          while (fresh != 0) {  // first hits: at most once per ray over the whole sweep
+            const int l = std::countr_zero(fresh);
+            fresh &= fresh - 1;
+            const std::int64_t k2 = lo + j + l;
+            done[(k2 - c0) >> 6] |= std::uint64_t{1} << ((k2 - c0) & 63);
+            const std::size_t slot = s.image.at(k1, k2);
+            s.image.depth[slot] = static_cast<std::int32_t>(s.depth.depth(x, F1 - k1, F2 - k2));
+            s.image.hit_x[slot] = static_cast<std::int32_t>(x);
+            s.image.value[slot] = static_cast<float>(s.voxels[first + (j + l) * run_step]);
+            ++count.hits;
+            row_hit = true;
+          }
+        }
+        if constexpr (Early) {
+          if (row_hit) {
+            while (span_lo[i] < span_hi[i] && bit_set(done, span_lo[i] - c0)) ++span_lo[i];
+            while (span_hi[i] > span_lo[i] && bit_set(done, span_hi[i] - 1 - c0)) --span_hi[i];
+            auto empty = [&](std::int64_t k) { return span_lo[k - b0] >= span_hi[k - b0]; };
+            while (row_lo < row_hi && empty(row_lo)) ++row_lo;
+            while (row_hi > row_lo && empty(row_hi - 1)) --row_hi;
+          }
+        }
+      }
+    }
+    r1 += a1;
+    if (r1 >= w) {
+      r1 -= w;
+      ++F1;
+    }
+    r2 += a2;
+    if (r2 >= w) {
+      r2 -= w;
+      ++F2;
+    }
+    if constexpr (Early) {
+      if (row_lo >= row_hi) break;  // every ray of the band has hit
+    }
+  }
+}
+
+template <class T, bool Contiguous, bool Early, bool Verify>
+void sweep_tile(const Sweep<T>& s, const Tile& tile, Counters& counters) {
+  if (tile.r1 <= tile.r0 || tile.c1 <= tile.c0) return;
+  thread_local Scratch scratch;
+  counters.rays_rectangle += static_cast<std::uint64_t>((tile.r1 - tile.r0) * (tile.c1 - tile.c0));
+  for (std::int64_t k1 = tile.r0; k1 < tile.r1; ++k1) {
+    counters.rays_crossing += static_cast<std::uint64_t>(crossing_in_row(s.view, k1, tile.c0, tile.c1));
+  }
+  const std::int64_t words = (tile.c1 - tile.c0 + kLanes - 1) / kLanes + 1;
+  const std::int64_t band = std::max<std::int64_t>(1, kBandWords / words);
+  SweepCount count;
+  for (std::int64_t b0 = tile.r0; b0 < tile.r1; b0 += band) {
+    sweep_band<T, Contiguous, Early, Verify>(s, b0, std::min(tile.r1, b0 + band), tile.c0,
+                                             tile.c1, scratch, count);
+  }
+  counters.visits_total += count.tests;
+  counters.rays_hit += count.hits;
+}
+
+template <class T, bool Contiguous>
+void dispatch(const Sweep<T>& s, bool early, const Tile& tile, Counters& counters) {
+  if (s.visits != nullptr) {
+    if (early) sweep_tile<T, Contiguous, true, true>(s, tile, counters);
+    else sweep_tile<T, Contiguous, false, true>(s, tile, counters);
+  } else {
+    if (early) sweep_tile<T, Contiguous, true, false>(s, tile, counters);
+    else sweep_tile<T, Contiguous, false, false>(s, tile, counters);
+  }
+}
+
+void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& counters) {
+  const View& view = in.view;
+  const auto* layout = static_cast<const SliceLayout*>(in.prepared);
+  if (layout != nullptr && !layout->layout_matches(view, in.volume.dtype())) {
+    throw std::invalid_argument(fmt::format(
+        "fr_slice: the prepared slice layout was built for another volume or view class than {}",
+        view.describe()));
+  }
+  DepthTables own_tables;
+  const DepthTables* tables = nullptr;
+  if (layout != nullptr && layout->tables_match(view)) {
+    tables = &layout->depth_tables();
+  } else {
+    own_tables = DepthTables(view);
+    tables = &own_tables;
+  }
+  const Addressing original = original_addressing(view);
+  with_voxels(in.volume, [&](const auto* volume_voxels) {
+    using T = std::remove_cv_t<std::remove_pointer_t<decltype(volume_voxels)>>;
+    const LaneTest<T> test(in.params.threshold);
+    if (layout != nullptr) {
+      const Sweep<T> s{view,   layout->data<T>(), layout_addressing(view), original, *tables,
+                       test,   *out.rays,         out.visits};
+      dispatch<T, true>(s, in.params.early_termination, tile, counters);
+    } else {
+      const Sweep<T> s{view, volume_voxels, original, original, *tables, test, *out.rays,
+                       out.visits};
+      dispatch<T, false>(s, in.params.early_termination, tile, counters);
+    }
+  });
+}
+
+std::shared_ptr<const void> prepare(const Volume& volume, const View& view, const RenderParams&) {
+  return std::make_shared<const SliceLayout>(volume, view);
+}
+
+}  // namespace
+
+KernelInfo fr_slice_kernel() {
+  return {"fr_slice",
+          "the FR rays slice by slice: integer shifts of contiguous slices, 64-lane SIMD tests",
+          "fr-lines.md s4 (shear-warp order, Lacroute-Levoy 1994); Salam-Nehlig-Andres 1999",
+          /*integer_only=*/true,
+          /*exactly_once=*/true,
+          IndexSpace::rays,
+          /*computes_normals=*/false,
+          &run,
+          &prepare};
+}
+
+}  // namespace drc
