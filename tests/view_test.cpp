@@ -283,7 +283,9 @@ TEST(ViewOverflow, RefusesLargeDirectionOnLargeDims) {
 // Both sides of the limit, for several dims and each axis as the major one, with minor components
 // up to w - 1: the largest accepted w is floor((2^62 - 1) / B), B = X + 2Y + 2Z + 4.
 TEST(ViewOverflow, AcceptsTheEdgeJustBelowTheLimit) {
-  const Dims dims_list[] = {{1, 1, 1}, {7, 5, 3}, {2, 30, 1}, {1000, 1, 999}, {1 << 20, 1 << 10, 3}};
+  // {4, 2, 2} with major x has B = 16: w = 2^58 makes the bound exactly 2^62, which must be refused.
+  const Dims dims_list[] = {{1, 1, 1},     {7, 5, 3}, {2, 30, 1},
+                            {1000, 1, 999}, {4, 2, 2}, {1 << 20, 1 << 10, 3}};
   for (const Dims& n : dims_list) {
     for (int major = 0; major < 3; ++major) {
       const int y = major == 0 ? 1 : 0, z = major == 2 ? 1 : 2;

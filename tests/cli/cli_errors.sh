@@ -4,6 +4,8 @@
 # bad --dims. Usage: cli_errors.sh /path/to/drc
 set -u
 DRC=${1:?usage: cli_errors.sh /path/to/drc}
+[[ -x $DRC ]] || { echo "FAIL: drc binary '$DRC' is not executable" >&2; exit 1; }
+DRC=$(cd "$(dirname "$DRC")" && pwd)/$(basename "$DRC")  # absolute: the script changes directory
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/drc_cli_errors.XXXXXX")
 trap 'rm -rf "$WORK"' EXIT
 cd "$WORK" || exit 1

@@ -6,6 +6,8 @@
 # Usage: cli_print_ray.sh /path/to/drc. Exits 77 (ctest: skipped) without /usr/bin/python3.
 set -u
 DRC=${1:?usage: cli_print_ray.sh /path/to/drc}
+[[ -x $DRC ]] || { echo "FAIL: drc binary '$DRC' is not executable" >&2; exit 1; }
+DRC=$(cd "$(dirname "$DRC")" && pwd)/$(basename "$DRC")  # absolute: the script changes directory
 PY=/usr/bin/python3
 if ! [[ -x $PY ]]; then
   echo "SKIP cli_print_ray: $PY is not available"

@@ -7,6 +7,8 @@
 # Usage: cli_raw_volume.sh /path/to/drc. Exits 77 (ctest: skipped) if /usr/bin/python3 lacks numpy.
 set -u
 DRC=${1:?usage: cli_raw_volume.sh /path/to/drc}
+[[ -x $DRC ]] || { echo "FAIL: drc binary '$DRC' is not executable" >&2; exit 1; }
+DRC=$(cd "$(dirname "$DRC")" && pwd)/$(basename "$DRC")  # absolute: the script changes directory
 PY=/usr/bin/python3
 if ! [[ -x $PY ]] || ! "$PY" -c 'import numpy' 2>/dev/null; then
   echo "SKIP cli_raw_volume: $PY with numpy is not available (setup.sh installs python3-numpy)"
