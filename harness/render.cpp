@@ -1,5 +1,7 @@
 #include "harness/render.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range2d.h>
@@ -97,6 +99,14 @@ Vec3 facing_normal(const Vec3& da, const Vec3& db, const Vec3& u) {
   return n;
 }
 
+// Unit normal facing the viewer from an (unnormalized) gradient of a field that grows inward.
+Vec3 facing_normal_from(const Vec3& g, const Vec3& u) {
+  const double len = std::sqrt(dot(g, g));
+  Vec3 n{-g[0] / len, -g[1] / len, -g[2] / len};
+  if (dot(n, u) > 0) n = {-n[0], -n[1], -n[2]};
+  return n;
+}
+
 // Tangent along one grid axis by a forward difference, backward at a hole or border; zero if
 // neither neighbour has a surface point.
 template <class PointAt>
@@ -144,6 +154,19 @@ Vec3 zbuffer_point(const View& view, std::int64_t k1, std::int64_t k2, std::int6
   return p;
 }
 
+std::array<double, 2> ray_coordinates(const View& view, const Vec3& p) {
+  const auto& ax = view.axes();
+  const auto& sg = view.signs();
+  const Dims& n = view.dims();
+  double q[3];
+  for (int i = 0; i < 3; ++i) {
+    const int a = ax[i];
+    q[i] = sg[a] > 0 ? p[a] : static_cast<double>(n[a] - 1) - p[a];
+  }
+  const double w = static_cast<double>(view.w());
+  return {static_cast<double>(view.a1()) * q[0] / w - q[1], static_cast<double>(view.a2()) * q[0] / w - q[2]};
+}
+
 std::array<std::int64_t, 2> nearest_ray(const View& view, const Vec3& p) {
   const auto& ax = view.axes();
   const auto& sg = view.signs();
@@ -159,13 +182,68 @@ std::array<std::int64_t, 2> nearest_ray(const View& view, const Vec3& p) {
   return {static_cast<std::int64_t>(std::llround(k1)), static_cast<std::int64_t>(std::llround(k2))};
 }
 
-void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame) {
+namespace {
+
+// Central-difference gradient of the voxel values at p (one-sided at the borders).
+Vec3 volume_gradient(const Volume& v, const IVec3& p) {
+  const Dims& n = v.dims();
+  Vec3 g{};
+  for (int a = 0; a < 3; ++a) {
+    IVec3 lo = p, hi = p;
+    lo[a] = std::max<std::int64_t>(0, p[a] - 1);
+    hi[a] = std::min<std::int64_t>(n[a] - 1, p[a] + 1);
+    const double span = static_cast<double>(hi[a] - lo[a]);
+    g[a] = span > 0 ? (v.value(hi) - v.value(lo)) / span : 0.0;
+  }
+  return g;
+}
+
+IVec3 nearest_voxel(const Volume& v, const Vec3& p) {
+  IVec3 q{};
+  for (int a = 0; a < 3; ++a) {
+    q[a] = std::clamp<std::int64_t>(std::llround(p[a]), 0, v.dims()[a] - 1);
+  }
+  return q;
+}
+
+// Normal from a tangent pair, or from the volume gradient (falls back to the tangents where the
+// gradient vanishes).
+template <class PointAt>
+Vec3 estimate_normal(NormalMode mode, PointAt&& point_at, std::int64_t r, std::int64_t c,
+                     const Volume& volume, const IVec3& voxel, const Vec3& u) {
+  if (mode == NormalMode::gradient) {
+    const Vec3 g = volume_gradient(volume, voxel);
+    if (dot(g, g) > 0) return facing_normal_from(g, u);
+  }
+  if (mode == NormalMode::zbuffer_central) {
+    auto central = [&](std::int64_t dr, std::int64_t dc) {
+      Vec3 a{}, b{};
+      if (point_at(r + dr, c + dc, a) && point_at(r - dr, c - dc, b)) return sub(a, b);
+      return tangent(point_at, r, c, dr, dc);
+    };
+    return facing_normal(central(1, 0), central(0, 1), u);
+  }
+  return facing_normal(tangent(point_at, r, c, 1, 0), tangent(point_at, r, c, 0, 1), u);
+}
+
+double elapsed_s(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame,
+                   const ImageEffects& effects, StageTimes* times) {
+  using Clock = std::chrono::steady_clock;
   const View& view = in.view;
   const Screen& screen = in.screen;
   ScreenImage& s = frame.screen;
   const Vec3 u = view.unit_direction();
+  StageTimes local;
   if (kernel.space == IndexSpace::rays) {
     const RayImage& img = frame.rays;
+    // Stage 1, on the ray grid: z-buffer points and (if asked) normals per hitting ray.
+    auto t0 = Clock::now();
     auto point_at = [&](std::int64_t r, std::int64_t c, Vec3& out) {
       if (r < 0 || r >= img.rows || c < 0 || c >= img.cols) return false;
       const std::size_t i = static_cast<std::size_t>(r * img.cols + c);
@@ -173,27 +251,78 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
       out = zbuffer_point(view, r + img.k1_min, c + img.k2_min, img.hit_x[i]);
       return true;
     };
+    std::vector<float> ray_normal;
+    if (effects.normals != NormalMode::none) {
+      ray_normal.assign(3 * img.depth.size(), 0.0f);
+      for (std::int64_t r = 0; r < img.rows; ++r) {
+        for (std::int64_t c = 0; c < img.cols; ++c) {
+          const std::size_t i = static_cast<std::size_t>(r * img.cols + c);
+          if (img.depth[i] < 0) continue;
+          const IVec3 voxel = view.denormalize(view.voxel_at(r + img.k1_min, c + img.k2_min, img.hit_x[i]));
+          const Vec3 n = estimate_normal(effects.normals, point_at, r, c, in.volume, voxel, u);
+          for (int a = 0; a < 3; ++a) ray_normal[3 * i + a] = static_cast<float>(n[a]);
+        }
+      }
+      local.normals_s = elapsed_s(t0);
+    }
+    // Stage 2: the geometric correction onto the screen.
+    t0 = Clock::now();
+    auto ray_depth = [&](std::size_t ri, std::int64_t k1, std::int64_t k2) {
+      const IVec3 voxel = view.denormalize(view.voxel_at(k1, k2, img.hit_x[ri]));
+      return view.continuous_depth({static_cast<double>(voxel[0]), static_cast<double>(voxel[1]),
+                                    static_cast<double>(voxel[2])});
+    };
     for (int y = 0; y < screen.height; ++y) {
       for (int x = 0; x < screen.width; ++x) {
         const Vec3 p = screen.pixel_center(x, y);
-        const auto [k1, k2] = nearest_ray(view, p);
-        const std::int64_t r = k1 - img.k1_min, c = k2 - img.k2_min;
-        Vec3 hitp{};
-        if (!point_at(r, c, hitp)) continue;
         const std::size_t i = s.at(x, y);
-        const std::size_t ri = static_cast<std::size_t>(r * img.cols + c);
-        const IVec3 voxel = view.denormalize(view.voxel_at(k1, k2, img.hit_x[ri]));
-        hitp = {static_cast<double>(voxel[0]), static_cast<double>(voxel[1]),
-                static_cast<double>(voxel[2])};
+        if (effects.warp == Warp::nearest) {
+          const auto [k1, k2] = nearest_ray(view, p);
+          const std::int64_t r = k1 - img.k1_min, c = k2 - img.k2_min;
+          if (r < 0 || r >= img.rows || c < 0 || c >= img.cols) continue;
+          const std::size_t ri = static_cast<std::size_t>(r * img.cols + c);
+          if (img.depth[ri] < 0) continue;
+          s.hit[i] = 1;
+          s.depth[i] = static_cast<float>(ray_depth(ri, k1, k2));
+          s.value[i] = img.value[ri];
+          if (!ray_normal.empty()) {
+            for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = ray_normal[3 * ri + a];
+          }
+          continue;
+        }
+        const auto [k1f, k2f] = ray_coordinates(view, p);
+        const double f1 = std::floor(k1f), f2 = std::floor(k2f);
+        const double w1 = k1f - f1, w2 = k2f - f2;
+        double wsum = 0, depth = 0, value = 0;
+        Vec3 n{0, 0, 0};
+        for (int d1 = 0; d1 < 2; ++d1) {
+          for (int d2 = 0; d2 < 2; ++d2) {
+            const auto k1 = static_cast<std::int64_t>(f1) + d1, k2 = static_cast<std::int64_t>(f2) + d2;
+            const std::int64_t r = k1 - img.k1_min, c = k2 - img.k2_min;
+            if (r < 0 || r >= img.rows || c < 0 || c >= img.cols) continue;
+            const std::size_t ri = static_cast<std::size_t>(r * img.cols + c);
+            if (img.depth[ri] < 0) continue;
+            const double wt = (d1 ? w1 : 1 - w1) * (d2 ? w2 : 1 - w2);
+            wsum += wt;
+            depth += wt * ray_depth(ri, k1, k2);
+            value += wt * img.value[ri];
+            if (!ray_normal.empty()) {
+              for (int a = 0; a < 3; ++a) n[a] += wt * ray_normal[3 * ri + a];
+            }
+          }
+        }
+        if (wsum < 0.5) continue;
         s.hit[i] = 1;
-        s.depth[i] = static_cast<float>(view.continuous_depth(hitp));
-        s.value[i] = img.value[ri];
-        const Vec3 n =
-            facing_normal(tangent(point_at, r, c, 1, 0), tangent(point_at, r, c, 0, 1), u);
-        for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = static_cast<float>(n[a]);
+        s.depth[i] = static_cast<float>(depth / wsum);
+        s.value[i] = static_cast<float>(value / wsum);
+        const double len = std::sqrt(dot(n, n));
+        const Vec3 nn = len > 0 ? Vec3{n[0] / len, n[1] / len, n[2] / len} : Vec3{-u[0], -u[1], -u[2]};
+        for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = static_cast<float>(nn[a]);
       }
     }
-  } else if (!kernel.computes_normals) {
+    local.warp_s = elapsed_s(t0);
+  } else if (!kernel.computes_normals && effects.normals != NormalMode::none) {
+    const auto t0 = Clock::now();
     auto point_at = [&](std::int64_t r, std::int64_t c, Vec3& out) {
       if (r < 0 || r >= s.height || c < 0 || c >= s.width) return false;
       const std::size_t i = s.at(static_cast<int>(c), static_cast<int>(r));
@@ -206,12 +335,26 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
       for (int x = 0; x < s.width; ++x) {
         const std::size_t i = s.at(x, y);
         if (!s.hit[i]) continue;
-        const Vec3 n = facing_normal(tangent(point_at, y, x, 0, 1), tangent(point_at, y, x, 1, 0), u);
+        Vec3 hitp{};
+        point_at(y, x, hitp);
+        // Pixel grid: rows are y, columns x; the tangent pair is (d/dx, d/dy).
+        auto swapped = [&](std::int64_t r, std::int64_t c, Vec3& out) { return point_at(c, r, out); };
+        const Vec3 n = estimate_normal(effects.normals, swapped, x, y, in.volume,
+                                       nearest_voxel(in.volume, hitp), u);
         for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = static_cast<float>(n[a]);
       }
     }
+    local.normals_s = elapsed_s(t0);
   }
-  shade_lambert(s, u);
+  // Stage 3: shading.
+  const auto t0 = Clock::now();
+  if (effects.shading == Shading::lambert) {
+    shade_lambert(s, u);
+  } else {
+    for (std::size_t i = 0; i < s.hit.size(); ++i) s.shade[i] = s.hit[i] ? 1.0f : 0.0f;
+  }
+  local.shade_s = elapsed_s(t0);
+  if (times != nullptr) *times = local;
 }
 
 std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volume& volume,
@@ -220,7 +363,7 @@ std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volum
 }
 
 Frame render_frame(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions& parallel,
-                   VisitCounts* visits) {
+                   VisitCounts* visits, const ImageEffects& effects, StageTimes* times) {
   std::shared_ptr<const void> prepared;
   KernelInput input = in;
   if (input.prepared == nullptr && kernel.prepare != nullptr) {
@@ -231,7 +374,7 @@ Frame render_frame(const KernelInfo& kernel, const KernelInput& in, const Parall
   prepare_frame(kernel, input.view, input.screen, frame);
   FrameBuffers buffers{&frame.rays, &frame.screen, visits};
   cast(kernel, input, parallel, buffers, frame.counters);
-  finish_screen(kernel, input, frame);
+  finish_screen(kernel, input, frame, effects, times);
   return frame;
 }
 

@@ -5,6 +5,7 @@
 #include <oneapi/tbb/global_control.h>
 #include <string>
 
+#include "harness/effects.hpp"
 #include "harness/frame.hpp"
 #include "harness/kernel.hpp"
 
@@ -52,7 +53,10 @@ void prepare_frame(const KernelInfo& kernel, const View& view, const Screen& scr
 /// of the discrete z-buffer (as 3D hit positions), then nearest-ray geometric correction onto the
 /// screen (§5); for pixel-space kernels normals from forward differences of the screen depth
 /// unless the kernel computed its own; then Lambert shading with a headlight.
-void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame);
+/// `effects` picks the normal estimate, the warp and the shading; `times` receives each stage's
+/// seconds.
+void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame,
+                   const ImageEffects& effects = {}, StageTimes* times = nullptr);
 
 /// Runs the kernel's preparation if it has one (null otherwise).
 std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volume& volume,
@@ -61,12 +65,17 @@ std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volum
 /// cast + finish_screen. If `in.prepared` is null and the kernel has a preparation, it is run
 /// first (untimed callers only; timed callers prepare once and pass it in). `visits` non-null selects the kernels' verification path.
 Frame render_frame(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions& parallel,
-                   VisitCounts* visits = nullptr);
+                   VisitCounts* visits = nullptr, const ImageEffects& effects = {},
+                   StageTimes* times = nullptr);
 
 /// The z-buffer point of ray (k1, k2): the point of the ray's real line (§5) at the depth of its
 /// hit voxel (normalized major coordinate hit_x), original frame. Forward differences of these
 /// points over the ray grid are forward differences of the discrete z-buffer.
 Vec3 zbuffer_point(const View& view, std::int64_t k1, std::int64_t k2, std::int64_t hit_x);
+
+/// Continuous ray coordinates (k1, k2) of a screen point (original frame): the real line through
+/// it along d meets the normalized plane x = 0 at (0, -k1, -k2) (§5).
+std::array<double, 2> ray_coordinates(const View& view, const Vec3& p);
 
 /// Nearest FR ray of a screen point given in the original frame (§5).
 std::array<std::int64_t, 2> nearest_ray(const View& view, const Vec3& p);
