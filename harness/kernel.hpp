@@ -68,6 +68,12 @@ struct Tile {
 };
 
 using KernelFn = void (*)(const KernelInput&, const Tile&, FrameBuffers&, Counters&);
+/// Optional, per-pixel kernels: replays one real ray (origin, direction, original frame) through
+/// the kernel's own per-ray code and records every step for the pixel verifier
+/// (harness/pixel_verify.hpp defines RayTrace). Never called on the timed path.
+struct RayTrace;
+using TraceFn = void (*)(const KernelInput&, const Vec3& origin, const Vec3& direction,
+                         RayTrace& trace);
 /// Optional per-volume (and per-view, per-parameter) preparation, run once before frames and
 /// timed apart. Returns an opaque object the harness passes back as KernelInput::prepared.
 using PrepareFn = std::shared_ptr<const void> (*)(const Volume&, const View&, const RenderParams&);
@@ -82,6 +88,10 @@ struct KernelInfo {
   bool computes_normals;    // fills ScreenImage::normal itself
   KernelFn run;
   PrepareFn prepare = nullptr;
+  TraceFn trace = nullptr;  // per-pixel kernels: step-by-step replay of one ray (pixel_verify)
+  /// False for kernels that visit every voxel whatever params.early_termination says
+  /// (full_scan): the FR verifier then holds them to the visit-all contract in both modes.
+  bool honours_early_termination = true;
 };
 
 /// The one table of kernels (kernels/registry.cpp).

@@ -1,5 +1,6 @@
 #include "harness/verify.hpp"
 
+#include <bit>
 #include <fmt/format.h>
 
 namespace drc {
@@ -32,6 +33,43 @@ RayImage reference_ray_image(const Volume& volume, const View& view, double thre
   return ref;
 }
 
+std::string compare_ray_images(const RayImage& expected, const RayImage& actual,
+                               const std::string& where) {
+  const std::string prefix = where.empty() ? std::string() : where + ": ";
+  if (expected.k1_min != actual.k1_min || expected.k2_min != actual.k2_min ||
+      expected.rows != actual.rows || expected.cols != actual.cols ||
+      actual.depth.size() != expected.depth.size() || actual.hit_x.size() != expected.depth.size() ||
+      actual.value.size() != expected.depth.size()) {
+    return fmt::format("{}ray rectangles differ: k1 from {} x {} rows, k2 from {} x {} cols "
+                       "expected; k1 from {} x {}, k2 from {} x {} found",
+                       prefix, expected.k1_min, expected.rows, expected.k2_min, expected.cols,
+                       actual.k1_min, actual.rows, actual.k2_min, actual.cols);
+  }
+  for (std::size_t i = 0; i < expected.depth.size(); ++i) {
+    if (expected.depth[i] != actual.depth[i] || expected.hit_x[i] != actual.hit_x[i] ||
+        std::bit_cast<std::uint32_t>(expected.value[i]) !=
+            std::bit_cast<std::uint32_t>(actual.value[i])) {
+      const auto k1 = expected.k1_min + static_cast<std::int64_t>(i) / expected.cols;
+      const auto k2 = expected.k2_min + static_cast<std::int64_t>(i) % expected.cols;
+      return fmt::format("{}ray ({},{}): depth {} hit_x {} value {} expected depth {} hit_x {} "
+                         "value {}",
+                         prefix, k1, k2, actual.depth[i], actual.hit_x[i], actual.value[i],
+                         expected.depth[i], expected.hit_x[i], expected.value[i]);
+    }
+  }
+  return {};
+}
+
+namespace {
+// Unknown names (tests, tools) are held to the mode they ran in.
+bool kernel_honours_early_termination(const std::string& name) {
+  for (const KernelInfo& k : kernel_table()) {
+    if (k.name == name) return k.honours_early_termination;
+  }
+  return true;
+}
+}  // namespace
+
 bool VisitReport::ok() const {
   if (!checked_fr) return true;
   return image_exact && (exactly_once || front_set_exact) && first_bad.empty();
@@ -46,6 +84,11 @@ VisitReport visit_histogram(const VisitCounts& visits) {
 VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams& params,
                       const RayImage& image, const VisitCounts& visits,
                       const std::string& kernel_name) {
+  if (params.early_termination && !kernel_honours_early_termination(kernel_name)) {
+    RenderParams visit_all = params;  // its contract in every mode: every voxel exactly once
+    visit_all.early_termination = false;
+    return verify_fr(volume, view, visit_all, image, visits, kernel_name);
+  }
   VisitReport r = visit_histogram(visits);
   r.checked_fr = true;
   const Dims& n = volume.dims();

@@ -28,7 +28,14 @@ struct VisitReport {
 /// Histogram only (per-pixel kernels: their holes and repeats are measured, not asserted).
 VisitReport visit_histogram(const VisitCounts& visits);
 
+/// Kernel-equality check of two ray images (kernels that share the FR rays: fr_ray, full_scan,
+/// ...): empty if they have the same rectangle and the same depth, hit_x and value bit for bit,
+/// else the first differing ray (k1, k2) with both entries, prefixed by `where`.
+std::string compare_ray_images(const RayImage& expected, const RayImage& actual,
+                               const std::string& where = {});
+
 /// Full FR check of a ray-space kernel's output.
+/// A kernel registered with honours_early_termination = false (full_scan) is held to visit-all.
 VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams& params,
                       const RayImage& image, const VisitCounts& visits,
                       const std::string& kernel_name);

@@ -5,6 +5,10 @@
 namespace drc {
 
 KernelInfo fr_ray_kernel();     // kernels/fr_ray.cpp
+KernelInfo full_scan_kernel();  // kernels/full_scan.cpp
+KernelInfo dda_kernel();        // kernels/dda.cpp (float)
+KernelInfo dda_f64_kernel();    // kernels/dda.cpp (double)
+KernelInfo raymarch_kernel();   // kernels/raymarch.cpp
 KernelInfo fr_slice_kernel();   // kernels/fr_slice.cpp
 
 }  // namespace drc

@@ -11,6 +11,10 @@ namespace drc {
 const std::vector<KernelInfo>& kernel_table() {
   static const std::vector<KernelInfo> table = {
       fr_ray_kernel(),
+      full_scan_kernel(),
+      dda_kernel(),
+      dda_f64_kernel(),
+      raymarch_kernel(),
       fr_slice_kernel(),
   };
   return table;

@@ -1,0 +1,228 @@
+// full_scan — the paper's "volume" baseline: scan every voxel, keep per ray the nearest hit.
+//
+// Computes: for a tile [r0, r1) x [c0, c1) of FR rays (k1, k2), every voxel whose ray lies in the
+//   tile, once: its ray (k1, k2) = (F1(x) - y, F2(x) - z) and, for voxels >= threshold, its naive
+//   depth floor((w x + a1 y + a2 z + c) / w) (fr-lines.md §2–3). Per ray it keeps the voxel of
+//   minimal depth (depth, major coordinate x, value). The tile's voxels are, in slice x, the rows
+//   y in [F1(x) - r1 + 1, F1(x) - r0] and columns z in [F2(x) - c1 + 1, F2(x) - c0] (clipped to
+//   the volume): a tile writes only its own rays, so tiles run in parallel without atomics.
+// Source: Salam-Nehlig-Andres 1999 s5 ("volume", a scan of the whole discrete data space);
+//   fr-lines.md §2–3 (the ray and depth of a voxel; depth strictly increases along a ray, so the
+//   minimal depth is the first hit front to back).
+// Guarantees: integer arithmetic only; every voxel is tested exactly once in every mode (early
+//   termination does not apply: total = n0 * n1 * n2); the ray image equals fr_ray's bit for bit
+//   and the ray counters (rectangle, crossing, hit) equal fr_ray's.
+// Memory order: the innermost loop runs along original axis 0 (x fastest in memory), so it reads
+//   a contiguous run of voxels (stride +1 or -1 where the axis is mirrored):
+//   - axis 0 is Y or Z (not the major axis): slices x outermost, the run is a band row in y (or
+//     z) of one slice; along it k1 (or k2) steps by -1 and the depth numerator by a1 (or a2);
+//   - axis 0 is the major axis M: rows (y, z) outermost, the run is the x interval where
+//     F1(x) - y and F2(x) - z stay in the tile; along it the depth grows by exactly 1 and the
+//     rays follow the incremental FR walk (remainders, no multiplication).
+// Cost: one load + one compare per voxel, a division per object voxel (its depth); O(1) set-up
+//   per slice row or run, O(1) per ray for the counters.
+#include "kernels/kernels.hpp"
+
+namespace drc {
+
+namespace {
+
+// The x interval where F(x) = floor((a x + c) / w) lies in [lo, hi] (a >= 0), clipped to
+// [0, X - 1]; empty when first > last.
+struct XRange {
+  std::int64_t first, last;
+};
+XRange x_band(std::int64_t a, std::int64_t c, std::int64_t w, std::int64_t lo, std::int64_t hi,
+              std::int64_t X) {
+  if (a == 0) {
+    const std::int64_t f = floor_div(c, w);
+    return (lo <= f && f <= hi) ? XRange{0, X - 1} : XRange{0, -1};
+  }
+  return {std::max<std::int64_t>(0, ceil_div(lo * w - c, a)),
+          std::min<std::int64_t>(X - 1, floor_div((hi + 1) * w - c - 1, a))};
+}
+
+template <class T, bool Verify>
+class TileScan {
+ public:
+  TileScan(const KernelInput& in, const Tile& tile, const T* voxels, FrameBuffers& out)
+      : view_(in.view), tile_(tile), voxels_(voxels), is_object_(in.params.threshold),
+        image_(*out.rays), visits_(out.visits) {
+    const Dims& n = view_.dims();
+    const std::int64_t stride[3] = {1, n[0], n[0] * n[1]};
+    const auto& ax = view_.axes();
+    const auto& sg = view_.signs();
+    for (int i = 0; i < 3; ++i) step_[i] = sg[ax[i]] * stride[ax[i]];
+    const IVec3 origin = view_.denormalize({0, 0, 0});
+    base_ = origin[0] + n[0] * (origin[1] + n[1] * origin[2]);
+    w_ = view_.w();
+    a_[1] = view_.a1();
+    a_[2] = view_.a2();
+    c_ = view_.c();
+    ext_[0] = view_.X();
+    ext_[1] = view_.Y();
+    ext_[2] = view_.Z();
+  }
+
+  // Scans the tile; returns the number of voxels tested.
+  std::uint64_t scan() {
+    const auto& ax = view_.axes();
+    if (ax[0] == 0) return scan_major_inner();
+    return scan_minor_inner(ax[1] == 0 ? 1 : 2);
+  }
+
+ private:
+  void record(std::size_t slot, std::int64_t depth, std::int64_t x, T v) {
+    const auto d = static_cast<std::int32_t>(depth);
+    if (image_.depth[slot] < 0 || d < image_.depth[slot]) {
+      image_.depth[slot] = d;
+      image_.hit_x[slot] = static_cast<std::int32_t>(x);
+      image_.value[slot] = static_cast<float>(v);
+    }
+  }
+
+  void visit(std::int64_t index) {
+    if constexpr (Verify) visits_->add(static_cast<std::size_t>(index));
+  }
+
+  // Original axis 0 is normalized axis j (1 = y, 2 = z); o is the other minor axis.
+  std::uint64_t scan_minor_inner(int j) {
+    const int o = 3 - j;
+    // Tile band of each minor axis: k1 in [r0, r1), k2 in [c0, c1).
+    const std::int64_t band_lo[3] = {0, tile_.r0, tile_.c0};
+    const std::int64_t band_hi[3] = {0, tile_.r1 - 1, tile_.c1 - 1};
+    // Slot of ray (k1, k2) is (k1 - k1_min) * cols + (k2 - k2_min); k_j steps by -1 per q_j.
+    const std::int64_t slot_per[3] = {0, image_.cols, 1};
+    const std::int64_t sj = step_[j], so = step_[o], sx = step_[0];
+    const std::int64_t aj = a_[j], ao = a_[o];
+    std::uint64_t tested = 0;
+    for (std::int64_t x = 0; x < ext_[0]; ++x) {
+      const std::int64_t f[3] = {0, view_.F1(x), view_.F2(x)};
+      const std::int64_t j_first = std::max<std::int64_t>(0, f[j] - band_hi[j]);
+      const std::int64_t j_last = std::min<std::int64_t>(ext_[j] - 1, f[j] - band_lo[j]);
+      const std::int64_t o_first = std::max<std::int64_t>(0, f[o] - band_hi[o]);
+      const std::int64_t o_last = std::min<std::int64_t>(ext_[o] - 1, f[o] - band_lo[o]);
+      if (j_first > j_last || o_first > o_last) continue;
+      const std::int64_t run = j_last - j_first + 1;
+      for (std::int64_t qo = o_first; qo <= o_last; ++qo) {
+        tested += static_cast<std::uint64_t>(run);
+        std::int64_t k[3] = {0, 0, 0};
+        k[o] = f[o] - qo;
+        k[j] = f[j] - j_first;
+        std::int64_t slot = (k[1] - image_.k1_min) * image_.cols + (k[2] - image_.k2_min);
+        std::int64_t index = base_ + x * sx + qo * so + j_first * sj;
+        // Depth numerator w x + a1 y + a2 z + c, all terms >= 0 in the normalized frame.
+        std::int64_t numerator = w_ * x + ao * qo + aj * j_first + c_;
+        for (std::int64_t qj = j_first; qj <= j_last; ++qj) {
+          visit(index);
+          const T v = voxels_[index];
+          if (is_object_(v)) record(static_cast<std::size_t>(slot), numerator / w_, x, v);
+          index += sj;
+          slot -= slot_per[j];
+          numerator += aj;
+        }
+      }
+    }
+    return tested;
+  }
+
+  // Original axis 0 is the major axis: runs along x for fixed (y, z).
+  std::uint64_t scan_major_inner() {
+    const std::int64_t a1 = a_[1], a2 = a_[2];
+    const std::int64_t X = ext_[0];
+    const std::int64_t sx = step_[0], sy = step_[1], sz = step_[2];
+    std::uint64_t tested = 0;
+    const std::int64_t y_first = std::max<std::int64_t>(0, view_.F1(0) - (tile_.r1 - 1));
+    const std::int64_t y_last = std::min<std::int64_t>(ext_[1] - 1, view_.F1(X - 1) - tile_.r0);
+    for (std::int64_t y = y_first; y <= y_last; ++y) {
+      const XRange ry = x_band(a1, c_, w_, y + tile_.r0, y + tile_.r1 - 1, X);
+      if (ry.first > ry.last) continue;
+      const std::int64_t z_first = std::max<std::int64_t>(0, view_.F2(ry.first) - (tile_.c1 - 1));
+      const std::int64_t z_last = std::min<std::int64_t>(ext_[2] - 1, view_.F2(ry.last) - tile_.c0);
+      for (std::int64_t z = z_first; z <= z_last; ++z) {
+        const XRange rz = x_band(a2, c_, w_, z + tile_.c0, z + tile_.c1 - 1, X);
+        const std::int64_t x0 = std::max(ry.first, rz.first), x1 = std::min(ry.last, rz.last);
+        if (x0 > x1) continue;
+        tested += static_cast<std::uint64_t>(x1 - x0 + 1);
+        // The FR walk of §2 along x with y, z fixed: the ray index moves instead of the voxel.
+        std::int64_t r1 = floor_mod(a1 * x0 + c_, w_), r2 = floor_mod(a2 * x0 + c_, w_);
+        const std::int64_t k1 = view_.F1(x0) - y, k2 = view_.F2(x0) - z;
+        std::int64_t slot = (k1 - image_.k1_min) * image_.cols + (k2 - image_.k2_min);
+        std::int64_t index = base_ + x0 * sx + y * sy + z * sz;
+        const std::int64_t depth_offset = (a1 * y + a2 * z + c_) / w_;
+        for (std::int64_t x = x0; x <= x1; ++x) {
+          visit(index);
+          const T v = voxels_[index];
+          if (is_object_(v)) record(static_cast<std::size_t>(slot), x + depth_offset, x, v);
+          index += sx;
+          r1 += a1;
+          if (r1 >= w_) {
+            r1 -= w_;
+            slot += image_.cols;
+          }
+          r2 += a2;
+          if (r2 >= w_) {
+            r2 -= w_;
+            slot += 1;
+          }
+        }
+      }
+    }
+    return tested;
+  }
+
+  const View& view_;
+  const Tile& tile_;
+  const T* voxels_;
+  const ThresholdTest<T> is_object_;
+  RayImage& image_;
+  VisitCounts* visits_;
+  std::int64_t step_[3];  // index step for +1 along normalized x, y, z
+  std::int64_t base_;     // index of normalized voxel (0, 0, 0)
+  std::int64_t w_, a_[3] = {0, 0, 0}, c_;
+  std::int64_t ext_[3];
+};
+
+template <class T, bool Verify>
+void scan_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBuffers& out,
+               Counters& counters) {
+  TileScan<T, Verify> scan(in, tile, voxels, out);
+  counters.visits_total += scan.scan();
+  // Ray counters as fr_ray keeps them: the O(1) span of each ray, and the hits the scan left.
+  const RayImage& image = *out.rays;
+  for (std::int64_t k1 = tile.r0; k1 < tile.r1; ++k1) {
+    for (std::int64_t k2 = tile.c0; k2 < tile.c1; ++k2) {
+      ++counters.rays_rectangle;
+      counters.rays_crossing += in.view.ray_span(k1, k2).empty() ? 0 : 1;
+      counters.rays_hit += image.hit(image.at(k1, k2)) ? 1 : 0;
+    }
+  }
+}
+
+void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& counters) {
+  with_voxels(in.volume, [&](const auto* voxels) {
+    using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+    if (out.visits != nullptr) {
+      scan_tile<T, true>(in, tile, voxels, out, counters);
+    } else {
+      scan_tile<T, false>(in, tile, voxels, out, counters);
+    }
+  });
+}
+
+}  // namespace
+
+KernelInfo full_scan_kernel() {
+  KernelInfo k{"full_scan",
+               "scans every voxel once, keeps per FR ray the minimal naive depth",
+               "Salam-Nehlig-Andres 1999 s5 ('volume'); fr-lines.md s2-3",
+               /*integer_only=*/true,
+               /*exactly_once=*/true,
+               IndexSpace::rays,
+               /*computes_normals=*/false,
+               &run};
+  k.honours_early_termination = false;  // it always scans everything
+  return k;
+}
+
+}  // namespace drc
