@@ -6,6 +6,7 @@
 
 #include "harness/fr_walk.hpp"
 #include "harness/image_io.hpp"
+#include "harness/pixel_verify.hpp"
 #include "harness/record.hpp"
 #include "harness/render.hpp"
 #include "harness/verify.hpp"
@@ -128,6 +129,14 @@ void run(RenderCommand& c) {
     if (!report.ok()) {
       failed = true;
       std::fprintf(stderr, "drc: verification failed: %s\n", report.first_bad.c_str());
+    }
+    if (kernel.space == IndexSpace::pixels) {  // the timed trial's screen, replayed ray by ray
+      const PixelReport pixels = verify_pixels(kernel, in, frame.screen);
+      rec["visits"]["pixel_invariants"] = pixel_report_json(pixels);
+      if (!pixels.ok()) {
+        failed = true;
+        std::fprintf(stderr, "drc: verification failed: %s\n", pixels.first_bad.c_str());
+      }
     }
   }
 
