@@ -14,3 +14,7 @@ add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_errors
 add_test(NAME cli_raw_volume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_raw_volume.sh $<TARGET_FILE:drc>)
 add_test(NAME cli_print_ray COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_print_ray.sh $<TARGET_FILE:drc>)
 set_tests_properties(cli_raw_volume cli_print_ray PROPERTIES SKIP_RETURN_CODE 77)
+
+# Loader tests run the drc binary for the end-to-end bad-input checks.
+add_dependencies(drc_tests drc)
+target_compile_definitions(drc_tests PRIVATE DRC_CLI_PATH="$<TARGET_FILE:drc>")

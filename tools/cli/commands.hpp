@@ -7,6 +7,8 @@ void add_list(CLI::App& app);
 void add_render(CLI::App& app);
 void add_verify(CLI::App& app);
 void add_montage(CLI::App& app);
+void add_datasets(CLI::App& app);
+void add_convert(CLI::App& app);
 void add_run(CLI::App& app, int argc, char** argv);  // run and table
 
 /// Exit status set by the subcommand that ran (0 unless it found a failure).

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   drc::cli::add_render(app);
   drc::cli::add_verify(app);
   drc::cli::add_montage(app);
+  drc::cli::add_datasets(app);
+  drc::cli::add_convert(app);
   drc::cli::add_run(app, argc, argv);
   try {
     app.parse(argc, argv);

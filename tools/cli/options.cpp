@@ -1,6 +1,7 @@
 #include "tools/cli/options.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fmt/format.h>
 #include <sstream>
 #include <stdexcept>
@@ -18,6 +19,14 @@ void RenderOptions::add_volume(CLI::App* cmd) {
   cmd->add_option("--dtype", dtype, "Raw voxel type: uint8, uint16, float32");
   cmd->add_option("--seed", seed, "Seed of random scenes")->capture_default_str();
   cmd->add_option("--max-memory", max_memory_gib, "Refuse volumes larger than this many GiB")
+      ->capture_default_str();
+  cmd->add_option("--format", format,
+                  "Volume file format: raw, nrrd, nifti, pdb, xyz (default: from the extension, "
+                  "else the content)");
+  cmd->add_option("--param", volume_params,
+                  "NAME=VALUE parameter of a generator or molecule loader, repeatable (drc datasets)");
+  cmd->add_option("--resample", resample, "Resample the volume to N or X,Y,Z");
+  cmd->add_option("--filter", filter, "Resampling filter: nearest, trilinear, box")
       ->capture_default_str();
 }
 
@@ -57,6 +66,11 @@ VolumeSource RenderOptions::volume_source() const {
   if (!(max_memory_gib > 0)) throw std::invalid_argument("--max-memory must be positive");
   src.max_bytes = static_cast<std::uint64_t>(max_memory_gib * 1073741824.0);
   if (!scene.empty() && dims.empty()) throw std::invalid_argument("--scene needs --dims");
+  src.format = format;
+  for (const auto& p : volume_params) parse_param(p, src.params);
+  if (!resample.empty()) src.resample = parse_dims(resample);
+  src.filter = parse_filter(filter);
+  src.on_note = [](const std::string& note) { std::fprintf(stderr, "drc: note: %s\n", note.c_str()); };
   return src;
 }
 

@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "harness/render.hpp"
 #include "harness/volume_source.hpp"
@@ -22,6 +23,8 @@ struct RenderOptions {
   double step = 0.5;
   bool no_refine = false;
   double max_memory_gib = 16;
+  std::string format, resample, filter = "trilinear";
+  std::vector<std::string> volume_params;  // --param NAME=VALUE
 
   void add_volume(CLI::App* cmd);
   void add_view(CLI::App* cmd, bool direction);
