@@ -3,7 +3,8 @@
 set -euo pipefail
 PKGS=(g++ cmake make pkg-config libtbb-dev libbenchmark-dev nlohmann-json3-dev libfmt-dev
       libgtest-dev libgmock-dev libcli11-dev libpng-dev zlib1g-dev libgmp-dev
-      python3-matplotlib python3-numpy)
+      python3-matplotlib python3-numpy
+      clang teem-apps nifti-bin openbabel python3-nibabel)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

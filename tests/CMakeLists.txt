@@ -18,3 +18,12 @@ set_tests_properties(cli_raw_volume cli_print_ray PROPERTIES SKIP_RETURN_CODE 77
 # Loader tests run the drc binary for the end-to-end bad-input checks.
 add_dependencies(drc_tests drc)
 target_compile_definitions(drc_tests PRIVATE DRC_CLI_PATH="$<TARGET_FILE:drc>")
+
+# The fuzz targets, built with clang++ into their own dir and run about a minute in all
+# (label fuzz; skipped without clang++; not in the sanitizer build, which they already are).
+find_program(DRC_CLANGXX clang++)
+if(DRC_CLANGXX AND NOT DRC_SANITIZE)
+  add_test(NAME fuzz_loaders COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.sh 12)
+  set_tests_properties(fuzz_loaders PROPERTIES LABELS fuzz TIMEOUT 1200 SKIP_RETURN_CODE 77
+                       ENVIRONMENT DRC_FUZZ_BUILD=${CMAKE_BINARY_DIR}/fuzz)
+endif()
