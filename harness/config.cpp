@@ -3,8 +3,10 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
+#include <optional>
 #include <set>
 
+#include "harness/generators.hpp"
 #include "harness/kernel.hpp"
 #include "harness/scene.hpp"
 
@@ -22,6 +24,7 @@ class Node {
   }
   bool has(const std::string& key) const { return j_.contains(key); }
   const json& at(const std::string& key) {
+    if (!j_.contains(key)) throw ConfigError(path(key), "required");
     used_.insert(key);
     return j_.at(key);
   }
@@ -150,6 +153,7 @@ std::vector<ViewSpec> read_views(const json& v, const std::string& path) {
 SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t default_seed) {
   SceneSetup s;
   s.source.seed = default_seed;
+  std::optional<Dims> n_resample;
   if (v.is_string()) {
     s.source.scene = v.get<std::string>();
   } else {
@@ -173,33 +177,68 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
       }
     }
     if (n.has("label")) s.label = get_string(n.at("label"), n.path("label"));
+    if (n.has("format")) s.source.format = get_string(n.at("format"), n.path("format"));
+    if (n.has("resample")) n_resample = read_dims(n.at("resample"), n.path("resample"));
+    if (n.has("filter")) {
+      const std::string f = get_string(n.at("filter"), n.path("filter"));
+      try {
+        s.source.filter = parse_filter(f);
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(n.path("filter"), e.what());
+      }
+    }
+    if (n.has("params")) {
+      Node params(n.at("params"), n.path("params"));
+      const json& obj = n.at("params");
+      for (auto it = obj.begin(); it != obj.end(); ++it) {
+        const json& v = params.at(it.key());
+        const std::string p = params.path(it.key());
+        if (v.is_string()) {
+          s.source.params[it.key()] = v.get<std::string>();
+        } else if (v.is_number_integer()) {
+          s.source.params[it.key()] = std::to_string(v.get<std::int64_t>());
+        } else if (v.is_number()) {
+          s.source.params[it.key()] = fmt::format("{}", get_number(v, p));
+        } else if (v.is_boolean()) {
+          s.source.params[it.key()] = v.get<bool>() ? "true" : "false";
+        } else {
+          throw ConfigError(p, "a parameter is a number, string or boolean");
+        }
+      }
+      params.finish();
+    }
     n.finish();
     if (s.source.scene.empty() == s.source.file.empty()) {
       throw ConfigError(path, "a scene has exactly one of \"name\" (built-in) or \"file\" (raw volume)");
     }
     if (!s.source.file.empty()) {
       s.has_fixed_dims = true;
-      if (s.source.dims[0] == 0) {
+      const bool raw = s.source.format == "raw" ||
+                       (s.source.format.empty() && s.source.file.size() > 4 &&
+                        s.source.file.substr(s.source.file.size() - 4) == ".raw");
+      if (s.source.dims[0] == 0 && raw) {
         const RawSpec spec = parse_raw_name(s.source.file);
         if (!spec.found) throw ConfigError(path, "a raw file needs \"dims\" or an Open SciVis name");
         s.source.dims = spec.dims;
       }
     }
+    if (n_resample) s.source.resample = *n_resample;
   }
   if (!s.source.scene.empty()) {
-    bool known = false;
+    bool known = find_generator(s.source.scene) != nullptr;
     for (const auto& info : scene_table()) known = known || s.source.scene == info.name;
     if (!known) {
-      try {
-        make_scene(s.source.scene, {1, 1, 1}, 0);
-      } catch (const std::invalid_argument& e) {
-        throw ConfigError(path, e.what());
-      }
+      std::string names;
+      for (const auto& info : scene_table()) names += (names.empty() ? "" : ", ") + std::string(info.name);
+      for (const auto& info : generator_table()) names += ", " + std::string(info.name);
+      throw ConfigError(path, fmt::format("unknown scene '{}': known scenes are {}", s.source.scene, names));
     }
   }
   if (s.label.empty()) s.label = s.source.scene.empty() ? s.source.file : s.source.scene;
   return s;
 }
+
+bool kernel_is_rays(const std::string& name) { return find_kernel(name).space == IndexSpace::rays; }
 
 }  // namespace
 
@@ -215,9 +254,10 @@ std::string config_defaults() {
 /images                  string               folder for per-case shaded PNGs; default none
 /setup/seed              integer >= 0, 1      seed of random scenes without their own
 /setup/scenes            list, required       each "name" or {"name"|"file", "seed", "dims",
-                                              "dtype", "label"}: built-in scenes (drc list) or
-                                              raw files (dims and dtype from the Open SciVis
-                                              name when absent)
+                                              "dtype", "format", "params", "label"}: built-in
+                                              scenes and generators (drc datasets) or
+                                              volume files (raw dims and dtype from the Open
+                                              SciVis name when absent)
 /sweep/kernels           list, required       kernel names (drc list)
 /sweep/dims              N | [N..] | [[X,Y,Z]..]  volume sizes of built-in scenes; required
                                               unless every scene is a file
@@ -231,6 +271,13 @@ std::string config_defaults() {
 /sweep/threshold         num | list, 1        voxel is object iff value >= threshold
 /sweep/step              num | list, 0.5      raymarch step h (voxel units)
 /sweep/refine            bool | list, true    raymarch bisection of the iso-crossing
+/sweep/size              int | list, 0        screen width = height; 0 = the volume diagonal
+/sweep/normals           str | list, forward  forward | central (z-buffer), gradient, none
+/sweep/warp              str | list, nearest  nearest | bilinear (ray-space kernels)
+/sweep/shading           str | list, lambert  lambert | none
+/sweep/supersample       int | list, 1        s x s rays per pixel (per-pixel kernels)
+/accuracy                bool, false          metrics against the analytic truth (built-in
+                                              sphere scenes, molecules, marschner_lobb)
 /timing/repetitions      int >= 1, 5          Google Benchmark repetitions (timed samples)
 /timing/iterations       int >= 1, 1          fixed frames per repetition; the first frame of a
                                               case (recorded as first_frame_s) is the warm-up
@@ -253,6 +300,7 @@ Config parse_config(const json& j) {
                                   : "results/" + cfg.experiment + ".json";
   if (root.has("images")) cfg.images_dir = get_string(root.at("images"), "/images");
   if (root.has("verify")) cfg.verify = get_bool(root.at("verify"), "/verify");
+  if (root.has("accuracy")) cfg.accuracy = get_bool(root.at("accuracy"), "/accuracy");
   if (root.has("verify_max_voxels")) {
     const auto v = get_int(root.at("verify_max_voxels"), "/verify_max_voxels");
     if (v < 0) throw ConfigError("/verify_max_voxels", "must be >= 0");
@@ -349,6 +397,22 @@ Config parse_config(const json& j) {
     });
   };
   const auto threads = ints("threads", 0, 0, 4096);
+  const auto sizes = ints("size", 0, 0, 1 << 14);
+  const auto supersamples = ints("supersample", 1, 1, 8);
+  auto names = [&](const char* key, const char* def, auto&& parse) {
+    using T = decltype(parse(std::string()));
+    if (!sw.has(key)) return std::vector<T>{parse(std::string(def))};
+    return axis<T>(sw.at(key), sw.path(key), [&](const json& v, const std::string& p) {
+      try {
+        return parse(get_string(v, p));
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(p, e.what());
+      }
+    });
+  };
+  const auto normal_modes = names("normals", "forward", parse_normal_mode);
+  const auto warps = names("warp", "nearest", parse_warp);
+  const auto shadings = names("shading", "lambert", parse_shading);
   const auto grains = ints("grain", 16, 1, std::int64_t{1} << 30);
   const auto precisions = ints("precision", kDefaultPrecision, 1, std::int64_t{1} << 40);
   const auto earlies = bools("early_termination", true);
@@ -387,7 +451,21 @@ Config parse_config(const json& j) {
                       const bool marches = kernel == "raymarch";
                       for (double step : marches ? steps : std::vector<double>{steps.front()}) {
                         for (bool refine : marches ? refines : std::vector<bool>{refines.front()}) {
+                         for (auto size : sizes) {
+                         for (NormalMode nm : normal_modes) {
+                         for (Warp wp : kernel_is_rays(kernel) ? warps : std::vector<Warp>{warps.front()}) {
+                         for (Shading sh : shadings) {
+                         for (auto ss : kernel_is_rays(kernel) ? std::vector<std::int64_t>{1} : supersamples) {
+                          ImageEffects fx{nm, wp, sh};
+                          try {
+                            check_effects(fx);
+                          } catch (const std::invalid_argument& e) {
+                            throw ConfigError("/sweep/shading", e.what());
+                          }
                           Case c;
+                          c.effects = fx;
+                          c.size = static_cast<int>(size);
+                          c.supersample = static_cast<int>(ss);
                           c.scene = si;
                           c.dims = dims;
                           c.kernel = kernel;
@@ -406,12 +484,22 @@ Config parse_config(const json& j) {
                                              partitioner_name(part), early ? "first_hit" : "visit_all",
                                              thr);
                           if (marches) c.id += fmt::format("|h{}|{}", step, refine ? "refine" : "norefine");
-                          try {
+                          if (size != 0) c.id += fmt::format("|px{}", size);
+                          if (nm != NormalMode::zbuffer_forward) c.id += fmt::format("|n{}", normal_mode_name(nm));
+                          if (wp != Warp::nearest) c.id += fmt::format("|w{}", warp_name(wp));
+                          if (sh != Shading::lambert) c.id += fmt::format("|s{}", shading_name(sh));
+                          if (ss != 1) c.id += fmt::format("|ss{}", ss);
+                          if (dims[0] > 0) try {
                             (void)View(dims, c.direction());
                           } catch (const std::invalid_argument& e) {
                             throw ConfigError("/sweep/views", fmt::format("{}: {}", view.label, e.what()));
                           }
                           cfg.cases.push_back(std::move(c));
+                         }
+                         }
+                         }
+                         }
+                         }
                         }
                       }
                     }

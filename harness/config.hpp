@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "harness/effects.hpp"
 #include "harness/render.hpp"
 #include "harness/views.hpp"
 #include "harness/volume_source.hpp"
@@ -57,6 +58,9 @@ struct Case {
   std::int64_t grain = 16;
   Partitioner partitioner = Partitioner::automatic;
   RenderParams params;
+  ImageEffects effects;
+  int size = 0;           // screen width = height in pixels; 0: one pixel per voxel of the diagonal
+  int supersample = 1;    // per-pixel kernels: s x s rays per pixel, box-filtered
   std::string id;         // stable key: resume skips cases whose id is in the results file
   IVec3 direction() const;  // the integer direction actually used
 };
@@ -69,6 +73,7 @@ struct Config {
   std::vector<Case> cases;
   TimingSpec timing;
   bool verify = true;      // run the shared verifier after each timed trial (untimed)
+  bool accuracy = false;   // compare each frame with the analytic truth (harness/ground_truth.hpp)
   std::uint64_t verify_max_voxels = std::uint64_t{1} << 25;  // skip verification above this
   nlohmann::json source;   // the config as read, recorded in the results file
 };

@@ -145,6 +145,7 @@ ScreenImage ground_truth_field(const std::function<double(const Vec3&)>& f, doub
       // The box of voxel centres [0, n-1]: slab entry and exit.
       double t0 = 0, t1 = kInf;
       bool inside = true;
+      int entry_axis = -1;
       for (int a = 0; a < 3; ++a) {
         const double lo = 0.0, hi = static_cast<double>(n[a] - 1);
         if (u[a] == 0.0) {
@@ -153,7 +154,10 @@ ScreenImage ground_truth_field(const std::function<double(const Vec3&)>& f, doub
         }
         double ta = (lo - o[a]) / u[a], tb = (hi - o[a]) / u[a];
         if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta);
+        if (ta > t0) {
+          t0 = ta;
+          entry_axis = a;
+        }
         t1 = std::min(t1, tb);
       }
       if (!inside || t0 > t1) continue;
@@ -190,6 +194,11 @@ ScreenImage ground_truth_field(const std::function<double(const Vec3&)>& f, doub
         g[a] = (f(pa) - f(pb)) / (2 * e);
       }
       Vec3 nrm = unit(scale(g, -1.0));  // the field grows into the object: outward is -grad
+      if (hit_t == t0 && entry_axis >= 0) {
+        // Already inside at the box entry: the visible surface is the box face (a clipping plane).
+        nrm = {0, 0, 0};
+        nrm[entry_axis] = u[entry_axis] > 0 ? -1.0 : 1.0;
+      }
       if (dot(nrm, u) > 0) nrm = scale(nrm, -1.0);
       const std::size_t i = s.at(x, y);
       s.hit[i] = 1;

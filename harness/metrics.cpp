@@ -15,7 +15,8 @@ AccuracyMetrics compare_to_truth(const ScreenImage& img, const ScreenImage& trut
   m.pixels = n;
   std::uint64_t silhouette = 0;
   double depth_sq = 0, shade_sq = 0;
-  std::vector<double> angles;
+  std::vector<double> angles, abs_err;
+  double bias = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double ds = (img.hit[i] ? img.shade[i] : 0.0) - (truth.hit[i] ? truth.shade[i] : 0.0);
     shade_sq += ds * ds;
@@ -27,6 +28,8 @@ AccuracyMetrics compare_to_truth(const ScreenImage& img, const ScreenImage& trut
     ++m.both_hit;
     const double dd = static_cast<double>(img.depth[i]) - static_cast<double>(truth.depth[i]);
     depth_sq += dd * dd;
+    bias += dd;
+    abs_err.push_back(std::fabs(dd));
     m.depth_max_abs = std::max(m.depth_max_abs, std::fabs(dd));
     double c = 0;
     for (int a = 0; a < 3; ++a) c += static_cast<double>(img.normal[3 * i + a]) * truth.normal[3 * i + a];
@@ -35,6 +38,9 @@ AccuracyMetrics compare_to_truth(const ScreenImage& img, const ScreenImage& trut
   m.silhouette_pct = n ? 100.0 * static_cast<double>(silhouette) / static_cast<double>(n) : 0.0;
   if (m.both_hit) {
     m.depth_rmse = std::sqrt(depth_sq / static_cast<double>(m.both_hit));
+    m.depth_bias = bias / static_cast<double>(m.both_hit);
+    std::nth_element(abs_err.begin(), abs_err.begin() + abs_err.size() / 2, abs_err.end());
+    m.depth_median_abs = abs_err[abs_err.size() / 2];
     double sum = 0;
     for (double a : angles) sum += a;
     m.normal_mean_deg = sum / static_cast<double>(angles.size());
@@ -48,7 +54,8 @@ AccuracyMetrics compare_to_truth(const ScreenImage& img, const ScreenImage& trut
 
 nlohmann::json metrics_json(const AccuracyMetrics& m) {
   return {{"silhouette_pct", m.silhouette_pct}, {"depth_rmse", m.depth_rmse},
-          {"depth_max_abs", m.depth_max_abs},   {"normal_mean_deg", m.normal_mean_deg},
+          {"depth_max_abs", m.depth_max_abs},   {"depth_median_abs", m.depth_median_abs},
+          {"depth_bias", m.depth_bias},   {"normal_mean_deg", m.normal_mean_deg},
           {"normal_p95_deg", m.normal_p95_deg}, {"psnr_db", m.psnr_db},
           {"both_hit", m.both_hit},             {"pixels", m.pixels}};
 }

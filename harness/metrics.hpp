@@ -1,7 +1,9 @@
 // Accuracy of a rendered screen against the truth on the same screen (harness/ground_truth.hpp).
 // Definitions (also in the README):
 // - silhouette_pct: percentage of pixels whose hit/miss differs from the truth;
-// - depth_rmse, depth_max_abs: over pixels both hit, in voxel units, of continuous depth;
+// - depth_rmse, depth_max_abs, depth_median_abs: over pixels both hit, in voxel units, of
+//   continuous depth (the median is robust to pixels where kernel and truth hit different parts);
+// - depth_bias: mean signed error (kernel - truth) over pixels both hit;
 // - normal_mean_deg, normal_p95_deg: angle between rendered and true normals over pixels both hit;
 // - psnr_db: of the floating-point shaded image (misses = 0), peak 1: 10 log10(1 / MSE) over all
 //   pixels; +inf is reported as 999 when the images are identical.
@@ -14,7 +16,7 @@ namespace drc {
 
 struct AccuracyMetrics {
   double silhouette_pct = 0;
-  double depth_rmse = 0, depth_max_abs = 0;
+  double depth_rmse = 0, depth_max_abs = 0, depth_median_abs = 0, depth_bias = 0;
   double normal_mean_deg = 0, normal_p95_deg = 0;
   double psnr_db = 0;
   std::uint64_t both_hit = 0, pixels = 0;

@@ -3,6 +3,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
@@ -11,7 +12,10 @@
 #include <memory>
 #include <optional>
 
+#include "harness/generators.hpp"
+#include "harness/ground_truth.hpp"
 #include "harness/image_io.hpp"
+#include "harness/metrics.hpp"
 #include "harness/record.hpp"
 #include "harness/verify.hpp"
 
@@ -86,7 +90,67 @@ std::string safe_file_name(const std::string& id) {
   return s;
 }
 
+// The analytic truth on the base screen: closed-form hits for scenes with primitives, the
+// analytic Marschner-Lobb field for that generator; nothing for other volumes. Cached: the same
+// (scene, dims, view, screen) recurs across kernels.
+std::optional<ScreenImage> truth_for(const SceneSetup& setup, const LoadedVolume& loaded,
+                                     const View& view, const Screen& screen, double threshold) {
+  static std::map<std::string, ScreenImage> cache;
+  const IVec3& d = view.direction();
+  const Dims& n = view.dims();
+  const std::string key = fmt::format("{}|{}|{}x{}x{}|{},{},{}|{}|{}", setup.label, setup.source.seed,
+                                      n[0], n[1], n[2], d[0], d[1], d[2], screen.width, threshold);
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
+  std::optional<ScreenImage> truth;
+  if (loaded.scene) {
+    truth = ground_truth(*loaded.scene, view, screen);
+  } else if (setup.source.scene == "marschner_lobb" && setup.source.params.empty()) {
+    auto f = [&](const Vec3& p) {
+      const Vec3 q = marschner_lobb_coords(n, p);
+      return marschner_lobb(q[0], q[1], q[2]);
+    };
+    truth = ground_truth_field(f, threshold, view, screen, 0.05);
+  }
+  if (truth) {
+    if (cache.size() > 64) cache.clear();
+    cache[key] = *truth;
+  }
+  return truth;
+}
+
 }  // namespace
+
+ScreenImage box_downsample(const ScreenImage& fine, int s) {
+  ScreenImage out;
+  out.reset(fine.width / s, fine.height / s);
+  for (int y = 0; y < out.height; ++y) {
+    for (int x = 0; x < out.width; ++x) {
+      int hits = 0;
+      double depth = 0, value = 0, shade = 0;
+      Vec3 n{0, 0, 0};
+      for (int dy = 0; dy < s; ++dy) {
+        for (int dx = 0; dx < s; ++dx) {
+          const std::size_t i = fine.at(x * s + dx, y * s + dy);
+          shade += fine.shade[i];
+          if (!fine.hit[i]) continue;
+          ++hits;
+          depth += fine.depth[i];
+          value += fine.value[i];
+          for (int a = 0; a < 3; ++a) n[a] += fine.normal[3 * i + a];
+        }
+      }
+      const std::size_t o = out.at(x, y);
+      out.shade[o] = static_cast<float>(shade / (s * s));
+      if (2 * hits < s * s) continue;
+      out.hit[o] = 1;
+      out.depth[o] = static_cast<float>(depth / hits);
+      out.value[o] = static_cast<float>(value / hits);
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      for (int a = 0; a < 3; ++a) out.normal[3 * o + a] = len > 0 ? static_cast<float>(n[a] / len) : 0.0f;
+    }
+  }
+  return out;
+}
 
 json results_context(const std::string& command_line) {
   json ctx = machine_context();
@@ -173,7 +237,8 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     const KernelInfo& kernel = find_kernel(c.kernel);
     const IVec3 dir = c.direction();
     const View view(volume.dims(), dir);
-    const Screen screen = make_screen(view);
+    const Screen base_screen = make_screen(view, c.size);
+    const Screen screen = c.supersample > 1 ? make_screen(view, base_screen.width * c.supersample) : base_screen;
     const ThreadLimit limit(c.threads);
     ParallelOptions parallel;
     parallel.grain = c.grain;
@@ -184,18 +249,26 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     const double prepare_s = seconds_since(t0);
     const KernelInput in{volume, view, screen, c.params, prepared.get()};
 
+    // One frame: cast, the chosen image stages, and the box filter of supersampled pixels.
+    Frame frame;
+    ScreenImage shown;
+    StageTimes stages;
+    auto one_frame = [&]() {
+      prepare_frame(kernel, view, screen, frame);
+      FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
+      cast(kernel, in, parallel, buffers, frame.counters);
+      finish_screen(kernel, in, frame, c.effects, &stages);
+      if (c.supersample > 1) shown = box_downsample(frame.screen, c.supersample);
+    };
     t0 = Clock::now();
-    Frame frame = render_frame(kernel, in, parallel);
+    one_frame();
     const double first_frame_s = seconds_since(t0);
 
     // The timed trial: Google Benchmark owns the loop.
     CollectingReporter reporter;
     benchmark::internal::Benchmark* bench = benchmark::RegisterBenchmark(c.id.c_str(), [&](benchmark::State& state) {
       for (auto _ : state) {
-        prepare_frame(kernel, view, screen, frame);
-        FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
-        cast(kernel, in, parallel, buffers, frame.counters);
-        finish_screen(kernel, in, frame);
+        one_frame();
         benchmark::DoNotOptimize(frame.counters);
       }
     });
@@ -240,7 +313,27 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     const json counts = counters_json(frame.counters);
     rec["rays"] = counts["rays"];
     rec["visits"] = counts["visits"];
-    rec["screen"] = {{"width", screen.width}, {"height", screen.height}, {"pitch", screen.pitch}};
+    rec["screen"] = {{"width", base_screen.width}, {"height", base_screen.height},
+                     {"pitch", base_screen.pitch}, {"supersample", c.supersample}};
+    rec["effects"] = {{"normals", kernel.computes_normals ? "kernel" : normal_mode_name(c.effects.normals)},
+                      {"warp", kernel.space == IndexSpace::rays ? warp_name(c.effects.warp) : "none"},
+                      {"shading", shading_name(c.effects.shading)}};
+    rec["stages_s"] = {{"normals", stages.normals_s}, {"warp", stages.warp_s}, {"shade", stages.shade_s}};
+    const ScreenImage& final_image = c.supersample > 1 ? shown : frame.screen;
+    if (config.accuracy) {
+      const std::optional<ScreenImage> truth = truth_for(scene, loaded, view, base_screen, c.params.threshold);
+      if (truth) {
+        const AccuracyMetrics m = compare_to_truth(final_image, *truth);
+        rec["accuracy"] = metrics_json(m);
+        if (!config.images_dir.empty()) {
+          const std::string png = (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + "_diff.png")).string();
+          write_png(png, Image8{truth->width, truth->height, 3, difference_rgb(final_image, *truth)});
+          rec["images"]["difference"] = png;
+        }
+      } else {
+        rec["accuracy"] = {{"skipped", "no analytic truth for this scene"}};
+      }
+    }
 
     json verdict = {{"ran", false}};
     if (config.verify && volume.voxel_count() <= config.verify_max_voxels) {
@@ -264,8 +357,8 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     rec["verify"] = verdict;
     if (!config.images_dir.empty()) {
       const std::string png = (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();
-      write_png(png, shade_image(frame.screen));
-      rec["images"] = {{"shade", png}};
+      write_png(png, shade_image(final_image));
+      rec["images"]["shade"] = png;
     }
     records.push_back(rec);
     ++summary.ran;

@@ -34,6 +34,10 @@ nlohmann::json results_context(const std::string& command_line);
 /// ConfigError("/output", ...) otherwise.
 void check_output_writable(const std::string& path);
 
+/// Box filter of an s x s supersampled screen: a pixel hits where at least half its rays do;
+/// depth, normal and value average over the rays that hit, shade over all of them.
+ScreenImage box_downsample(const ScreenImage& fine, int s);
+
 RunSummary run_experiment(const Config& config, const RunOptions& options);
 
 }  // namespace drc
