@@ -84,13 +84,14 @@ TEST(GroundTruth, MarschnerLobbFieldCrossesIso) {
   const View view(dims, {-2, 3, -9});
   const Screen screen = make_screen(view, 20);
   const ScreenImage truth = ground_truth_field(f, 0.5, view, screen, 0.05);
-  int hits = 0;
+  // Every hit is on or inside the iso-surface; those not on a box face are on it to 1e-6.
+  int crossings = 0;
   for (std::size_t i = 0; i < truth.hit.size(); ++i) {
     if (!truth.hit[i]) continue;
-    ++hits;
-    EXPECT_NEAR(truth.value[i], 0.5, 1e-6);
+    EXPECT_GE(truth.value[i], 0.5 - 1e-6);
+    crossings += std::fabs(truth.value[i] - 0.5) < 1e-6 ? 1 : 0;
   }
-  EXPECT_GT(hits, 50);
+  EXPECT_GT(crossings, 50);
 }
 
 TEST(Metrics, IdenticalAndShifted) {
