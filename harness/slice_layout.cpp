@@ -1,10 +1,15 @@
 #include "harness/slice_layout.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <new>
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range2d.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <stdexcept>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 namespace drc {
 
@@ -30,8 +35,12 @@ DepthTables::DepthTables(const View& view) : w(view.w()) {
 
 namespace {
 
-// out[x][yr][zr] = in[denormalize(x, Y-1-yr, Z-1-zr)], in cubic blocks so that both the reads
-// (strided in the original order) and the writes stay within a few cache lines per block.
+// out[x][yr][zr] = in[denormalize(x, Y-1-yr, Z-1-zr)]. The original's contiguous axis is x when
+// the major axis is 0, else y (Y is then original axis 0); the copy's is zr. So the copy is a 2D
+// transpose per plane (of constant yr, or constant x), done in 64 x 64 blocks through a buffer in
+// L1: 64 contiguous runs of the original are read whole, then 64 contiguous runs of the copy are
+// written whole. Rows a power-of-two stride apart map to one cache set; touching each line once
+// and completely keeps that from thrashing (a direct strided copy ran 30x slower at 512^3).
 template <class T>
 void transpose(const T* in, T* out, const View& view) {
   const Dims& n = view.dims();
@@ -42,32 +51,37 @@ void transpose(const T* in, T* out, const View& view) {
   for (int i = 0; i < 3; ++i) step[i] = sg[ax[i]] * stride[ax[i]];
   const IVec3 o = view.denormalize({0, 0, 0});
   const std::int64_t X = view.X(), Y = view.Y(), Z = view.Z();
-  // Index in `in` of (x, yr, zr) = origin + x*step[0] - yr*step[1] - zr*step[2].
+  // Index in `in` of (x, yr, zr) = origin + x*ix + yr*iy + zr*iz; in `out`: (x*Y + yr)*Z + zr.
   const std::int64_t origin =
       o[0] + n[0] * (o[1] + n[1] * o[2]) + (Y - 1) * step[1] + (Z - 1) * step[2];
-  constexpr std::int64_t B = 32;
-  // The original's fastest axis is x (major axis 0) or y: iterate it in the middle loop so the
-  // cache lines a block reads are reused while they are hot.
-  const bool x_fastest = ax[0] == 0;
+  const std::int64_t ix = step[0], iy = -step[1], iz = -step[2];
+  const bool x_inner = ax[0] == 0;
+  // Inner axis a (x or yr, contiguous in `in`), plane axis p (the other of x, yr).
+  const std::int64_t A = x_inner ? X : Y, P = x_inner ? Y : X;
+  const std::int64_t in_a = x_inner ? ix : iy, in_p = x_inner ? iy : ix;
+  const std::int64_t out_a = x_inner ? Y * Z : Z, out_p = x_inner ? Z : Y * Z;
+  constexpr std::int64_t B = 64;
   using Range = tbb::blocked_range2d<std::int64_t>;
-  tbb::parallel_for(Range(0, (X + B - 1) / B, 1, 0, (Y + B - 1) / B, 1), [&](const Range& r) {
-    for (std::int64_t bx = r.rows().begin(); bx < r.rows().end(); ++bx) {
-      for (std::int64_t by = r.cols().begin(); by < r.cols().end(); ++by) {
-        const std::int64_t x0 = bx * B, x1 = std::min(X, x0 + B);
-        const std::int64_t y0 = by * B, y1 = std::min(Y, y0 + B);
-        for (std::int64_t z0 = 0; z0 < Z; z0 += B) {
-          const std::int64_t z1 = std::min(Z, z0 + B);
-          auto row = [&](std::int64_t x, std::int64_t yr) {
-            T* dst = out + (x * Y + yr) * Z;
-            const std::int64_t src = origin + x * step[0] - yr * step[1];
-            for (std::int64_t zr = z0; zr < z1; ++zr) dst[zr] = in[src - zr * step[2]];
-          };
-          if (x_fastest) {
-            for (std::int64_t yr = y0; yr < y1; ++yr)
-              for (std::int64_t x = x0; x < x1; ++x) row(x, yr);
-          } else {
-            for (std::int64_t x = x0; x < x1; ++x)
-              for (std::int64_t yr = y0; yr < y1; ++yr) row(x, yr);
+  tbb::parallel_for(Range(0, P, 1, 0, (Z + B - 1) / B, 1), [&](const Range& r) {
+    for (std::int64_t p = r.rows().begin(); p < r.rows().end(); ++p) {
+      for (std::int64_t bz = r.cols().begin(); bz < r.cols().end(); ++bz) {
+        const std::int64_t z0 = bz * B, z1 = std::min(Z, z0 + B);
+        for (std::int64_t a0 = 0; a0 < A; a0 += B) {
+          const std::int64_t a1 = std::min(A, a0 + B);
+          T block[B][B];  // [zr - z0][a - a0]
+          for (std::int64_t zr = z0; zr < z1; ++zr) {
+            const T* src = in + (origin + p * in_p + zr * iz);
+            T* row = block[zr - z0];
+            // in_a is +1 or -1 (a mirrored axis): two loops with constant strides vectorize.
+            if (in_a == 1) {
+              for (std::int64_t a = a0; a < a1; ++a) row[a - a0] = src[a];
+            } else {
+              for (std::int64_t a = a0; a < a1; ++a) row[a - a0] = src[-a];
+            }
+          }
+          for (std::int64_t a = a0; a < a1; ++a) {
+            T* dst = out + (p * out_p + a * out_a);
+            for (std::int64_t zr = z0; zr < z1; ++zr) dst[zr] = block[zr - z0][a - a0];
           }
         }
       }
@@ -75,7 +89,23 @@ void transpose(const T* in, T* out, const View& view) {
   });
 }
 
+// Storage for the copy (uninitialized; the transpose writes every element). Copies of 4 MiB and
+// more are 2 MiB aligned and advised into transparent huge pages.
+void* allocate_copy(std::size_t bytes) {
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  const std::size_t align = bytes >= 2 * kHuge ? kHuge : 64;
+  const std::size_t rounded = (bytes + align - 1) / align * align;
+  void* p = std::aligned_alloc(align, rounded);
+  if (p == nullptr) throw std::bad_alloc();
+#if defined(__linux__)
+  if (align == kHuge) madvise(p, rounded, MADV_HUGEPAGE);  // a hint; ignored where unsupported
+#endif
+  return p;
+}
+
 }  // namespace
+
+void SliceLayout::Free::operator()(void* p) const { std::free(p); }
 
 SliceLayout::SliceLayout(const Volume& volume, const View& view)
     : dims_(view.dims()),
@@ -93,7 +123,7 @@ SliceLayout::SliceLayout(const Volume& volume, const View& view)
   const auto count = static_cast<std::size_t>(volume.voxel_count() + kPadding);
   with_voxels(volume, [&](const auto* in) {
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(in)>>;
-    auto buffer = std::make_unique_for_overwrite<T[]>(count);
+    std::unique_ptr<T[], Free> buffer(static_cast<T*>(allocate_copy(count * sizeof(T))));
     std::fill(buffer.get() + volume.voxel_count(), buffer.get() + count, T{});
     transpose(in, buffer.get(), view);
     if constexpr (std::is_same_v<T, std::uint8_t>) u8_ = std::move(buffer);

@@ -75,9 +75,14 @@ class SliceLayout {
   std::array<std::int64_t, 3> ext_{};
   DType dtype_ = DType::u8;
   DepthTables tables_;
-  std::unique_ptr<std::uint8_t[]> u8_;
-  std::unique_ptr<std::uint16_t[]> u16_;
-  std::unique_ptr<float[]> f32_;
+  struct Free {
+    void operator()(void* p) const;
+  };
+  // Large copies are 2 MiB aligned and advised to use huge pages (Linux): a tile reads a window of
+  // every slice, so 4 KiB pages would cost a TLB miss per few rows.
+  std::unique_ptr<std::uint8_t[], Free> u8_;
+  std::unique_ptr<std::uint16_t[], Free> u16_;
+  std::unique_ptr<float[], Free> f32_;
 };
 
 }  // namespace drc

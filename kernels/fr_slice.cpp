@@ -42,6 +42,9 @@ namespace {
 constexpr std::int64_t kLanes = 64;
 // Done bits of a band: 2^18 rays = 32 KiB, so they stay in L1 while the band sweeps its slices.
 constexpr std::int64_t kBandWords = std::int64_t{1} << 12;
+// Prefetching the next slice pays where the copy streams from memory (512^3 in tiles of 200
+// rays: 1.8 -> 3.3 G tests/s) and costs ~15% where it sits in the caches (128^3): only above this.
+constexpr std::uint64_t kPrefetchBytes = std::uint64_t{8} << 20;
 
 /// The "voxel >= threshold" test of ThresholdTest<T>, as a compare in T itself (what a SIMD
 /// compare needs): integer thresholds are clamped into T's range, `possible` is 0 if no value of T
@@ -145,6 +148,17 @@ inline bool bit_set(const std::uint64_t* row, std::int64_t b) {
   return ((row[b >> 6] >> (b & 63)) & 1) != 0;
 }
 
+/// Prefetches the cache lines of elements [index, index + n) of `voxels` (a hint: addresses past
+/// the copy are never dereferenced, so they are formed as integers).
+template <class T>
+inline void prefetch_run(const T* voxels, std::int64_t index, std::int64_t n) {
+  const auto begin = reinterpret_cast<std::uintptr_t>(voxels) + static_cast<std::uintptr_t>(index) * sizeof(T);
+  const std::uintptr_t end = begin + static_cast<std::uintptr_t>(n) * sizeof(T);
+  for (std::uintptr_t a = begin & ~std::uintptr_t{63}; a < end; a += 64) {
+    __builtin_prefetch(reinterpret_cast<const void*>(a));
+  }
+}
+
 /// Linear index of the normalized voxel (x, y, z) = origin + x*sx + y*sy + z*sz.
 struct Addressing {
   std::int64_t origin, sx, sy, sz;
@@ -195,6 +209,7 @@ struct Sweep {
   LaneTest<T> test;
   RayImage& image;
   VisitCounts* visits;
+  bool prefetch;  // software prefetch of the next slice's runs (volumes past the caches)
 };
 
 /// Per-thread scratch, reused across tiles.
@@ -227,6 +242,11 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
   // Step of the read index along a run (k2 + 1 is z - 1) and across rows (k1 + 1 is y - 1).
   const std::int64_t run_step = -s.read.sz, row_step = -s.read.sy;
   const std::int64_t orig_run_step = -s.original.sz, orig_row_step = -s.original.sy;
+  // Locals, so the compiler keeps them in registers across the stores to the ray image.
+  const T* const voxels = s.voxels;
+  const T threshold = s.test.t;
+  const std::uint64_t possible = s.test.possible;
+  std::uint64_t tests = 0, hits = 0;
   std::int64_t row_lo = b0, row_hi = b1;  // rows that may still hold active rays
   std::int64_t F1 = v.F1(0), F2 = v.F2(0);
   std::int64_t r1 = floor_mod(v.c(), w), r2 = r1;  // (a*0 + c) mod w
@@ -240,6 +260,10 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
       const std::int64_t slice0 = s.read.origin + x * s.read.sx + F1 * s.read.sy + F2 * s.read.sz;
       const std::int64_t orig0 =
           s.original.origin + x * s.original.sx + F1 * s.original.sy + F2 * s.original.sz;
+      // The same rows one slice further: prefetched while this slice is tested, since a tile
+      // narrower than the slice reads it as short runs the hardware prefetchers do not follow.
+      const std::int64_t next0 = slice0 + s.read.sx + (r1 + a1 >= w ? s.read.sy : 0) +
+                                 (r2 + a2 >= w ? s.read.sz : 0);
       for (std::int64_t k1 = k1a; k1 < k1b; ++k1) {
         const std::int64_t i = k1 - b0;
         std::int64_t lo = k2a, hi = k2b;
@@ -251,7 +275,10 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
         std::uint64_t* done = scratch.done.data() + i * words;
         const std::int64_t first = slice0 + k1 * row_step + lo * run_step;
         const std::int64_t n = hi - lo;
-        if constexpr (!Early) count.tests += static_cast<std::uint64_t>(n);
+        if constexpr (Contiguous) {
+          if (s.prefetch) prefetch_run(voxels, next0 + k1 * row_step + lo, n);
+        }
+        if constexpr (!Early) tests += static_cast<std::uint64_t>(n);
         bool row_hit = false;
         for (std::int64_t j = 0; j < n; j += kLanes) {
           const std::int64_t lanes = std::min(kLanes, n - j);
@@ -261,7 +288,7 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
           const std::uint64_t active = valid & ~done_bits;
           if constexpr (Early) {
             if (active == 0) continue;  // every ray of the chunk has hit: nothing is tested
-            count.tests += static_cast<std::uint64_t>(std::popcount(active));
+            tests += static_cast<std::uint64_t>(std::popcount(active));
           }
           if constexpr (Verify) {
             const std::int64_t o = orig0 + k1 * orig_row_step + (lo + j) * orig_run_step;
@@ -271,11 +298,11 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
           }
           std::uint64_t object;
           if constexpr (Contiguous) {
-            object = object_bits64(s.voxels + first + j, s.test.t);  // padded: may read past n
+            object = object_bits64(voxels + first + j, threshold);  // padded: may read past n
           } else {
-            object = object_bits_strided(s.voxels, first + j * run_step, run_step, lanes, s.test.t);
+            object = object_bits_strided(voxels, first + j * run_step, run_step, lanes, threshold);
           }
-          std::uint64_t fresh = object & s.test.possible & active;
+          std::uint64_t fresh = object & possible & active;
           while (fresh != 0) {  // first hits: at most once per ray over the whole sweep
             const int l = std::countr_zero(fresh);
             fresh &= fresh - 1;
@@ -284,8 +311,8 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
             const std::size_t slot = s.image.at(k1, k2);
             s.image.depth[slot] = static_cast<std::int32_t>(s.depth.depth(x, F1 - k1, F2 - k2));
             s.image.hit_x[slot] = static_cast<std::int32_t>(x);
-            s.image.value[slot] = static_cast<float>(s.voxels[first + (j + l) * run_step]);
-            ++count.hits;
+            s.image.value[slot] = static_cast<float>(voxels[first + (j + l) * run_step]);
+            ++hits;
             row_hit = true;
           }
         }
@@ -314,6 +341,8 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
       if (row_lo >= row_hi) break;  // every ray of the band has hit
     }
   }
+  count.tests += tests;
+  count.hits += hits;
 }
 
 template <class T, bool Contiguous, bool Early, bool Verify>
@@ -367,12 +396,13 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(volume_voxels)>>;
     const LaneTest<T> test(in.params.threshold);
     if (layout != nullptr) {
-      const Sweep<T> s{view,   layout->data<T>(), layout_addressing(view), original, *tables,
-                       test,   *out.rays,         out.visits};
+      const bool prefetch = in.volume.byte_size() >= kPrefetchBytes;
+      const Sweep<T> s{view, layout->data<T>(), layout_addressing(view), original, *tables,
+                       test, *out.rays,         out.visits,              prefetch};
       dispatch<T, true>(s, in.params.early_termination, tile, counters);
     } else {
-      const Sweep<T> s{view, volume_voxels, original, original, *tables, test, *out.rays,
-                       out.visits};
+      const Sweep<T> s{view, volume_voxels, original,   original, *tables,
+                       test, *out.rays,     out.visits, false};
       dispatch<T, false>(s, in.params.early_termination, tile, counters);
     }
   });

@@ -383,6 +383,29 @@ TEST(FrSlice, IndependentOfThreadsGrainAndPartitioner) {
   }
 }
 
+// A tile taller than one band of done bits (2^12 words) is swept band by band; a volume past the
+// prefetch threshold (8 MiB) prefetches the next slice. Neither may change a bit.
+TEST(FrSlice, LongTilesAndLargeVolumes) {
+  ParallelOptions one_tile;
+  one_tile.grain = 1 << 20;
+  const Volume tall = random_volume({3, 9000, 2}, 0.02, 77);
+  for (const IVec3& d : {IVec3{1, 0, 0}, IVec3{7, 3, -1}, IVec3{-5, 5, 2}}) {
+    EXPECT_EQ(compare_case(tall, d, 128, one_tile, true), 0);
+  }
+  const Volume wide = random_volume({2, 5, 9000}, 0.05, 78);  // rows of 9000 rays
+  for (const IVec3& d : {IVec3{1, 0, 0}, IVec3{9, -2, 4}}) {
+    EXPECT_EQ(compare_case(wide, d, 128, one_tile, true), 0);
+  }
+  const Dims dims{128, 128, 130};
+  const Volume big = typed_copy(voxelize(make_scene("c60", dims, 1), dims), DType::f32, 3);
+  ASSERT_GE(big.byte_size(), std::size_t{8} << 20);
+  ParallelOptions parallel;
+  parallel.grain = 64;
+  // Background maps to -1, bonds (120) to -0.06: -0.5 finds bonds and atoms, 0.2 atoms only.
+  EXPECT_EQ(compare_case(big, {0, 0, -1}, -0.5, parallel, false), 0);
+  EXPECT_EQ(compare_case(big, {-9, 4, 7}, 0.2, parallel, false), 0);
+}
+
 // One layout serves every view of its class (dims, axes, signs); its depth tables are used only
 // for the view they were built for. A layout of another class is refused.
 TEST(FrSlice, PreparedLayoutReuseAndRefusal) {

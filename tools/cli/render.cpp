@@ -84,9 +84,16 @@ void run(RenderCommand& c) {
   }
   const Screen screen = make_screen(view, c.opt.size, up);
   const ThreadLimit limit(c.opt.threads);
-  const KernelInput in{volume, view, screen, params};
+  // The kernel's per-volume preparation (fr_slice's slice layout) runs once, timed apart; frames
+  // reuse it. prepare_s + first_frame_s is the time to the first image.
+  const auto t_prepare = Clock::now();
+  const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, params);
+  const double prepare_s = std::chrono::duration<double>(Clock::now() - t_prepare).count();
+  const KernelInput in{volume, view, screen, params, prepared.get()};
 
+  const auto t_first = Clock::now();
   Frame frame = render_frame(kernel, in, parallel);  // warm-up
+  const double first_frame_s = std::chrono::duration<double>(Clock::now() - t_first).count();
   TimeSummary times;
   for (int i = 0; i < c.repeat; ++i) {
     const auto t0 = Clock::now();
@@ -113,6 +120,8 @@ void run(RenderCommand& c) {
   rec["view"] = view_json(view);
   rec["screen"] = screen_json(screen);
   rec["time"] = time_json(times);
+  rec["prepare_s"] = prepare_s;
+  rec["first_frame_s"] = first_frame_s;
   const nlohmann::json counts = counters_json(frame.counters);
   rec["rays"] = counts["rays"];
   rec["visits"] = counts["visits"];
@@ -152,6 +161,10 @@ void run(RenderCommand& c) {
                static_cast<unsigned long long>(frame.counters.rays_hit),
                static_cast<unsigned long long>(frame.counters.rays_rectangle),
                static_cast<unsigned long long>(frame.counters.visits_total));
+  if (kernel.prepare != nullptr) {
+    std::fprintf(stderr, "%s: prepare %.3f ms (apart from frames), first frame %.3f ms\n",
+                 kernel.name.c_str(), 1e3 * prepare_s, 1e3 * first_frame_s);
+  }
   if (failed) set_exit_code(1);
 }
 
