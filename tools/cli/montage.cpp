@@ -23,6 +23,7 @@ void run(MontageCommand& c) {
   const KernelInfo& kernel = find_kernel(c.opt.kernel);
   const RenderParams params = c.opt.params();
   const ParallelOptions parallel = c.opt.parallel();
+  const ImageEffects effects = c.opt.effects();
   const Vec3 up = c.opt.up_vector();
   const auto views = preset_views(c.views, c.opt.precision);
   const LoadedVolume loaded = load_volume(c.opt.volume_source());
@@ -31,7 +32,7 @@ void run(MontageCommand& c) {
   for (std::size_t i = 0; i < views.size(); ++i) {
     const View view(loaded.volume.dims(), views[i].direction);
     const Screen screen = make_screen(view, c.opt.size, up);
-    const Frame frame = render_frame(kernel, {loaded.volume, view, screen, params}, parallel);
+    const Frame frame = render_frame(kernel, {loaded.volume, view, screen, params}, parallel, nullptr, effects);
     tiles.push_back(shade_image(frame.screen));
     std::fprintf(stderr, "\rmontage: view %zu of %zu", i + 1, views.size());
   }

@@ -54,6 +54,12 @@ void RenderOptions::add_kernel(CLI::App* cmd) {
   cmd->add_option("--partitioner", partitioner, "auto, simple or static")->capture_default_str();
   cmd->add_option("--step", step, "raymarch: step h in voxel units")->capture_default_str();
   cmd->add_flag("--no-refine", no_refine, "raymarch: no bisection of the iso-crossing");
+  cmd->add_option("--normals", normals,
+                  "Normal estimate: forward|central (z-buffer differences), gradient (volume), none")
+      ->capture_default_str();
+  cmd->add_option("--warp", warp, "Ray image to screen: nearest or bilinear")->capture_default_str();
+  cmd->add_option("--shading", shading, "lambert (headlight) or none (hit mask)")
+      ->capture_default_str();
 }
 
 VolumeSource RenderOptions::volume_source() const {
@@ -103,6 +109,15 @@ RenderParams RenderOptions::params() const {
   p.step = step;
   p.refine = !no_refine;
   return p;
+}
+
+ImageEffects RenderOptions::effects() const {
+  ImageEffects e;
+  e.normals = parse_normal_mode(normals);
+  e.warp = parse_warp(warp);
+  e.shading = parse_shading(shading);
+  check_effects(e);
+  return e;
 }
 
 ParallelOptions RenderOptions::parallel() const {

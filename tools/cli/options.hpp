@@ -23,6 +23,7 @@ struct RenderOptions {
   double step = 0.5;
   bool no_refine = false;
   double max_memory_gib = 16;
+  std::string normals = "forward", warp = "nearest", shading = "lambert";
   std::string format, resample, filter = "trilinear";
   std::vector<std::string> volume_params;  // --param NAME=VALUE
 
@@ -35,6 +36,7 @@ struct RenderOptions {
   Vec3 up_vector() const;
   RenderParams params() const;
   ParallelOptions parallel() const;
+  ImageEffects effects() const;  // --normals, --warp, --shading
 };
 
 }  // namespace drc::cli

@@ -63,6 +63,7 @@ void run(RenderCommand& c) {
   const KernelInfo& kernel = find_kernel(c.opt.kernel);
   const RenderParams params = c.opt.params();
   const ParallelOptions parallel = c.opt.parallel();
+  const ImageEffects effects = c.opt.effects();
   const IVec3 dir = c.opt.direction();
   const Vec3 up = c.opt.up_vector();
   if (c.repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
@@ -92,12 +93,13 @@ void run(RenderCommand& c) {
   const KernelInput in{volume, view, screen, params, prepared.get()};
 
   const auto t_first = Clock::now();
-  Frame frame = render_frame(kernel, in, parallel);  // warm-up
+  Frame frame = render_frame(kernel, in, parallel, nullptr, effects);  // warm-up
   const double first_frame_s = std::chrono::duration<double>(Clock::now() - t_first).count();
   TimeSummary times;
+  StageTimes stages;
   for (int i = 0; i < c.repeat; ++i) {
     const auto t0 = Clock::now();
-    frame = render_frame(kernel, in, parallel);
+    frame = render_frame(kernel, in, parallel, nullptr, effects, &stages);
     times.seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
   }
 
@@ -120,6 +122,9 @@ void run(RenderCommand& c) {
   rec["view"] = view_json(view);
   rec["screen"] = screen_json(screen);
   rec["time"] = time_json(times);
+  rec["effects"] = {{"normals", normal_mode_name(effects.normals)}, {"warp", warp_name(effects.warp)},
+                    {"shading", shading_name(effects.shading)}};
+  rec["stages_s"] = {{"normals", stages.normals_s}, {"warp", stages.warp_s}, {"shade", stages.shade_s}};
   rec["prepare_s"] = prepare_s;
   rec["first_frame_s"] = first_frame_s;
   const nlohmann::json counts = counters_json(frame.counters);
