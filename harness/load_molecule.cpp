@@ -168,9 +168,16 @@ LoadedVolume voxelize_molecule(const Molecule& m, const MoleculeGrid& g, std::ui
     auto cell_of = [&](const Vec3& p, int a) {
       return static_cast<std::int64_t>(std::floor((p[a] - lo[a]) / cell));
     };
+    constexpr std::size_t kMaxPerCell = 512;  // real matter holds a few dozen atoms per cell
     for (std::size_t i = 0; i < m.atoms.size(); ++i) {
       const Vec3& p = m.atoms[i].position;
-      cells[key(cell_of(p, 0), cell_of(p, 1), cell_of(p, 2))].push_back(i);
+      auto& c = cells[key(cell_of(p, 0), cell_of(p, 1), cell_of(p, 2))];
+      c.push_back(i);
+      if (c.size() > kMaxPerCell) {
+        // Piled-up atoms would make the bond search quadratic; no molecule looks like this.
+        throw LoadError(fmt::format("{}: more than {} atoms within {:.3g} Å of each other (duplicated "
+                                    "coordinates?); load without bonds", what, kMaxPerCell, cell));
+      }
     }
     for (std::size_t i = 0; i < m.atoms.size(); ++i) {
       if (info[i]->covalent_radius == 0) continue;
