@@ -178,6 +178,7 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
     }
     if (n.has("label")) s.label = get_string(n.at("label"), n.path("label"));
     if (n.has("format")) s.source.format = get_string(n.at("format"), n.path("format"));
+    if (n.has("threshold")) s.threshold = get_number(n.at("threshold"), n.path("threshold"));
     if (n.has("resample")) n_resample = read_dims(n.at("resample"), n.path("resample"));
     if (n.has("filter")) {
       const std::string f = get_string(n.at("filter"), n.path("filter"));
@@ -254,7 +255,8 @@ std::string config_defaults() {
 /images                  string               folder for per-case shaded PNGs; default none
 /setup/seed              integer >= 0, 1      seed of random scenes without their own
 /setup/scenes            list, required       each "name" or {"name"|"file", "seed", "dims",
-                                              "dtype", "format", "params", "label"}: built-in
+                                              "dtype", "format", "params", "threshold",
+                                              "label"}: built-in
                                               scenes and generators (drc datasets) or
                                               volume files (raw dims and dtype from the Open
                                               SciVis name when absent)
@@ -447,12 +449,12 @@ Config parse_config(const json& j) {
               for (auto g : grains) {
                 for (auto part : partitioners) {
                   for (bool early : earlies) {
-                    for (double thr : thresholds) {
+                    for (double thr : scene.threshold ? std::vector<double>{*scene.threshold} : thresholds) {
                       const bool marches = kernel == "raymarch";
                       for (double step : marches ? steps : std::vector<double>{steps.front()}) {
                         for (bool refine : marches ? refines : std::vector<bool>{refines.front()}) {
                          for (auto size : sizes) {
-                         for (NormalMode nm : normal_modes) {
+                         for (NormalMode nm : find_kernel(kernel).computes_normals ? std::vector<NormalMode>{normal_modes.front()} : normal_modes) {
                          for (Warp wp : kernel_is_rays(kernel) ? warps : std::vector<Warp>{warps.front()}) {
                          for (Shading sh : shadings) {
                          for (auto ss : kernel_is_rays(kernel) ? std::vector<std::int64_t>{1} : supersamples) {
@@ -485,8 +487,13 @@ Config parse_config(const json& j) {
                                              thr);
                           if (marches) c.id += fmt::format("|h{}|{}", step, refine ? "refine" : "norefine");
                           if (size != 0) c.id += fmt::format("|px{}", size);
-                          if (nm != NormalMode::zbuffer_forward) c.id += fmt::format("|n{}", normal_mode_name(nm));
-                          if (wp != Warp::nearest) c.id += fmt::format("|w{}", warp_name(wp));
+                          const KernelInfo& info = find_kernel(kernel);
+                          if (nm != NormalMode::zbuffer_forward && !info.computes_normals) {
+                            c.id += fmt::format("|n{}", normal_mode_name(nm));
+                          }
+                          if (wp != Warp::nearest && info.space == IndexSpace::rays) {
+                            c.id += fmt::format("|w{}", warp_name(wp));
+                          }
                           if (sh != Shading::lambert) c.id += fmt::format("|s{}", shading_name(sh));
                           if (ss != 1) c.id += fmt::format("|ss{}", ss);
                           if (dims[0] > 0) try {

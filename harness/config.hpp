@@ -6,6 +6,7 @@
 #pragma once
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -32,6 +33,7 @@ struct SceneSetup {
   std::string label;   // unique name used in case ids
   VolumeSource source; // dims filled per case
   bool has_fixed_dims = false;  // raw files carry their own dims
+  std::optional<double> threshold;  // overrides /sweep/threshold for this scene (iso-value)
 };
 
 struct ViewSpec {
