@@ -82,13 +82,18 @@ TEST(Dda, AgreesWithTheAnalyticSphere) {
           // The depth is the entry distance into the hit voxel: the point lies on its surface.
           kernel.trace(in, o, u, trace);
           ASSERT_TRUE(trace.hit);
+          // On a face the ray comes in through: offset -1/2 against the direction of travel.
           const IVec3& p = trace.voxels.back();
           double linf = 0;
+          int face = 0;
           for (int a = 0; a < 3; ++a) {
-            const double xa = trace.origin[a] + trace.depth * trace.direction[a];
-            linf = std::max(linf, std::fabs(xa - static_cast<double>(p[a])));
+            const double off = trace.origin[a] + trace.depth * trace.direction[a] -
+                               static_cast<double>(p[a]);
+            linf = std::max(linf, std::fabs(off));
+            if (std::fabs(std::fabs(off) - 0.5) < 1e-3 && off * trace.direction[a] < 0) face = 1;
           }
           ASSERT_NEAR(linf, 0.5, 1e-3) << where << " pixel " << x << "," << y;
+          ASSERT_EQ(face, 1) << where << " pixel " << x << "," << y << ": not an entry face";
         }
       }
       EXPECT_GT(compared, 300u) << where;
@@ -341,6 +346,39 @@ TEST_P(DdaHardRays, GrazingTheBox) {
   EXPECT_LE(tr.voxels.size(), 7u);
 }
 
+TEST_P(DdaHardRays, LatticeRaysThroughEdgesAndCornersOfTheSurface) {
+  // Rays aimed exactly (in real numbers) at voxel corners on the box surface, along small integer
+  // directions: the entry point lands on internal boundaries and its rounding picks the side.
+  std::uint64_t rays = 0, ties = 0;
+  for (int a = -2; a <= 2; ++a) {
+    for (int b = -2; b <= 2; ++b) {
+      for (int c = -2; c <= 2; ++c) {
+        if (a == 0 && b == 0 && c == 0) continue;
+        const double len = std::sqrt(double(a * a + b * b + c * c));
+        const Vec3 u{a / len, b / len, c / len};
+        for (int face = 0; face < 3; ++face) {
+          for (std::int64_t i = 0; i <= dims_[(face + 1) % 3]; ++i) {
+            for (std::int64_t j = 0; j <= dims_[(face + 2) % 3]; ++j) {
+              Vec3 corner{};
+              corner[face] = (u[face] >= 0 ? 0.0 : static_cast<double>(dims_[face])) - 0.5;
+              corner[(face + 1) % 3] = static_cast<double>(i) - 0.5;
+              corner[(face + 2) % 3] = static_cast<double>(j) - 0.5;
+              const Vec3 o{corner[0] - 3 * u[0], corner[1] - 3 * u[1], corner[2] - 3 * u[2]};
+              const RayTrace tr = trace(o, u);
+              ASSERT_EQ(sound(tr, &ties), "")
+                  << GetParam() << " o (" << o[0] << "," << o[1] << "," << o[2] << ") u (" << a
+                  << "," << b << "," << c << ")";
+              ++rays;
+            }
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(rays, 10000u);
+  EXPECT_GT(ties, 1000u);  // exact edge crossings do occur
+}
+
 INSTANTIATE_TEST_SUITE_P(Kernels, DdaHardRays, ::testing::Values("dda", "dda_f64"));
 
 TEST(PixelVerify, CatchesBrokenTracesAndImages) {
@@ -368,6 +406,11 @@ TEST(PixelVerify, CatchesBrokenTracesAndImages) {
   bad.voxels[2] = {2, 0, 0};  // ...a repeat along the same axis is a stall
   bad.step_axis[2] = 0;
   EXPECT_NE(check_trace(bad, dims), "");
+  bad = tr;  // a run of equal t along x, y, y: the second y is a stall
+  bad.voxels = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {1, 2, 0}};
+  bad.t = {0.5, 1.0, 1.0, 1.0};
+  bad.step_axis = {-1, 0, 1, 1};
+  EXPECT_NE(check_trace(bad, dims).find("stall"), std::string::npos);
   bad = tr;
   bad.voxels[2] = {1, -1, 0};  // backwards and outside
   EXPECT_NE(check_trace(bad, dims), "");
@@ -386,6 +429,11 @@ TEST(PixelVerify, CatchesBrokenTracesAndImages) {
   const KernelInfo& kernel = find_kernel("dda");
   Frame frame = render_frame(kernel, in, {});
   EXPECT_TRUE(verify_pixels(kernel, in, frame.screen).ok());
+  Frame broken = frame;  // a miss must have depth -1
+  const std::size_t miss = frame.screen.at(0, 0);
+  ASSERT_EQ(frame.screen.hit[miss], 0);
+  broken.screen.depth[miss] = 0.0f;
+  EXPECT_FALSE(verify_pixels(kernel, in, broken.screen).ok());
   frame.screen.value[frame.screen.at(4, 2)] = std::numeric_limits<float>::infinity();
   const PixelReport report = verify_pixels(kernel, in, frame.screen);
   EXPECT_FALSE(report.ok());

@@ -124,6 +124,10 @@ TEST(FullScan, FirstHitModeStillVisitsEveryVoxelOnce) {
     EXPECT_EQ(report.histogram[1], volume.voxel_count()) << view.describe();
     EXPECT_EQ(fs.counters.visits_total, volume.voxel_count()) << view.describe();
     EXPECT_GT(fs.counters.rays_hit, 0u) << view.describe();
+    // The shared FR verifier holds full_scan to its own contract (visit-all) in first-hit mode.
+    const VisitReport fr = verify_fr(volume, view, params, fs.rays, visits, "full_scan");
+    EXPECT_TRUE(fr.ok()) << fr.first_bad;
+    EXPECT_TRUE(fr.image_exact) << view.describe();
   }
 }
 

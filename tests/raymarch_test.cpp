@@ -181,6 +181,60 @@ TEST(Raymarch, LinearFieldsAreExact) {
   }
 }
 
+TEST(Raymarch, MultilinearFieldsGiveExactValuesAndGradients) {
+  // Trilinear interpolation reproduces every multilinear polynomial (1, x, y, z, xy, yz, zx,
+  // xyz): at the kernel's hit point the value must be the iso-value and the normal -grad/|grad|.
+  const Dims dims{14, 11, 9};
+  auto f = [](const Vec3& p) {
+    const double x = p[0] - 6.2, y = p[1] - 4.7, z = p[2] - 3.9;
+    return 0.8 * x - 0.5 * y + 0.3 * z + 0.11 * x * y - 0.07 * y * z + 0.05 * z * x +
+           0.013 * x * y * z;
+  };
+  auto gradient = [](const Vec3& p) {
+    const double x = p[0] - 6.2, y = p[1] - 4.7, z = p[2] - 3.9;
+    return Vec3{0.8 + 0.11 * y + 0.05 * z + 0.013 * y * z, -0.5 + 0.11 * x - 0.07 * z + 0.013 * x * z,
+                0.3 - 0.07 * y + 0.05 * x + 0.013 * x * y};
+  };
+  const Volume volume = sampled(dims, f);
+  const KernelInfo& kernel = find_kernel("raymarch");
+  std::size_t compared = 0;
+  for (const IVec3& d : {IVec3{3, 1, -1}, IVec3{-1, 2, 2}, IVec3{1, -1, 4}}) {
+    const View view(dims, d);
+    const Screen screen = make_screen(view);
+    RenderParams params;
+    params.threshold = 0.4;
+    params.step = 0.3;
+    const KernelInput in{volume, view, screen, params};
+    const Frame frame = render_frame(kernel, in, {});
+    ASSERT_TRUE(verify_pixels(kernel, in, frame.screen).ok());
+    const Vec3 u = view.unit_direction();
+    for (int y = 0; y < screen.height; ++y) {
+      for (int x = 0; x < screen.width; ++x) {
+        const std::size_t i = frame.screen.at(x, y);
+        if (!frame.screen.hit[i]) continue;
+        const Vec3 o = screen.pixel_center(x, y);
+        Vec3 p{};
+        bool interior = true;
+        for (int a = 0; a < 3; ++a) {
+          p[a] = o[a] + frame.screen.depth[i] * u[a];
+          interior = interior && p[a] > 0.01 && p[a] < static_cast<double>(dims[a] - 1) - 0.01;
+        }
+        if (!interior) continue;
+        ++compared;
+        EXPECT_NEAR(f(p), params.threshold, 1e-3) << "pixel " << x << "," << y;
+        EXPECT_NEAR(frame.screen.value[i], params.threshold, 1e-3);
+        Vec3 g = gradient(p);
+        const double len = std::sqrt(dot(g, g));
+        const double s = dot(g, u) > 0 ? -1.0 / len : 1.0 / len;
+        for (int a = 0; a < 3; ++a) {
+          EXPECT_NEAR(frame.screen.normal[3 * i + a], g[a] * s, 1e-3) << "pixel " << x << "," << y;
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 100u);
+}
+
 TEST(Raymarch, RayStartingInsideHitsAtTheBoxEntry) {
   const Dims dims{9, 6, 11};
   Volume volume(dims, DType::u8);
