@@ -147,7 +147,8 @@ ScreenImage ground_truth_field(const std::function<double(const Vec3&)>& f, doub
       bool inside = true;
       int entry_axis = -1;
       for (int a = 0; a < 3; ++a) {
-        const double lo = 0.0, hi = static_cast<double>(n[a] - 1);
+        // The volume's extent: voxel cubes centred on integers, as the kernels clip to.
+        const double lo = -0.5, hi = static_cast<double>(n[a]) - 0.5;
         if (u[a] == 0.0) {
           if (o[a] < lo || o[a] > hi) inside = false;
           continue;

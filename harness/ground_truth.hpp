@@ -33,7 +33,7 @@ ScreenImage ground_truth(const Scene& scene, const View& view, const Screen& scr
 Vec3 marschner_lobb_coords(const Dims& dims, const Vec3& p);
 
 /// Truth for a continuous field f (voxel coordinates) with iso-value `iso`: samples each ray every
-/// `sample_step` voxels inside the volume box and bisects the first crossing; normal from the
+/// `sample_step` voxels inside the volume box [-1/2, n - 1/2]^3 and bisects the first crossing; normal from the
 /// central-difference gradient of f (the box face's normal where a ray enters the box already
 /// inside the iso-surface).
 ScreenImage ground_truth_field(const std::function<double(const Vec3&)>& f, double iso,

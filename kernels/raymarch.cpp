@@ -117,8 +117,9 @@ struct MarchResult {
 // Slab clipping to the box [-1/2, n - 1/2] (as in dda.cpp): zero components of either sign are a
 // containment test, never a divisor.
 bool clip_to_box(const Dims& n, const double (&o)[3], const double (&u)[3], double& t_enter,
-                 double& t_exit) {
+                 double& t_exit, int* entry_axis = nullptr) {
   t_enter = 0;
+  if (entry_axis != nullptr) *entry_axis = -1;
   t_exit = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 3; ++i) {
     const double lo = -0.5, hi = static_cast<double>(n[i]) - 0.5;
@@ -128,7 +129,10 @@ bool clip_to_box(const Dims& n, const double (&o)[3], const double (&u)[3], doub
     }
     double t0 = (lo - o[i]) / u[i], t1 = (hi - o[i]) / u[i];
     if (u[i] < 0.0) std::swap(t0, t1);
-    t_enter = std::max(t_enter, t0);
+    if (t0 > t_enter) {
+      t_enter = t0;
+      if (entry_axis != nullptr) *entry_axis = i;
+    }
     t_exit = std::min(t_exit, t1);
   }
   return t_enter < t_exit;
@@ -140,7 +144,8 @@ template <class V, class OnEval>
 MarchResult march(const TrilinearField<V>& field, const RenderParams& params, const double (&o)[3],
                   const double (&u)[3], OnEval&& on_eval) {
   MarchResult r;
-  if (!clip_to_box(field.n, o, u, r.t_enter, r.t_exit)) return r;
+  int entry_axis = -1;
+  if (!clip_to_box(field.n, o, u, r.t_enter, r.t_exit, &entry_axis)) return r;
   r.crossed = true;
   const double h = params.step, iso = params.threshold;
   const double span = (r.t_exit - r.t_enter) / h;
@@ -186,7 +191,12 @@ MarchResult march(const TrilinearField<V>& field, const RenderParams& params, co
       double g[3];
       r.value = field.eval(field.locate(x), g);
       const double len = std::sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-      if (len > 0 && std::isfinite(len)) {
+      if (k == 0 && entry_axis >= 0) {
+        // Inside already where the ray enters the box: the visible surface is the box face, a
+        // clipping plane, whatever the field's gradient there.
+        for (int a = 0; a < 3; ++a) r.normal[a] = 0.0;
+        r.normal[entry_axis] = u[entry_axis] > 0 ? -1.0 : 1.0;
+      } else if (len > 0 && std::isfinite(len)) {
         // The field grows into the object: the outward normal is -gradient.
         double s = -1.0 / len;
         if ((g[0] * u[0] + g[1] * u[1] + g[2] * u[2]) * s > 0) s = -s;

@@ -254,10 +254,14 @@ TEST(Raymarch, RayStartingInsideHitsAtTheBoxEntry) {
     for (int x = 0; x < screen.width; ++x) {
       const Vec3 o = screen.pixel_center(x, y);
       double t_enter = 0, t_exit = std::numeric_limits<double>::infinity();
+      int entry_axis = -1;
       for (int a = 0; a < 3; ++a) {
         double t0 = (-0.5 - o[a]) / u[a], t1 = (static_cast<double>(dims[a]) - 0.5 - o[a]) / u[a];
         if (t0 > t1) std::swap(t0, t1);
-        t_enter = std::max(t_enter, t0);
+        if (t0 > t_enter) {
+          t_enter = t0;
+          entry_axis = a;
+        }
         t_exit = std::min(t_exit, t1);
       }
       const std::size_t i = frame.screen.at(x, y);
@@ -266,7 +270,12 @@ TEST(Raymarch, RayStartingInsideHitsAtTheBoxEntry) {
       ++hits;
       EXPECT_NEAR(frame.screen.depth[i], t_enter, 1e-4);
       EXPECT_EQ(frame.screen.value[i], 10.0f);
-      for (int a = 0; a < 3; ++a) EXPECT_FLOAT_EQ(frame.screen.normal[3 * i + a], -u[a]);
+      // Inside at the box entry: the visible surface is the entry face (a clipping plane).
+      ASSERT_GE(entry_axis, 0);
+      for (int a = 0; a < 3; ++a) {
+        const float expected = a == entry_axis ? (u[a] > 0 ? -1.0f : 1.0f) : 0.0f;
+        EXPECT_FLOAT_EQ(frame.screen.normal[3 * i + a], expected);
+      }
     }
   }
   EXPECT_GT(hits, 20u);
