@@ -25,7 +25,7 @@ void add_list(CLI::App& app) {
     }
     fmt::print("scenes:\n");
     for (const auto& s : scene_table()) fmt::print("  {:<12} {}\n", s.name, s.description);
-    fmt::print("view presets:\n  paper12      twelve views spread over the sphere (icosahedron)\n"
+    fmt::print("view presets:\n  paper12      twelve views spread over the sphere (Fibonacci spiral)\n"
                "  axes6        the six axis directions\n");
   });
 }
