@@ -316,7 +316,8 @@ TEST(FrSlice, EqualsFrRayForUint16AndFloat) {
                                         static_cast<std::int64_t>(1 + rng() % 12)};
     const Volume base = random_volume(dims, 0.1, rng());
     ParallelOptions parallel;
-    parallel.grain = 1 + static_cast<std::int64_t>(i % 7) * 5;
+    // Small grains cut runs short; grain 1000 keeps runs of 140 rays (three 64-lane chunks).
+    parallel.grain = i % 2 == 0 ? 1000 : 1 + static_cast<std::int64_t>(i % 7) * 5;
     const Volume u16 = typed_copy(base, DType::u16, i);
     const Volume f32 = typed_copy(base, DType::f32, i);
     ASSERT_EQ(compare_case(u16, dirs[i], u16_thresholds[i % 6], parallel, i % 3 == 0), 0);
