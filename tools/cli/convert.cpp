@@ -50,7 +50,7 @@ void run(ConvertCommand& c) {
   const std::string path = raw_output_path(out, stem, loaded.volume);
   write_raw_file(loaded.volume, path, c.force);
   const auto [lo, hi] = loaded.volume.range();
-  fmt::print("wrote {} ({} {}x{}x{} {}, values [{}, {}], spacing {} {} {}{})\n", path, loaded.format,
+  fmt::print("wrote {} ({} {}x{}x{} {}, values [{:.6g}, {:.6g}], spacing {:.6g} {:.6g} {:.6g}{})\n", path, loaded.format,
              loaded.volume.dims()[0], loaded.volume.dims()[1], loaded.volume.dims()[2],
              dtype_name(loaded.volume.dtype()), lo, hi, loaded.spacing[0], loaded.spacing[1],
              loaded.spacing[2], loaded.spacing_unit.empty() ? "" : " " + loaded.spacing_unit);
