@@ -11,6 +11,22 @@ void RayImage::reset(const View& view) {
   depth.assign(n, -1);
   hit_x.assign(n, -1);
   value.assign(n, 0.0f);
+  sum.clear();
+  accum.clear();
+  rgba.clear();
+}
+
+void RayImage::reset(const View& view, int projection, bool exact_sum) {
+  reset(view);
+  const auto n = static_cast<std::size_t>(rows * cols);
+  if (projection == 2) {
+    if (exact_sum) {
+      sum.assign(n, 0);
+    } else {
+      accum.assign(n, 0.0);
+    }
+  }
+  if (projection == 3) rgba.assign(4 * n, 0.0);
 }
 
 void ScreenImage::reset(int w, int h) {
@@ -22,6 +38,7 @@ void ScreenImage::reset(int w, int h) {
   normal.assign(3 * n, 0.0f);
   value.assign(n, 0.0f);
   shade.assign(n, 0.0f);
+  rgb.clear();
 }
 
 }  // namespace drc

@@ -32,8 +32,17 @@ struct RayImage {
   std::vector<std::int32_t> depth;  // discrete depth (§3) of the hit voxel, -1: no hit
   std::vector<std::int32_t> hit_x;  // normalized major coordinate of the hit voxel, -1: no hit
   std::vector<float> value;         // value of the hit voxel, 0: no hit
+  // Projections other than first_hit (harness/kernel.hpp Projection); empty unless requested, so
+  // first-hit images compare as before. mip: depth/hit_x/value hold the first voxel of maximal
+  // value (every crossing ray "hits").
+  std::vector<std::int64_t> sum;  // xray, integer voxels, no attenuation: the exact sum, 0: miss
+  std::vector<double> accum;      // xray otherwise: the (attenuated) sum, 0: miss
+  std::vector<double> rgba;       // composite: 4 per ray, premultiplied colour and opacity A
 
   void reset(const View& view);
+  /// Sizes the buffers a projection writes (0..3 = first_hit, mip, xray, composite);
+  /// `exact_sum`: xray into `sum` rather than `accum`.
+  void reset(const View& view, int projection, bool exact_sum);
   std::size_t at(std::int64_t k1, std::int64_t k2) const {
     return static_cast<std::size_t>((k1 - k1_min) * cols + (k2 - k2_min));
   }
@@ -50,6 +59,7 @@ struct ScreenImage {
   std::vector<float> normal;      // 3 per pixel, unit, facing the viewer; 0 for a miss
   std::vector<float> value;       // value of the hit voxel or sample
   std::vector<float> shade;       // shaded intensity in [0, 1]
+  std::vector<float> rgb;         // composite only: 3 per pixel in [0, 1]; empty otherwise
 
   void reset(int w, int h);
   std::size_t at(int x, int y) const { return static_cast<std::size_t>(y) * width + x; }

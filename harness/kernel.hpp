@@ -3,6 +3,7 @@
 // Threading, partitioning, timing, verification and I/O belong to the harness (render.hpp).
 // A kernel picks its typed, templated inner loop once per tile; there is no virtual call per voxel.
 #pragma once
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -19,11 +20,51 @@ namespace drc {
 /// Which grid a kernel's tiles index: FR rays (k1, k2), or pixels (x, y) of the final screen.
 enum class IndexSpace { rays, pixels };
 
+/// What a ray computes over its voxels (front to back along increasing normalized x).
+enum class Projection {
+  first_hit,  // the paper's: the first voxel >= threshold (depth, major coordinate, value)
+  mip,        // maximum value along the ray, and depth/major coordinate of its first occurrence
+  xray,       // sum over the ray's voxels of v * exp(-attenuation * t(q)), t = fr-lines.md §3's
+              // continuous depth (w x + a1 y + a2 z) / |d| in the normalized frame (0 at the
+              // normalized origin corner); attenuation 0: the plain sum, exact in int64 for
+              // integer voxels
+  composite,  // front-to-back emission-absorption: C += (1 - A) a c, A += (1 - A) a per voxel,
+              // (c, a) = transfer(v); stops once A >= opacity_threshold
+};
+Projection parse_projection(const std::string& s);  // first_hit|mip|xray|composite
+const char* projection_name(Projection p);
+/// Bit of a projection in KernelInfo::projections.
+constexpr unsigned projection_bit(Projection p) { return 1u << static_cast<unsigned>(p); }
+constexpr unsigned kAllProjections = 0xFu;
+
+/// A 1D transfer function: control points sorted by value, linear in between, clamped outside.
+struct TransferPoint {
+  double value, r, g, b, alpha;
+  bool operator==(const TransferPoint&) const = default;
+};
+struct TransferFunction {
+  std::vector<TransferPoint> points;
+  /// Colour and opacity of one voxel of value v (per unit step; no opacity correction).
+  std::array<double, 4> operator()(double v) const;
+  /// Throws std::invalid_argument for an empty, unsorted or out-of-[0,1] table.
+  void check() const;
+};
+/// The default table: transparent below 0.1 * vmax, a ramp to a warm, half-opaque top.
+TransferFunction default_transfer_function(double vmax);
+/// The projection a scene asks for by default (harness/effects.cpp holds the one table).
+Projection scene_default_projection(const std::string& scene);
+/// "v:r:g:b:a;v:r:g:b:a;..." (the CLI and config string form).
+TransferFunction parse_transfer_function(const std::string& s);
+
 struct RenderParams {
   double threshold = 1.0;         // a voxel is "object" iff value >= threshold
   bool early_termination = true;  // stop each ray at its first hit; off = "visit all"
   double step = 0.5;              // raymarch step h in voxel units
   bool refine = true;             // raymarch: refine the iso-crossing by bisection
+  Projection projection = Projection::first_hit;
+  double attenuation = 0.0;         // xray: mu per voxel unit of t (0 = plain sum)
+  TransferFunction transfer;        // composite (empty: default_transfer_function of the volume)
+  double opacity_threshold = 0.99;  // composite: early ray termination once A >= this (> 1: never)
 };
 
 /// Per-voxel visit counts for --verify only: the timed path never touches it.
@@ -92,7 +133,13 @@ struct KernelInfo {
   /// False for kernels that visit every voxel whatever params.early_termination says
   /// (full_scan): the FR verifier then holds them to the visit-all contract in both modes.
   bool honours_early_termination = true;
+  /// Projections the kernel computes (projection_bit mask); others are refused before any work.
+  unsigned projections = projection_bit(Projection::first_hit);
 };
+
+/// Throws std::invalid_argument naming the kernel and the projection if the kernel cannot serve it
+/// (or the projection's parameters are invalid).
+void check_kernel_projection(const KernelInfo& kernel, const RenderParams& params);
 
 /// The one table of kernels (kernels/registry.cpp).
 const std::vector<KernelInfo>& kernel_table();

@@ -11,7 +11,40 @@
 #include <oneapi/tbb/partitioner.h>
 #include <stdexcept>
 
+#include "harness/projection.hpp"
+
 namespace drc {
+
+namespace {
+StageInvocations g_stage_invocations;
+}  // namespace
+
+const StageInvocations& stage_invocations() { return g_stage_invocations; }
+void reset_stage_invocations() {
+  g_stage_invocations.normals = 0;
+  g_stage_invocations.warp = 0;
+  g_stage_invocations.shade = 0;
+}
+
+void check_kernel_projection(const KernelInfo& kernel, const RenderParams& params) {
+  if ((kernel.projections & projection_bit(params.projection)) == 0) {
+    std::string served;
+    for (Projection p : {Projection::first_hit, Projection::mip, Projection::xray, Projection::composite}) {
+      if (kernel.projections & projection_bit(p)) served += (served.empty() ? "" : ", ") + std::string(projection_name(p));
+    }
+    throw std::invalid_argument(fmt::format("kernel {} cannot compute projection {}: it serves {}",
+                                            kernel.name, projection_name(params.projection), served));
+  }
+  if (params.projection == Projection::xray && !(params.attenuation >= 0.0)) {
+    throw std::invalid_argument("xray attenuation must be >= 0");
+  }
+  if (params.projection == Projection::composite) {
+    params.transfer.check();
+    if (!(params.opacity_threshold > 0.0)) {
+      throw std::invalid_argument("opacity threshold must be > 0 (> 1: no early termination)");
+    }
+  }
+}
 
 Partitioner parse_partitioner(const std::string& s) {
   if (s == "auto") return Partitioner::automatic;
@@ -49,9 +82,19 @@ void prepare_frame(const KernelInfo& kernel, const View& view, const Screen& scr
   frame.counters = {};
 }
 
+void prepare_frame(const KernelInfo& kernel, const KernelInput& in, Frame& frame) {
+  prepare_frame(kernel, in.view, in.screen, frame);
+  if (kernel.space == IndexSpace::rays && in.params.projection != Projection::first_hit) {
+    const bool exact = in.params.projection == Projection::xray && in.volume.dtype() != DType::f32 &&
+                       in.params.attenuation == 0.0;
+    frame.rays.reset(in.view, static_cast<int>(in.params.projection), exact);
+  }
+}
+
 void cast(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions& parallel,
           FrameBuffers& buffers, Counters& counters) {
   if (parallel.grain < 1) throw std::invalid_argument("grain must be >= 1");
+  check_kernel_projection(kernel, in.params);
   std::int64_t r0, r1, c0, c1;
   if (kernel.space == IndexSpace::rays) {
     r0 = in.view.k1_min();
@@ -230,6 +273,78 @@ double elapsed_s(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Grey map of a projection: shade = value / max value over the screen (0 where nothing).
+void shade_grey(ScreenImage& s) {
+  float top = 0.0f;
+  for (float v : s.value) top = std::max(top, v);
+  const float scale = top > 0 ? 1.0f / top : 0.0f;
+  for (std::size_t i = 0; i < s.value.size(); ++i) s.shade[i] = std::max(0.0f, s.value[i]) * scale;
+}
+
+// The projection value of ray slot ri (mip: the maximum; xray: the sum; composite: opacity A).
+double projection_value(const RayImage& img, Projection p, std::size_t ri) {
+  switch (p) {
+    case Projection::first_hit:
+    case Projection::mip: return img.depth[ri] >= 0 ? img.value[ri] : 0.0;
+    case Projection::xray:
+      return img.sum.empty() ? img.accum[ri] : static_cast<double>(img.sum[ri]);
+    case Projection::composite: return img.rgba[4 * ri + 3];
+  }
+  return 0.0;
+}
+
+// Warp of a projection onto the screen: nearest ray, or bilinear over the four surrounding rays
+// (rays outside the rectangle or missing the volume count as 0, so the image is continuous).
+// Writes value (and rgb for composite); hit = value > 0; shade = hit mask (alpha for composite).
+void warp_projection(const View& view, const Screen& screen, const RayImage& img, Projection p,
+                     Warp warp, ScreenImage& s) {
+  const bool colour = p == Projection::composite;
+  if (colour) s.rgb.assign(3 * s.value.size(), 0.0f);
+  auto in_rect = [&](std::int64_t k1, std::int64_t k2, std::size_t& ri) {
+    const std::int64_t r = k1 - img.k1_min, c = k2 - img.k2_min;
+    if (r < 0 || r >= img.rows || c < 0 || c >= img.cols) return false;
+    ri = static_cast<std::size_t>(r * img.cols + c);
+    return true;
+  };
+  for (int y = 0; y < screen.height; ++y) {
+    for (int x = 0; x < screen.width; ++x) {
+      const Vec3 pc = screen.pixel_center(x, y);
+      const std::size_t i = s.at(x, y);
+      double value = 0, rgb[3] = {0, 0, 0};
+      if (warp == Warp::nearest) {
+        const auto [k1, k2] = nearest_ray(view, pc);
+        std::size_t ri = 0;
+        if (!in_rect(k1, k2, ri)) continue;
+        value = projection_value(img, p, ri);
+        if (colour) {
+          for (int a = 0; a < 3; ++a) rgb[a] = img.rgba[4 * ri + a];
+        }
+      } else {
+        const auto [k1f, k2f] = ray_coordinates(view, pc);
+        const double f1 = std::floor(k1f), f2 = std::floor(k2f);
+        const double w1 = k1f - f1, w2 = k2f - f2;
+        for (int d1 = 0; d1 < 2; ++d1) {
+          for (int d2 = 0; d2 < 2; ++d2) {
+            std::size_t ri = 0;
+            if (!in_rect(static_cast<std::int64_t>(f1) + d1, static_cast<std::int64_t>(f2) + d2, ri)) continue;
+            const double wt = (d1 ? w1 : 1 - w1) * (d2 ? w2 : 1 - w2);
+            value += wt * projection_value(img, p, ri);
+            if (colour) {
+              for (int a = 0; a < 3; ++a) rgb[a] += wt * img.rgba[4 * ri + a];
+            }
+          }
+        }
+      }
+      s.value[i] = static_cast<float>(value);
+      s.hit[i] = value > 0 ? 1 : 0;
+      s.shade[i] = colour ? static_cast<float>(value) : (value > 0 ? 1.0f : 0.0f);
+      if (colour) {
+        for (int a = 0; a < 3; ++a) s.rgb[3 * i + a] = static_cast<float>(std::clamp(rgb[a], 0.0, 1.0));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame,
@@ -252,7 +367,16 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
       return true;
     };
     std::vector<float> ray_normal;
-    if (effects.normals != NormalMode::none) {
+    if (in.params.projection != Projection::first_hit) {
+      // No surface: no normals stage; the warp carries the projection value (and colour).
+      t0 = Clock::now();
+      ++g_stage_invocations.warp;
+      warp_projection(view, screen, img, in.params.projection, effects.warp, s);
+      local.warp_s = elapsed_s(t0);
+      local.warp_ran = true;
+    } else if (effects.normals != NormalMode::none) {
+      ++g_stage_invocations.normals;
+      local.normals_ran = true;
       ray_normal.assign(3 * img.depth.size(), 0.0f);
       for (std::int64_t r = 0; r < img.rows; ++r) {
         for (std::int64_t c = 0; c < img.cols; ++c) {
@@ -267,6 +391,9 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
     }
     // Stage 2: the geometric correction onto the screen.
     t0 = Clock::now();
+    if (in.params.projection == Projection::first_hit) {
+    ++g_stage_invocations.warp;
+    local.warp_ran = true;
     auto ray_depth = [&](std::size_t ri, std::int64_t k1, std::int64_t k2) {
       const IVec3 voxel = view.denormalize(view.voxel_at(k1, k2, img.hit_x[ri]));
       return view.continuous_depth({static_cast<double>(voxel[0]), static_cast<double>(voxel[1]),
@@ -283,6 +410,7 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
           const std::size_t ri = static_cast<std::size_t>(r * img.cols + c);
           if (img.depth[ri] < 0) continue;
           s.hit[i] = 1;
+          s.shade[i] = 1.0f;
           s.depth[i] = static_cast<float>(ray_depth(ri, k1, k2));
           s.value[i] = img.value[ri];
           if (!ray_normal.empty()) {
@@ -313,6 +441,7 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
         }
         if (wsum < 0.5) continue;
         s.hit[i] = 1;
+        s.shade[i] = 1.0f;
         s.depth[i] = static_cast<float>(depth / wsum);
         s.value[i] = static_cast<float>(value / wsum);
         const double len = std::sqrt(dot(n, n));
@@ -321,7 +450,10 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
       }
     }
     local.warp_s = elapsed_s(t0);
+    }
   } else if (!kernel.computes_normals && effects.normals != NormalMode::none) {
+    ++g_stage_invocations.normals;
+    local.normals_ran = true;
     const auto t0 = Clock::now();
     auto point_at = [&](std::int64_t r, std::int64_t c, Vec3& out) {
       if (r < 0 || r >= s.height || c < 0 || c >= s.width) return false;
@@ -346,15 +478,40 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
     }
     local.normals_s = elapsed_s(t0);
   }
-  // Stage 3: shading.
-  const auto t0 = Clock::now();
-  if (effects.shading == Shading::lambert) {
-    shade_lambert(s, u);
-  } else {
+  // Stage 3: shading, only if asked; without it shade is the hit mask (the warp wrote it for
+  // ray-space kernels; pixel-space kernels filled hit themselves).
+  if (effects.shading != Shading::none) {
+    ++g_stage_invocations.shade;
+    local.shade_ran = true;
+    const auto t0 = Clock::now();
+    if (effects.shading == Shading::lambert) {
+      shade_lambert(s, u);
+    } else {
+      shade_grey(s);
+    }
+    local.shade_s = elapsed_s(t0);
+  } else if (kernel.space == IndexSpace::pixels) {
     for (std::size_t i = 0; i < s.hit.size(); ++i) s.shade[i] = s.hit[i] ? 1.0f : 0.0f;
   }
-  local.shade_s = elapsed_s(t0);
   if (times != nullptr) *times = local;
+}
+
+void complete_params(RenderParams& params, const Volume& volume) {
+  if (params.projection != Projection::composite || !params.transfer.points.empty()) return;
+  double top = 0;
+  with_voxels(volume, [&](const auto* v) {
+    for (std::uint64_t i = 0; i < volume.voxel_count(); ++i) top = std::max(top, static_cast<double>(v[i]));
+  });
+  params.transfer = default_transfer_function(top);
+}
+
+std::vector<float> ray_projection_values(const RayImage& rays, Projection p) {
+  std::vector<float> out(rays.depth.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i] = p == Projection::first_hit ? static_cast<float>(rays.depth[i])
+                                        : static_cast<float>(projection_value(rays, p, i));
+  }
+  return out;
 }
 
 std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volume& volume,
@@ -370,8 +527,9 @@ Frame render_frame(const KernelInfo& kernel, const KernelInput& in, const Parall
     prepared = prepare_kernel(kernel, in.volume, in.view, in.params);
     input.prepared = prepared.get();
   }
+  check_kernel_projection(kernel, input.params);
   Frame frame;
-  prepare_frame(kernel, input.view, input.screen, frame);
+  prepare_frame(kernel, input, frame);
   FrameBuffers buffers{&frame.rays, &frame.screen, visits};
   cast(kernel, input, parallel, buffers, frame.counters);
   finish_screen(kernel, input, frame, effects, times);

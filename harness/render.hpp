@@ -46,8 +46,18 @@ struct Frame {
 void cast(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions& parallel,
           FrameBuffers& buffers, Counters& counters);
 
-/// Sizes and clears the frame's buffers for the kernel's index space.
+/// Sizes and clears the frame's buffers for the kernel's index space (first-hit buffers only).
 void prepare_frame(const KernelInfo& kernel, const View& view, const Screen& screen, Frame& frame);
+/// The same plus the buffers of in.params.projection.
+void prepare_frame(const KernelInfo& kernel, const KernelInput& in, Frame& frame);
+
+/// How many times each image stage ran since the last reset (a test spy: a stage that was not
+/// requested must never run). Not thread-safe; frames are finished one at a time.
+struct StageInvocations {
+  std::uint64_t normals = 0, warp = 0, shade = 0;
+};
+const StageInvocations& stage_invocations();
+void reset_stage_invocations();
 
 /// The image stages after the cast: for ray-space kernels per-ray normals by forward differences
 /// of the discrete z-buffer (as 3D hit positions), then nearest-ray geometric correction onto the
@@ -57,6 +67,14 @@ void prepare_frame(const KernelInfo& kernel, const View& view, const Screen& scr
 /// seconds.
 void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame,
                    const ImageEffects& effects = {}, StageTimes* times = nullptr);
+
+/// Fills what a projection needs from the volume when the caller left it out: composite without a
+/// transfer function gets default_transfer_function(the volume's maximum value).
+void complete_params(RenderParams& params, const Volume& volume);
+
+/// The projection's value per ray for --ray-image: first_hit the discrete depth (-1: no hit), mip
+/// the maximum, xray the sum, composite the accumulated opacity (0 for rays missing the volume).
+std::vector<float> ray_projection_values(const RayImage& rays, Projection p);
 
 /// Runs the kernel's preparation if it has one (null otherwise).
 std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volume& volume,

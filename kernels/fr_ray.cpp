@@ -11,6 +11,7 @@
 // Cost: O(1) per ray set-up + one add/compare pair per axis per voxel step; memory access follows
 //   the ray, so it strides through the volume (the slice-order kernel fixes that).
 #include "harness/fr_walk.hpp"
+#include "harness/projection.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -54,8 +55,55 @@ void cast_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBu
   }
 }
 
+// The other projections over the same rays and walk: Acc accumulates the ray's voxels front to
+// back; only composite may stop early (its opacity threshold), mip and xray see every voxel.
+template <class T, class Acc, bool Verify>
+void project_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBuffers& out,
+                  Counters& counters) {
+  const View& view = in.view;
+  const ProjectionSetup setup(view, in.params);
+  RayImage& image = *out.rays;
+  const std::int64_t w = view.w(), a1 = view.a1(), a2 = view.a2(), c = view.c();
+  for (std::int64_t k1 = tile.r0; k1 < tile.r1; ++k1) {
+    for (std::int64_t k2 = tile.c0; k2 < tile.c1; ++k2) {
+      ++counters.rays_rectangle;
+      const RaySpan span = view.ray_span(k1, k2);
+      if (span.empty()) continue;
+      ++counters.rays_crossing;
+      FrWalker walk(view, k1, k2, span.entry);
+      std::int64_t numerator = w * walk.x + a1 * walk.y + a2 * walk.z + c;
+      Acc acc{};
+      std::int64_t steps = 0;
+      for (;;) {
+        ++steps;
+        if constexpr (Verify) out.visits->add(static_cast<std::size_t>(walk.index));
+        if (acc.add(voxels[walk.index], numerator, walk.x, setup)) break;
+        if (walk.x == span.exit) break;
+        const std::int64_t y = walk.y, z = walk.z;
+        walk.step();
+        numerator += w + a1 * (walk.y - y) + a2 * (walk.z - z);
+      }
+      acc.store(image, image.at(k1, k2), setup);
+      counters.visits_total += static_cast<std::uint64_t>(steps);
+      counters.rays_hit += acc.hit() ? 1 : 0;
+    }
+  }
+}
+
 void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& counters) {
   with_voxels(in.volume, [&](const auto* voxels) {
+    using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+    if (in.params.projection != Projection::first_hit) {
+      with_projection<T>(in.params, [&](auto acc) {
+        using Acc = decltype(acc);
+        if (out.visits != nullptr) {
+          project_tile<T, Acc, true>(in, tile, voxels, out, counters);
+        } else {
+          project_tile<T, Acc, false>(in, tile, voxels, out, counters);
+        }
+      });
+      return;
+    }
     if (out.visits != nullptr) {
       cast_tile<std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>, true>(in, tile, voxels,
                                                                                  out, counters);
@@ -69,14 +117,16 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
 }  // namespace
 
 KernelInfo fr_ray_kernel() {
-  return {"fr_ray",
-          "discrete FR rays cast one by one, front to back, integer adds only",
-          "Salam-Nehlig-Andres 1999 s4.3; fr-lines.md s1-3",
-          /*integer_only=*/true,
-          /*exactly_once=*/true,
-          IndexSpace::rays,
-          /*computes_normals=*/false,
-          &run};
+  KernelInfo k{"fr_ray",
+               "discrete FR rays cast one by one, front to back, integer adds only",
+               "Salam-Nehlig-Andres 1999 s4.3; fr-lines.md s1-3",
+               /*integer_only=*/true,
+               /*exactly_once=*/true,
+               IndexSpace::rays,
+               /*computes_normals=*/false,
+               &run};
+  k.projections = kAllProjections;
+  return k;
 }
 
 }  // namespace drc

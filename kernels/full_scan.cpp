@@ -21,6 +21,7 @@
 //     rays follow the incremental FR walk (remainders, no multiplication).
 // Cost: one load + one compare per voxel, a division per object voxel (its depth); O(1) set-up
 //   per slice row or run, O(1) per ray for the counters.
+#include "harness/projection.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -42,12 +43,16 @@ XRange x_band(std::int64_t a, std::int64_t c, std::int64_t w, std::int64_t lo, s
           std::min<std::int64_t>(X - 1, floor_div((hi + 1) * w - c - 1, a))};
 }
 
-template <class T, bool Verify>
+// Acc = void: first hit (the minimal depth); otherwise a projection accumulator
+// (harness/projection.hpp) loaded, fed and stored per voxel: the scan feeds each ray's voxels in
+// increasing x (slices outermost, or rows (y, z) in increasing order with x innermost; y and z
+// never decrease along a ray), i.e. front to back, as fr_ray does.
+template <class T, bool Verify, class Acc = void>
 class TileScan {
  public:
   TileScan(const KernelInput& in, const Tile& tile, const T* voxels, FrameBuffers& out)
       : view_(in.view), tile_(tile), voxels_(voxels), is_object_(in.params.threshold),
-        image_(*out.rays), visits_(out.visits) {
+        image_(*out.rays), visits_(out.visits), setup_(in.view, in.params) {
     const Dims& n = view_.dims();
     const std::int64_t stride[3] = {1, n[0], n[0] * n[1]};
     const auto& ax = view_.axes();
@@ -79,6 +84,13 @@ class TileScan {
       image_.hit_x[slot] = static_cast<std::int32_t>(x);
       image_.value[slot] = static_cast<float>(v);
     }
+  }
+
+  void project(std::size_t slot, std::int64_t numerator, std::int64_t x, T v) {
+    Acc acc{};
+    acc.load(image_, slot, setup_);
+    acc.add(v, numerator, x, setup_);
+    acc.store(image_, slot, setup_);
   }
 
   void visit(std::int64_t index) {
@@ -116,7 +128,11 @@ class TileScan {
         for (std::int64_t qj = j_first; qj <= j_last; ++qj) {
           visit(index);
           const T v = voxels_[index];
-          if (is_object_(v)) record(static_cast<std::size_t>(slot), numerator / w_, x, v);
+          if constexpr (std::is_void_v<Acc>) {
+            if (is_object_(v)) record(static_cast<std::size_t>(slot), numerator / w_, x, v);
+          } else {
+            project(static_cast<std::size_t>(slot), numerator, x, v);
+          }
           index += sj;
           slot -= slot_per[j];
           numerator += aj;
@@ -150,10 +166,15 @@ class TileScan {
         std::int64_t slot = (k1 - image_.k1_min) * image_.cols + (k2 - image_.k2_min);
         std::int64_t index = base_ + x0 * sx + y * sy + z * sz;
         const std::int64_t depth_offset = (a1 * y + a2 * z + c_) / w_;
-        for (std::int64_t x = x0; x <= x1; ++x) {
+        std::int64_t numerator = w_ * x0 + a1 * y + a2 * z + c_;  // projections only
+        for (std::int64_t x = x0; x <= x1; ++x, numerator += w_) {
           visit(index);
           const T v = voxels_[index];
-          if (is_object_(v)) record(static_cast<std::size_t>(slot), x + depth_offset, x, v);
+          if constexpr (std::is_void_v<Acc>) {
+            if (is_object_(v)) record(static_cast<std::size_t>(slot), x + depth_offset, x, v);
+          } else {
+            project(static_cast<std::size_t>(slot), numerator, x, v);
+          }
           index += sx;
           r1 += a1;
           if (r1 >= w_) {
@@ -177,16 +198,17 @@ class TileScan {
   const ThresholdTest<T> is_object_;
   RayImage& image_;
   VisitCounts* visits_;
+  const ProjectionSetup setup_;
   std::int64_t step_[3];  // index step for +1 along normalized x, y, z
   std::int64_t base_;     // index of normalized voxel (0, 0, 0)
   std::int64_t w_, a_[3] = {0, 0, 0}, c_;
   std::int64_t ext_[3];
 };
 
-template <class T, bool Verify>
+template <class T, bool Verify, class Acc = void>
 void scan_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBuffers& out,
                Counters& counters) {
-  TileScan<T, Verify> scan(in, tile, voxels, out);
+  TileScan<T, Verify, Acc> scan(in, tile, voxels, out);
   counters.visits_total += scan.scan();
   // Ray counters as fr_ray keeps them: the O(1) span of each ray, and the hits the scan left.
   const RayImage& image = *out.rays;
@@ -194,7 +216,7 @@ void scan_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBu
     for (std::int64_t k2 = tile.c0; k2 < tile.c1; ++k2) {
       ++counters.rays_rectangle;
       counters.rays_crossing += in.view.ray_span(k1, k2).empty() ? 0 : 1;
-      counters.rays_hit += image.hit(image.at(k1, k2)) ? 1 : 0;
+      counters.rays_hit += projected_hit(image, image.at(k1, k2)) ? 1 : 0;
     }
   }
 }
@@ -202,6 +224,17 @@ void scan_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBu
 void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& counters) {
   with_voxels(in.volume, [&](const auto* voxels) {
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
+    if (in.params.projection != Projection::first_hit) {
+      with_projection<T>(in.params, [&](auto acc) {
+        using Acc = decltype(acc);
+        if (out.visits != nullptr) {
+          scan_tile<T, true, Acc>(in, tile, voxels, out, counters);
+        } else {
+          scan_tile<T, false, Acc>(in, tile, voxels, out, counters);
+        }
+      });
+      return;
+    }
     if (out.visits != nullptr) {
       scan_tile<T, true>(in, tile, voxels, out, counters);
     } else {
@@ -222,6 +255,7 @@ KernelInfo full_scan_kernel() {
                /*computes_normals=*/false,
                &run};
   k.honours_early_termination = false;  // it always scans everything
+  k.projections = kAllProjections;       // composite ignores voxels past the opacity threshold
   return k;
 }
 

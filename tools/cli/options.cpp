@@ -54,12 +54,31 @@ void RenderOptions::add_kernel(CLI::App* cmd) {
   cmd->add_option("--partitioner", partitioner, "auto, simple or static")->capture_default_str();
   cmd->add_option("--step", step, "raymarch: step h in voxel units")->capture_default_str();
   cmd->add_flag("--no-refine", no_refine, "raymarch: no bisection of the iso-crossing");
+  cmd->add_option("--projection", projection,
+                  "What each ray computes: first_hit, mip (maximum), xray (sum), composite "
+                  "(emission-absorption); default: the scene's (cloud mip, shepp_logan xray, "
+                  "molecules first_hit)");
+  cmd->add_option("--attenuation", attenuation,
+                  "xray: mu, sum of v * exp(-mu t) with t the depth along the ray (0: plain sum)")
+      ->capture_default_str();
+  cmd->add_option("--transfer-function", transfer,
+                  "composite: control points value:r:g:b:alpha;... linear in between (default: "
+                  "a ramp over the volume's range)");
+  cmd->add_option("--opacity-threshold", opacity_threshold,
+                  "composite: stop a ray once its opacity reaches this (> 1: never)")
+      ->capture_default_str();
   cmd->add_option("--normals", normals,
-                  "Normal estimate: forward|central (z-buffer differences), gradient (volume), none")
-      ->capture_default_str();
+                  "Normal estimate: forward|central (z-buffer differences), gradient (volume), none "
+                  "(default: forward for first_hit, none for the other projections)");
   cmd->add_option("--warp", warp, "Ray image to screen: nearest or bilinear")->capture_default_str();
-  cmd->add_option("--shading", shading, "lambert (headlight) or none (hit mask)")
-      ->capture_default_str();
+  cmd->add_option("--shading", shading,
+                  "lambert (headlight), grey (normalized value map) or none (hit mask; "
+                  "composite: its colour); default: lambert for first_hit, grey for mip/xray, "
+                  "none for composite");
+  cmd->add_option("--effects", effects_spec,
+                  "The same keys in one list: projection=P,normals=N,warp=W,shading=S,"
+                  "attenuation=MU,opacity_threshold=T,transfer_function=TF; a stage not named "
+                  "gets the projection's default, a stage set to none does not run");
 }
 
 VolumeSource RenderOptions::volume_source() const {
@@ -100,8 +119,71 @@ Vec3 RenderOptions::up_vector() const {
   return {static_cast<double>(u[0]), static_cast<double>(u[1]), static_cast<double>(u[2])};
 }
 
+namespace {
+
+// Merges --effects KEY=VALUE,... into the separate options; a key given both ways is an error.
+struct EffectChoice {
+  std::string projection, normals, warp, shading, transfer;
+  std::optional<double> attenuation, opacity_threshold;
+};
+EffectChoice effect_choice(const RenderOptions& o) {
+  EffectChoice e{o.projection, o.normals, "", o.shading, o.transfer, {}, {}};
+  std::size_t start = 0;
+  const std::string& spec = o.effects_spec;
+  while (!spec.empty() && start <= spec.size()) {
+    const std::size_t end = std::min(spec.find(',', start), spec.size());
+    const std::string item = spec.substr(start, end - start);
+    start = end + 1;
+    const std::size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      throw std::invalid_argument(fmt::format("bad --effects item '{}': expected KEY=VALUE", item));
+    }
+    const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+    auto set = [&](std::string& slot) {
+      if (!slot.empty()) throw std::invalid_argument(fmt::format("effect '{}' given twice", key));
+      slot = value;
+    };
+    auto number = [&](std::optional<double>& slot) {
+      std::size_t used = 0;
+      const double v = std::stod(value, &used);
+      if (used != value.size()) throw std::invalid_argument(fmt::format("bad number in --effects {}", item));
+      slot = v;
+    };
+    if (key == "projection") set(e.projection);
+    else if (key == "normals") set(e.normals);
+    else if (key == "warp") set(e.warp);
+    else if (key == "shading") set(e.shading);
+    else if (key == "transfer_function") set(e.transfer);
+    else if (key == "attenuation") number(e.attenuation);
+    else if (key == "opacity_threshold") number(e.opacity_threshold);
+    else {
+      throw std::invalid_argument(fmt::format(
+          "unknown effect '{}': expected projection, normals, warp, shading, attenuation, "
+          "opacity_threshold or transfer_function", key));
+    }
+  }
+  return e;
+}
+
+}  // namespace
+
+Projection RenderOptions::projection_choice() const {
+  const EffectChoice e = effect_choice(*this);
+  if (!e.projection.empty()) return parse_projection(e.projection);
+  return scene.empty() ? Projection::first_hit : scene_default_projection(scene);
+}
+
 RenderParams RenderOptions::params() const {
   RenderParams p;
+  const EffectChoice e = effect_choice(*this);
+  p.projection = projection_choice();
+  p.attenuation = e.attenuation.value_or(attenuation);
+  if (!(p.attenuation >= 0) || !std::isfinite(p.attenuation)) {
+    throw std::invalid_argument("--attenuation must be finite and >= 0");
+  }
+  p.opacity_threshold = e.opacity_threshold.value_or(opacity_threshold);
+  if (!(p.opacity_threshold > 0)) throw std::invalid_argument("--opacity-threshold must be > 0");
+  if (!e.transfer.empty()) p.transfer = parse_transfer_function(e.transfer);
   if (!std::isfinite(threshold)) throw std::invalid_argument("--threshold must be finite");
   p.threshold = threshold;
   p.early_termination = !no_early_termination;
@@ -112,11 +194,13 @@ RenderParams RenderOptions::params() const {
 }
 
 ImageEffects RenderOptions::effects() const {
-  ImageEffects e;
-  e.normals = parse_normal_mode(normals);
-  e.warp = parse_warp(warp);
-  e.shading = parse_shading(shading);
-  check_effects(e);
+  const EffectChoice c = effect_choice(*this);
+  const Projection p = projection_choice();
+  ImageEffects e = default_effects(p);
+  if (!c.normals.empty()) e.normals = parse_normal_mode(c.normals);
+  e.warp = parse_warp(c.warp.empty() ? warp : c.warp);
+  if (!c.shading.empty()) e.shading = parse_shading(c.shading);
+  check_effects(e, p);
   return e;
 }
 

@@ -23,7 +23,10 @@ struct RenderOptions {
   double step = 0.5;
   bool no_refine = false;
   double max_memory_gib = 16;
-  std::string normals = "forward", warp = "nearest", shading = "lambert";
+  // Empty normals/shading/projection: the defaults of the projection (default_effects) and of
+  // the scene (scene_default_projection). --effects KEY=VALUE,... sets the same keys.
+  std::string normals, warp = "nearest", shading, projection, effects_spec, transfer;
+  double attenuation = 0.0, opacity_threshold = 0.99;
   std::string format, resample, filter = "trilinear";
   std::vector<std::string> volume_params;  // --param NAME=VALUE
 
@@ -36,7 +39,8 @@ struct RenderOptions {
   Vec3 up_vector() const;
   RenderParams params() const;
   ParallelOptions parallel() const;
-  ImageEffects effects() const;  // --normals, --warp, --shading
+  ImageEffects effects() const;  // --normals, --warp, --shading (or --effects), checked
+  Projection projection_choice() const;  // --projection (or --effects), else the scene's default
 };
 
 }  // namespace drc::cli

@@ -1,5 +1,7 @@
 // drc render: one view of one volume through one kernel, with images, JSON and verification.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -57,11 +59,22 @@ void print_ray(const View& view, const Volume& volume, const std::string& spec) 
   }
 }
 
+// The projection's image: the composited colour (RGB) for composite, else the grey shade.
+Image8 projection_image(const ScreenImage& s) {
+  if (s.rgb.empty()) return shade_image(s);
+  Image8 img{s.width, s.height, 3, std::vector<std::uint8_t>(s.rgb.size())};
+  for (std::size_t i = 0; i < s.rgb.size(); ++i) {
+    img.pixels[i] = static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(s.rgb[i], 0.0f, 1.0f)));
+  }
+  return img;
+}
+
 void run(RenderCommand& c) {
   using Clock = std::chrono::steady_clock;
   // Everything that can be refused is checked before any output is written.
   const KernelInfo& kernel = find_kernel(c.opt.kernel);
-  const RenderParams params = c.opt.params();
+  RenderParams params = c.opt.params();
+
   const ParallelOptions parallel = c.opt.parallel();
   const ImageEffects effects = c.opt.effects();
   const IVec3 dir = c.opt.direction();
@@ -78,6 +91,8 @@ void run(RenderCommand& c) {
   const LoadedVolume loaded = load_volume(c.opt.volume_source());
   const double load_s = std::chrono::duration<double>(Clock::now() - t_load).count();
   const Volume& volume = loaded.volume;
+  complete_params(params, volume);
+  check_kernel_projection(kernel, params);  // before any work or output
   const View view(volume.dims(), dir);
   if (!c.ray.empty()) {
     print_ray(view, volume, c.ray);
@@ -122,9 +137,8 @@ void run(RenderCommand& c) {
   rec["view"] = view_json(view);
   rec["screen"] = screen_json(screen);
   rec["time"] = time_json(times);
-  rec["effects"] = {{"normals", normal_mode_name(effects.normals)}, {"warp", warp_name(effects.warp)},
-                    {"shading", shading_name(effects.shading)}};
-  rec["stages_s"] = {{"normals", stages.normals_s}, {"warp", stages.warp_s}, {"shade", stages.shade_s}};
+  rec["effects"] = effects_json(params, effects, stages);
+  rec["stages_s"] = stages_json(stages);
   rec["prepare_s"] = prepare_s;
   rec["first_frame_s"] = first_frame_s;
   const nlohmann::json counts = counters_json(frame.counters);
@@ -154,11 +168,11 @@ void run(RenderCommand& c) {
     }
   }
 
-  if (!c.out.empty()) write_png(c.out, shade_image(frame.screen));
+  if (!c.out.empty()) write_png(c.out, projection_image(frame.screen));
   if (!c.depth.empty()) write_pfm(c.depth, screen.width, screen.height, frame.screen.depth);
   if (!c.ray_image.empty()) {
-    std::vector<float> depth(frame.rays.depth.begin(), frame.rays.depth.end());
-    write_pfm(c.ray_image, static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows), depth);
+    write_pfm(c.ray_image, static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows),
+              ray_projection_values(frame.rays, params.projection));
   }
   if (!c.json.empty()) write_text_atomic(c.json, rec.dump(2) + "\n");
   std::fprintf(stderr, "%s: %s median %.3f ms, rays hit %llu of %llu, visits %llu\n",
@@ -181,11 +195,12 @@ void add_render(CLI::App& app) {
   c->opt.add_volume(cmd);
   c->opt.add_view(cmd, true);
   c->opt.add_kernel(cmd);
-  cmd->add_option("--out", c->out, "Shaded image (PNG)");
+  cmd->add_option("--out", c->out, "The projection's image (PNG; grey, composite in RGB)");
   cmd->add_option("--json", c->json, "Write the frame's record (JSON)");
   cmd->add_option("--ray-image", c->ray_image,
                   "Ray image as one-channel PFM: row r is k1 = k1min + r, column c is "
-                  "k2 = k2min + c, value the discrete depth or -1");
+                  "k2 = k2min + c, value the projection's: first_hit the discrete depth or -1, "
+                  "mip the maximum, xray the sum, composite the accumulated opacity");
   cmd->add_option("--depth", c->depth, "Screen depth (PFM), -1 where the pixel misses");
   cmd->add_option("--ray", c->ray, "Print one ray's voxels, remainders and depths: K1,K2");
   cmd->add_option("--repeat", c->repeat, "Frames timed after one warm-up (median recorded)")
