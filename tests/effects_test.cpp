@@ -213,7 +213,9 @@ TEST(Effects, CompositeEarlyTerminationIsWithinTheThresholdBound) {
           const double diff = b.rgba[4 * i + ch] - a.rgba[4 * i + ch];
           ASSERT_GE(diff, -1e-12) << "compositing only adds";
           ASSERT_LE(diff, remaining + 1e-12) << "ray slot " << i << " channel " << ch;
-          if (a.rgba[4 * i + 3] >= threshold) ASSERT_LE(diff, 1.0 - threshold + 1e-12);
+          if (a.rgba[4 * i + 3] >= threshold) {
+            ASSERT_LE(diff, 1.0 - threshold + 1e-12);
+          }
           ASSERT_NEAR(s.rgba[4 * i + ch], a.rgba[4 * i + ch], 1e-12) << "full_scan composites alike";
         }
       }
