@@ -18,7 +18,9 @@ option(DRC_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++ only; tests/
 
 add_compile_options(-Wall -Wextra)
 if(DRC_WERROR)
-  add_compile_options(-Werror)
+  # GCC 12 reports false -Wmaybe-uninitialized and -Wrestrict inside libstdc++ (std::regex,
+  # std::string) at -O2/-O3 and under the sanitizers: they stay warnings, everything else fails.
+  add_compile_options(-Werror -Wno-error=maybe-uninitialized -Wno-error=restrict)
 endif()
 if(DRC_NATIVE AND NOT DRC_SANITIZE)
   add_compile_options(-march=native)
