@@ -14,7 +14,8 @@ ctest --test-dir build --output-on-failure -j "$JOBS"
 
 if ((sanitize)); then
   echo "== ASan+UBSan build ==" >&2
-  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDRC_SANITIZE=ON -DDRC_WERROR=ON \
+  # Warnings are errors in the Release build above; this build is for the runtime checks.
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDRC_SANITIZE=ON \
         -DDRC_BUILD_BENCH=OFF >/dev/null
   cmake --build build-asan -j "$JOBS"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
