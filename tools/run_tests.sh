@@ -19,5 +19,5 @@ if ((sanitize)); then
         -DDRC_BUILD_BENCH=OFF >/dev/null
   cmake --build build-asan -j "$JOBS"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
-    ctest --test-dir build-asan --output-on-failure -j "$JOBS"
+    ctest --test-dir build-asan --output-on-failure -j "$JOBS" -LE fuzz  # the fuzz targets are ASan builds already
 fi
