@@ -6,10 +6,11 @@
 //       (d = the axis), "shallow" (slopes ~0.15), "steep" (slopes ~0.9), "mirror" (steep with
 //       negative components, folded into the layout). c60 at 128^3 and 256^3, first-hit and
 //       visit-all.
-//   frame/<scene>/<n>/<view>/<kernel>           the timed part of a frame as the harness runs it:
-//       cast() over oneTBB capped at 1 thread, default grain and partitioner, prepared layout;
-//       c60, molecule, spheres at 128^3, 256^3, 512^3, a view per major axis (axis-aligned and
-//       oblique). fr_ray and fr_slice sit side by side so their ratio comes from one run.
+//   frame/<scene>/<n>/<view>/<kernel>/grain<g>  the timed part of a frame as the harness runs it:
+//       cast() over oneTBB capped at 1 thread, auto partitioner, prepared layout; c60, molecule,
+//       spheres at 128^3, 256^3, 512^3, a view per major axis (axis-aligned and oblique); fr_ray
+//       at the default grain 16, fr_slice at 16 and at 4096 (tiles = whole rows of the ray
+//       image). They sit side by side so their ratios come from one run.
 //   prepare/fr_slice/<scene>/<n>/<major>       building the slice layout (timed apart by the
 //       harness too), 1 thread.
 //   stream/<n>                                 the streaming-read bound: sum of the bytes of an
@@ -26,6 +27,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "harness/render.hpp"
@@ -145,7 +147,7 @@ void loop_benchmark(benchmark::State& state, const std::string& kernel_name,
 
 // The timed part of a frame as the harness runs it: cast() over oneTBB at 1 thread.
 void frame_benchmark(benchmark::State& state, const std::string& kernel_name,
-                     const std::string& scene, std::int64_t n, IVec3 d) {
+                     const std::string& scene, std::int64_t n, IVec3 d, std::int64_t grain) {
   const KernelInfo& kernel = find_kernel(kernel_name);
   const Volume& volume = scene_volume(scene, n);
   const View view(volume.dims(), d);
@@ -161,8 +163,10 @@ void frame_benchmark(benchmark::State& state, const std::string& kernel_name,
   prepare_frame(kernel, view, screen, frame);
   FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
   Counters counters;
+  ParallelOptions parallel;
+  parallel.grain = grain;
   for (auto _ : state) {
-    cast(kernel, in, ParallelOptions{}, buffers, counters);
+    cast(kernel, in, parallel, buffers, counters);
     benchmark::DoNotOptimize(frame.rays.depth.data());
     benchmark::ClobberMemory();
   }
@@ -221,11 +225,18 @@ void register_all() {
   for (const char* scene : {"c60", "molecule", "spheres"}) {
     for (std::int64_t n : {128, 256, 512}) {
       for (const DirectionClass& v : frame_views()) {
-        for (const char* kernel : {"fr_ray", "fr_slice"}) {
-          const std::string name = fmt::format("frame/{}/{}/{}/{}", scene, n, v.name, kernel);
+        // fr_ray at the harness's default grain; fr_slice at the default and at a grain past the
+        // rectangle (one tile per thread at 1 thread: whole rows of the ray image).
+        const std::pair<const char*, std::int64_t> runs[] = {
+            {"fr_ray", 16}, {"fr_slice", 16}, {"fr_slice", 4096}};
+        for (const auto& [kernel, grain] : runs) {
+          const std::string name =
+              fmt::format("frame/{}/{}/{}/{}/grain{}", scene, n, v.name, kernel, grain);
           add_statistics(benchmark::RegisterBenchmark(
                              name.c_str(),
-                             [=](benchmark::State& s) { frame_benchmark(s, kernel, scene, n, v.d); })
+                             [=](benchmark::State& s) {
+                               frame_benchmark(s, kernel, scene, n, v.d, grain);
+                             })
                              ->Unit(benchmark::kMillisecond)
                              ->UseRealTime());
         }
