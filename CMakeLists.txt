@@ -47,6 +47,7 @@ add_library(drc_harness STATIC ${DRC_HARNESS_SOURCES} ${DRC_KERNEL_SOURCES})
 target_include_directories(drc_harness PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drc_harness PUBLIC TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
                       PNG::PNG ZLIB::ZLIB Threads::Threads)
+target_link_libraries(drc_harness PUBLIC gmpxx gmp)  # exact rationals (harness/exact_traversal)
 target_compile_definitions(drc_harness PUBLIC DRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # drc run times every case through Google Benchmark.

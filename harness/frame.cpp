@@ -1,10 +1,19 @@
 #include "harness/frame.hpp"
 
+#include <fmt/format.h>
+#include <stdexcept>
+
 namespace drc {
 
 void RayImage::reset(const View& view) {
   k1_min = view.k1_min();
   k2_min = view.k2_min();
+  if (view.ray_count() > kMaxImageEntries) {
+    throw std::invalid_argument(fmt::format(
+        "the ray image of {} would hold {} x {} = {} rays, more than 2^28 (most of them miss the "
+        "volume): use a pixel-space kernel or a less oblique direction",
+        view.describe(), view.k1_count(), view.k2_count(), view.ray_count()));
+  }
   rows = view.k1_count();
   cols = view.k2_count();
   const auto n = static_cast<std::size_t>(rows * cols);
@@ -30,6 +39,10 @@ void RayImage::reset(const View& view, int projection, bool exact_sum) {
 }
 
 void ScreenImage::reset(int w, int h) {
+  if (static_cast<std::int64_t>(w) * h > kMaxImageEntries) {
+    throw std::invalid_argument(fmt::format(
+        "a {}x{} screen image is more than 2^28 pixels: give a smaller screen size", w, h));
+  }
   width = w;
   height = h;
   const auto n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);

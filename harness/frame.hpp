@@ -25,6 +25,11 @@ struct Counters {
   bool operator==(const Counters&) const = default;
 };
 
+/// Largest ray image or screen image, in entries (2^28: 3 GiB of ray image, 7 GB of screen).
+/// Thin volumes make huge ray rectangles (65536x1x1 under (1,1,1) has 2^32 rays, of which 65536
+/// cross it): reset() refuses those with std::invalid_argument instead of exhausting memory.
+inline constexpr std::int64_t kMaxImageEntries = std::int64_t{1} << 28;
+
 /// Per-ray first hits. Row r is k1 = k1_min + r, column c is k2 = k2_min + c.
 struct RayImage {
   std::int64_t k1_min = 0, k2_min = 0;

@@ -105,6 +105,15 @@ VerifySweepResult run_verify_sweep(const std::vector<const KernelInfo*>& kernels
                             vc.direction[0], vc.direction[1], vc.direction[2],
                             frame.counters.rays_rectangle, view.ray_count());
         }
+        // visits.total must count the visits the per-voxel counts saw, in first-hit mode too.
+        std::uint64_t counted = 0;
+        for (std::size_t v = 0; v < visits.size(); ++v) counted += visits[v];
+        if (bad.empty() && frame.counters.visits_total != counted) {
+          bad = fmt::format("kernel {} dir ({},{},{}) dims {}x{}x{}: visits.total {} != {} counted "
+                            "per voxel", kernel->name, vc.direction[0], vc.direction[1],
+                            vc.direction[2], vc.dims[0], vc.dims[1], vc.dims[2],
+                            frame.counters.visits_total, counted);
+        }
         if (!bad.empty() || !report.ok()) {
           ++result.failures;
           if (result.failure_messages.size() < 10) {

@@ -13,7 +13,8 @@
 //   comparison) within a hard bound of n0 + n1 + n2 + 3 voxels (a monotone 6-connected path holds
 //   at most n0 + n1 + n2 - 2). Robust set-up: a zero or negative-zero component is disabled (its
 //   slab is a containment test, it is never divided by, its next boundary is +inf); denormal
-//   components are divided by (never multiplied by an overflowed reciprocal, so no 0 * inf NaN).
+//   components are divided by (never multiplied by an overflowed reciprocal, so no 0 * inf NaN),
+//   and a quotient past the float range is +inf without FE_OVERFLOW (harness/fp_div.hpp).
 //   The next boundary t is recomputed each step as (boundary - o) / u, correctly rounded, with the
 //   same expression as the box exit, so there is no drift and the exit test agrees with the index
 //   range bit for bit; entry voxels are fixed up so every next boundary lies past t_enter. At an
@@ -26,6 +27,7 @@
 #include <cmath>
 #include <limits>
 
+#include "harness/fp_div.hpp"
 #include "harness/pixel_verify.hpp"
 #include "kernels/kernels.hpp"
 
@@ -60,7 +62,7 @@ DdaResult<T> dda_walk(const Dims& dims, const V* voxels, const ThresholdTest<V>&
       if (!(o[i] >= lo && o[i] <= hi)) return r;
       continue;
     }
-    T t0 = (lo - o[i]) / u[i], t1 = (hi - o[i]) / u[i];
+    T t0 = overflow_free_div(lo - o[i], u[i]), t1 = overflow_free_div(hi - o[i], u[i]);
     if (u[i] < T(0)) std::swap(t0, t1);
     t_enter = std::max(t_enter, t0);
     t_exit = std::min(t_exit, t1);
@@ -72,7 +74,9 @@ DdaResult<T> dda_walk(const Dims& dims, const V* voxels, const ThresholdTest<V>&
 
   std::int64_t p[3], step[3], stride[3] = {1, dims[0], dims[0] * dims[1]};
   T boundary_offset[3], t_next[3];
+  bool may_overflow[3];  // a tiny |u| whose boundary quotients can pass the float range
   for (int i = 0; i < 3; ++i) {
+    may_overflow[i] = division_may_overflow(o[i], u[i], static_cast<T>(dims[i]));
     step[i] = u[i] < T(0) ? -1 : 1;
     boundary_offset[i] = u[i] < T(0) ? -half : half;
     const std::int64_t last = dims[i] - 1;
@@ -86,10 +90,10 @@ DdaResult<T> dda_walk(const Dims& dims, const V* voxels, const ThresholdTest<V>&
     const T rounded = u[i] > T(0) ? std::floor(x + half) : std::ceil(x - half);
     p[i] = std::clamp(static_cast<std::int64_t>(rounded), std::int64_t{0}, last);
     auto next_t = [&](std::int64_t pi) {
-      return (static_cast<T>(pi) + boundary_offset[i] - o[i]) / u[i];
+      return overflow_free_div(static_cast<T>(pi) + boundary_offset[i] - o[i], u[i]);
     };
     auto prev_t = [&](std::int64_t pi) {
-      return (static_cast<T>(pi) - boundary_offset[i] - o[i]) / u[i];
+      return overflow_free_div(static_cast<T>(pi) - boundary_offset[i] - o[i], u[i]);
     };
     // Rounding of x may put p one voxel off: make next boundary > t_enter >= previous boundary.
     while (next_t(p[i]) <= t_enter && p[i] + step[i] >= 0 && p[i] + step[i] <= last) p[i] += step[i];
@@ -127,7 +131,8 @@ DdaResult<T> dda_walk(const Dims& dims, const V* voxels, const ThresholdTest<V>&
     }
     index += step[a] * stride[a];
     t = tn;
-    t_next[a] = (static_cast<T>(p[a]) + boundary_offset[a] - o[a]) / u[a];
+    const T num = static_cast<T>(p[a]) + boundary_offset[a] - o[a];
+    t_next[a] = may_overflow[a] ? overflow_free_div(num, u[a]) : num / u[a];
     axis = a;
   }
   return r;
@@ -188,11 +193,16 @@ template <class T>
 void trace(const KernelInput& in, const Vec3& origin, const Vec3& direction, RayTrace& tr) {
   T o[3], u[3];
   to_scalar(origin, o);
-  to_scalar(direction, u);
+  // Any finite non-zero direction: normalized first unless unit already (harness/fp_div.hpp), so
+  // t is a distance and a direction beyond the float range or all denormal is still a ray.
+  to_scalar(unit_or_normalized(direction), u);
   tr = RayTrace{};
   for (int i = 0; i < 3; ++i) {
-    tr.origin[i] = static_cast<double>(o[i]);
-    tr.direction[i] = static_cast<double>(u[i]);
+    // Through a volatile: GCC 12.2 -O2 vectorizes the pair (double)(float)x of two lanes into a
+    // plain copy of x, so the trace recorded the unrounded input, not what the walk used.
+    const volatile T oi = o[i], ui = u[i];
+    tr.origin[i] = static_cast<double>(oi);
+    tr.direction[i] = static_cast<double>(ui);
   }
   const Dims& dims = in.volume.dims();
   tr.step_bound = dims[0] + dims[1] + dims[2] + 3;

@@ -248,9 +248,16 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
   const std::uint64_t possible = s.test.possible;
   std::uint64_t tests = 0, hits = 0;
   std::int64_t row_lo = b0, row_hi = b1;  // rows that may still hold active rays
-  std::int64_t F1 = v.F1(0), F2 = v.F2(0);
-  std::int64_t r1 = floor_mod(v.c(), w), r2 = r1;  // (a*0 + c) mod w
-  for (std::int64_t x = 0; x < X; ++x) {
+  // Slices before x0 hold none of the band's rays (F1(x) < b0 or F2(x) < c0): start there, or a
+  // tile of a long volume steps through O(X) empty slices, O(X * tiles) in all (65536x1x1).
+  const auto first_x = [&](std::int64_t a, std::int64_t k) -> std::int64_t {
+    if (a == 0) return v.c() / w >= k ? 0 : X;
+    return std::max<std::int64_t>(0, ceil_div(k * w - v.c(), a));
+  };
+  const std::int64_t x0 = std::max(first_x(a1, b0), first_x(a2, c0));
+  std::int64_t F1 = v.F1(x0), F2 = v.F2(x0);
+  std::int64_t r1 = floor_mod(a1 * x0 + v.c(), w), r2 = floor_mod(a2 * x0 + v.c(), w);
+  for (std::int64_t x = x0; x < X; ++x) {
     // F1, F2 never decrease: once the slice's window is past the band, so are all later ones.
     if (F1 - Y + 1 >= row_hi || F2 - Z + 1 >= c1) break;
     const std::int64_t k1a = std::max(row_lo, F1 - Y + 1), k1b = std::min(row_hi, F1 + 1);

@@ -27,6 +27,7 @@
 #include <cmath>
 #include <limits>
 
+#include "harness/fp_div.hpp"
 #include "harness/pixel_verify.hpp"
 #include "kernels/kernels.hpp"
 
@@ -115,7 +116,7 @@ struct MarchResult {
 };
 
 // Slab clipping to the box [-1/2, n - 1/2] (as in dda.cpp): zero components of either sign are a
-// containment test, never a divisor.
+// containment test, never a divisor; a denormal one gives +-inf without FE_OVERFLOW (fp_div.hpp).
 bool clip_to_box(const Dims& n, const double (&o)[3], const double (&u)[3], double& t_enter,
                  double& t_exit, int* entry_axis = nullptr) {
   t_enter = 0;
@@ -127,7 +128,7 @@ bool clip_to_box(const Dims& n, const double (&o)[3], const double (&u)[3], doub
       if (!(o[i] >= lo && o[i] <= hi)) return false;
       continue;
     }
-    double t0 = (lo - o[i]) / u[i], t1 = (hi - o[i]) / u[i];
+    double t0 = overflow_free_div(lo - o[i], u[i]), t1 = overflow_free_div(hi - o[i], u[i]);
     if (u[i] < 0.0) std::swap(t0, t1);
     if (t0 > t_enter) {
       t_enter = t0;
@@ -149,7 +150,8 @@ MarchResult march(const TrilinearField<V>& field, const RenderParams& params, co
   r.crossed = true;
   const double h = params.step, iso = params.threshold;
   const double span = (r.t_exit - r.t_enter) / h;
-  r.bound = static_cast<std::int64_t>(std::ceil(span)) + 2;
+  // Clamped before the conversion: a tiny step h would make the cast undefined (and FE_INVALID).
+  r.bound = span < 0x1p62 ? static_cast<std::int64_t>(std::ceil(span)) + 2 : std::int64_t{1} << 62;
   auto sample = [&](double t, bool march_sample) {
     const double x[3] = {o[0] + t * u[0], o[1] + t * u[1], o[2] + t * u[2]};
     ++r.evaluations;
@@ -256,10 +258,13 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
 
 void trace(const KernelInput& in, const Vec3& origin, const Vec3& direction, RayTrace& tr) {
   tr = RayTrace{};
+  // The march steps h in t, so t must be a distance: a direction that is not unit is normalized
+  // first (harness/fp_div.hpp); the frame's u is unit already and used as it is, bit for bit.
+  const Vec3 unit = unit_or_normalized(direction);
   tr.origin = origin;
-  tr.direction = direction;
+  tr.direction = unit;
   const double o[3] = {origin[0], origin[1], origin[2]};
-  const double u[3] = {direction[0], direction[1], direction[2]};
+  const double u[3] = {unit[0], unit[1], unit[2]};
   with_voxels(in.volume, [&](const auto* voxels) {
     using V = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
     const TrilinearField<V> field(voxels, in.volume.dims());

@@ -4,6 +4,7 @@
 # bad --dims. Usage: cli_errors.sh /path/to/drc
 set -u
 DRC=${1:?usage: cli_errors.sh /path/to/drc}
+SRC=$(cd "$(dirname "$0")/../.." && pwd)  # the source tree, for its configs
 [[ -x $DRC ]] || { echo "FAIL: drc binary '$DRC' is not executable" >&2; exit 1; }
 DRC=$(cd "$(dirname "$DRC")" && pwd)/$(basename "$DRC")  # absolute: the script changes directory
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/drc_cli_errors.XXXXXX")
@@ -63,6 +64,12 @@ expect_refusal "scene without --dims" "dims" render --scene c60 --dir 1,2,3 "${O
 ALLOW_STDOUT=1 expect_refusal "ray outside the rectangle" "outside" render --scene c60 --dims 16 --dir 1,2,3 --ray 1000,0
 expect_refusal "montage, unknown scene" "scene" montage --scene nosuchscene --dims 16 --out out/m.png
 expect_refusal "montage, missing file" "no such file" montage --volume nothere_4x4x4_uint8.raw --out out/m.png
+
+echo '{"cases": [' >bad_hard.json
+expect_refusal "hardcases, missing config" "no such file" hardcases --config nothere.json --out out/h.md --quiet
+expect_refusal "hardcases, malformed config" "bad_hard.json" hardcases --config bad_hard.json --out out/h.md --quiet
+expect_refusal "hardcases, unknown kernel" "kernel" hardcases --config "$SRC/configs/hard_cases.json" --kernel nosuch --out out/h.md --quiet
+expect_refusal "hardcases, unknown case" "case" hardcases --config "$SRC/configs/hard_cases.json" --case nosuch --out out/h.md --quiet
 
 if ((failures > 0)); then
   echo "cli_errors: $failures failure(s)" >&2

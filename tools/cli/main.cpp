@@ -19,12 +19,13 @@ int main(int argc, char** argv) {
   drc::cli::add_datasets(app);
   drc::cli::add_convert(app);
   drc::cli::add_run(app, argc, argv);
+  drc::cli::add_hardcases(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const drc::ConfigError& e) {
-    std::fprintf(stderr, "drc: config error at %s\n", e.what());
+    std::fprintf(stderr, "drc: error: config error at %s\n", e.what());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "drc: error: %s\n", e.what());
