@@ -4,7 +4,8 @@ set -euo pipefail
 PKGS=(g++ cmake make pkg-config libtbb-dev libbenchmark-dev nlohmann-json3-dev libfmt-dev
       libgtest-dev libgmock-dev libcli11-dev libpng-dev zlib1g-dev libgmp-dev
       python3-matplotlib python3-numpy
-      clang teem-apps nifti-bin openbabel python3-nibabel)
+      clang teem-apps nifti-bin openbabel python3-nibabel
+      libvolpack1-dev)  # libvolpack1-dev: the optional peer kernel volpack
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

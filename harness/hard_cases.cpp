@@ -981,6 +981,9 @@ KernelCaseResult run_hard_case(const HardCaseConfig& config, const HardCase& c,
   result.kernel = kernel.name;
   result.case_name = c.name;
   ViewRun run{config, c, kernel, mode, result};
+  for (const std::int64_t n : c.dims) {  // outside the kernel's stated limits: does not apply
+    if (n < kernel.min_dim || (kernel.max_dim > 0 && n > kernel.max_dim)) return result;
+  }
   const std::vector<HardView> views = expand_views(c);
   std::vector<std::optional<RayImages>> images(views.size());
   for (std::size_t i = 0; i < views.size(); ++i) {

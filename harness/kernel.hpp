@@ -135,6 +135,12 @@ struct KernelInfo {
   bool honours_early_termination = true;
   /// Projections the kernel computes (projection_bit mask); others are refused before any work.
   unsigned projections = projection_bit(Projection::first_hit);
+  /// True for a kernel that renders its whole index space in one call (an external renderer such
+  /// as volpack): cast() hands it one tile, the whole space, on the calling thread.
+  bool whole_frame = false;
+  /// The dimensions the kernel accepts (max_dim 0: no upper limit); prepare refuses others with
+  /// std::invalid_argument. The hard cases hold a kernel only to volumes inside its limits.
+  std::int64_t min_dim = 1, max_dim = 0;
 };
 
 /// Throws std::invalid_argument naming the kernel and the projection if the kernel cannot serve it

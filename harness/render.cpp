@@ -107,6 +107,11 @@ void cast(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions
     c0 = 0;
     c1 = in.screen.width;
   }
+  if (kernel.whole_frame) {
+    counters = {};
+    kernel.run(in, Tile{r0, r1, c0, c1}, buffers, counters);
+    return;
+  }
   using Range = tbb::blocked_range2d<std::int64_t>;
   const Range range(r0, r1, static_cast<std::size_t>(parallel.grain), c0, c1,
                     static_cast<std::size_t>(parallel.grain));

@@ -16,6 +16,9 @@ const std::vector<KernelInfo>& kernel_table() {
       dda_f64_kernel(),
       raymarch_kernel(),
       fr_slice_kernel(),
+#ifdef DRC_HAVE_VOLPACK
+      volpack_kernel(),
+#endif
   };
   return table;
 }
