@@ -19,8 +19,22 @@
 //   - axis 0 is the major axis M: rows (y, z) outermost, the run is the x interval where
 //     F1(x) - y and F2(x) - z stay in the tile; along it the depth grows by exactly 1 and the
 //     rays follow the incremental FR walk (remainders, no multiplication).
-// Cost: one load + one compare per voxel, a division per object voxel (its depth); O(1) set-up
-//   per slice row or run, O(1) per ray for the counters.
+// Empty blocks: on the timed first-hit path each run is read in blocks of kBlock voxels; a block
+//   is first tested as a whole ("any voxel >= threshold?", an OR-reduction over contiguous memory
+//   that the compiler vectorizes: AVX2/AVX-512 compares, 32-64 voxels per instruction), and only
+//   blocks holding an object voxel are walked voxel by voxel. An empty block advances the walk in
+//   O(1) (index, slot and depth numerator by adds; in major-inner runs the FR remainders by one
+//   division per block). Each voxel is still tested exactly once (by its block's test) and
+//   visits.total stays n0 * n1 * n2; the image is unchanged because an empty block records nothing.
+//   The scan order is front to back along every ray, so on that path the first object voxel a
+//   ray receives is its hit: later ones are dropped with one load, and the depth (a division) is
+//   computed only for the hit.
+// Cost: one load + one compare per voxel (vectorized in empty blocks), one division per recorded
+//   depth; O(1) set-up per slice row or run and per block; O(1) per k1 row for rays.crossing (the
+//   crossing k2 of a k1 row form one interval) and one test per ray for rays.hit.
+#include <algorithm>
+#include <limits>
+
 #include "harness/projection.hpp"
 #include "kernels/kernels.hpp"
 
@@ -42,6 +56,39 @@ XRange x_band(std::int64_t a, std::int64_t c, std::int64_t w, std::int64_t lo, s
   return {std::max<std::int64_t>(0, ceil_div(lo * w - c, a)),
           std::min<std::int64_t>(X - 1, floor_div((hi + 1) * w - c - 1, a))};
 }
+
+constexpr std::int64_t kBlock = 64;  // voxels per empty-block test
+
+// "Is any of the n voxels at p an object?" in the voxel type, so the OR-reduction vectorizes
+// without widening (integers: the threshold clamped to T's range first; floats compare as
+// ThresholdTest does, NaN is never an object).
+template <class T>
+class BlockTest {
+ public:
+  explicit BlockTest(const ThresholdTest<T>& test) {
+    if constexpr (std::is_integral_v<T>) {
+      const std::int64_t t = test.t;
+      all_ = t <= static_cast<std::int64_t>(std::numeric_limits<T>::min());
+      none_ = t > static_cast<std::int64_t>(std::numeric_limits<T>::max());
+      t_ = all_ || none_ ? T{0} : static_cast<T>(t);
+    } else {
+      t_ = test.t;
+    }
+  }
+  bool any(const T* p, std::int64_t n) const {
+    if constexpr (std::is_integral_v<T>) {
+      if (none_) return false;
+      if (all_) return n > 0;
+    }
+    bool found = false;
+    for (std::int64_t i = 0; i < n; ++i) found |= p[i] >= t_;
+    return found;
+  }
+
+ private:
+  T t_{};
+  bool all_ = false, none_ = false;
+};
 
 // Acc = void: first hit (the minimal depth); otherwise a projection accumulator
 // (harness/projection.hpp) loaded, fed and stored per voxel: the scan feeds each ray's voxels in
@@ -77,6 +124,16 @@ class TileScan {
   }
 
  private:
+  // The timed first-hit path: the scan feeds each ray's voxels front to back (see Acc above), so
+  // the first object voxel a ray receives is its minimal depth and later ones cannot win; the
+  // depth (a division) is computed only for that one.
+  void record_first(std::size_t slot, std::int64_t numerator, std::int64_t x, T v) {
+    if (image_.depth[slot] >= 0) return;
+    image_.depth[slot] = static_cast<std::int32_t>(numerator / w_);
+    image_.hit_x[slot] = static_cast<std::int32_t>(x);
+    image_.value[slot] = static_cast<float>(v);
+  }
+
   void record(std::size_t slot, std::int64_t depth, std::int64_t x, T v) {
     const auto d = static_cast<std::int32_t>(depth);
     if (image_.depth[slot] < 0 || d < image_.depth[slot]) {
@@ -125,6 +182,24 @@ class TileScan {
         std::int64_t index = base_ + x * sx + qo * so + j_first * sj;
         // Depth numerator w x + a1 y + a2 z + c, all terms >= 0 in the normalized frame.
         std::int64_t numerator = w_ * x + ao * qo + aj * j_first + c_;
+        if constexpr (std::is_void_v<Acc> && !Verify) {
+          // Blocks of kBlock voxels along the run; an empty block is skipped as a whole.
+          for (std::int64_t q0 = j_first; q0 <= j_last; q0 += kBlock) {
+            const std::int64_t len = std::min(kBlock, j_last - q0 + 1);
+            const std::int64_t low = sj > 0 ? index : index - (len - 1);  // lowest address
+            if (block_.any(voxels_ + low, len)) {
+              std::int64_t i = index, sl = slot, num = numerator;
+              for (std::int64_t m = 0; m < len; ++m, i += sj, sl -= slot_per[j], num += aj) {
+                const T v = voxels_[i];
+                if (is_object_(v)) record_first(static_cast<std::size_t>(sl), num, x, v);
+              }
+            }
+            index += len * sj;
+            slot -= len * slot_per[j];
+            numerator += len * aj;
+          }
+          continue;
+        }
         for (std::int64_t qj = j_first; qj <= j_last; ++qj) {
           visit(index);
           const T v = voxels_[index];
@@ -167,6 +242,41 @@ class TileScan {
         std::int64_t index = base_ + x0 * sx + y * sy + z * sz;
         const std::int64_t depth_offset = (a1 * y + a2 * z + c_) / w_;
         std::int64_t numerator = w_ * x0 + a1 * y + a2 * z + c_;  // projections only
+        if constexpr (std::is_void_v<Acc> && !Verify) {
+          for (std::int64_t xb = x0; xb <= x1; xb += kBlock) {
+            const std::int64_t len = std::min(kBlock, x1 - xb + 1);
+            const std::int64_t low = sx > 0 ? index : index - (len - 1);
+            if (block_.any(voxels_ + low, len)) {
+              for (std::int64_t x = xb; x < xb + len; ++x) {
+                const T v = voxels_[index];
+                if (is_object_(v) && image_.depth[static_cast<std::size_t>(slot)] < 0) {
+                  record(static_cast<std::size_t>(slot), x + depth_offset, x, v);
+                }
+                index += sx;
+                r1 += a1;
+                if (r1 >= w_) {
+                  r1 -= w_;
+                  slot += image_.cols;
+                }
+                r2 += a2;
+                if (r2 >= w_) {
+                  r2 -= w_;
+                  slot += 1;
+                }
+              }
+              continue;
+            }
+            // The FR walk of len steps at once: remainders r + a len, carries by one division.
+            index += len * sx;
+            r1 += a1 * len;
+            slot += (r1 / w_) * image_.cols;
+            r1 %= w_;
+            r2 += a2 * len;
+            slot += r2 / w_;
+            r2 %= w_;
+          }
+          continue;
+        }
         for (std::int64_t x = x0; x <= x1; ++x, numerator += w_) {
           visit(index);
           const T v = voxels_[index];
@@ -196,6 +306,7 @@ class TileScan {
   const Tile& tile_;
   const T* voxels_;
   const ThresholdTest<T> is_object_;
+  const BlockTest<T> block_{is_object_};
   RayImage& image_;
   VisitCounts* visits_;
   const ProjectionSetup setup_;
@@ -210,14 +321,30 @@ void scan_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBu
                Counters& counters) {
   TileScan<T, Verify, Acc> scan(in, tile, voxels, out);
   counters.visits_total += scan.scan();
-  // Ray counters as fr_ray keeps them: the O(1) span of each ray, and the hits the scan left.
+  // Ray counters as fr_ray keeps them. Crossing: ray (k1, k2) meets the volume iff some x in
+  // [0, X - 1] has F1(x) - k1 in [0, Y - 1] and F2(x) - k2 in [0, Z - 1] (ray_span non-empty).
+  // For a k1 row the first condition holds on one x interval [xa, xb]; F2 is non-decreasing by
+  // steps of 0 or 1 (a2 <= w), so the k2 of the row's crossing rays are one interval,
+  // [F2(xa) - (Z - 1), F2(xb)]. Hits: the rays the scan left a hit in.
+  const View& view = in.view;
   const RayImage& image = *out.rays;
+  const std::int64_t cols = tile.c1 - tile.c0;
   for (std::int64_t k1 = tile.r0; k1 < tile.r1; ++k1) {
-    for (std::int64_t k2 = tile.c0; k2 < tile.c1; ++k2) {
-      ++counters.rays_rectangle;
-      counters.rays_crossing += in.view.ray_span(k1, k2).empty() ? 0 : 1;
-      counters.rays_hit += projected_hit(image, image.at(k1, k2)) ? 1 : 0;
+    counters.rays_rectangle += static_cast<std::uint64_t>(cols);
+    const XRange xs = x_band(view.a1(), view.c(), view.w(), k1, k1 + view.Y() - 1, view.X());
+    if (xs.first <= xs.last) {
+      const std::int64_t lo = std::max(tile.c0, view.F2(xs.first) - (view.Z() - 1));
+      const std::int64_t hi = std::min(tile.c1 - 1, view.F2(xs.last));
+      if (lo <= hi) counters.rays_crossing += static_cast<std::uint64_t>(hi - lo + 1);
     }
+    std::uint64_t hits = 0;
+    const std::size_t row = image.at(k1, tile.c0);
+    if (image.sum.empty() && image.accum.empty() && image.rgba.empty()) {
+      for (std::int64_t i = 0; i < cols; ++i) hits += image.depth[row + static_cast<std::size_t>(i)] >= 0 ? 1 : 0;
+    } else {
+      for (std::int64_t i = 0; i < cols; ++i) hits += projected_hit(image, row + static_cast<std::size_t>(i)) ? 1 : 0;
+    }
+    counters.rays_hit += hits;
   }
 }
 
