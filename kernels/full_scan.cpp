@@ -16,7 +16,7 @@
 //   a contiguous run of voxels (stride +1 or -1 where the axis is mirrored):
 //   - axis 0 is Y or Z (not the major axis): slices x outermost, the run is a band row in y (or
 //     z) of one slice; along it k1 (or k2) steps by -1 and the depth numerator by a1 (or a2);
-//   - axis 0 is the major axis M: rows (y, z) outermost, the run is the x interval where
+//   - axis 0 is the major axis M: rows (z, y) outermost, the run is the x interval where
 //     F1(x) - y and F2(x) - z stay in the tile; along it the depth grows by exactly 1 and the
 //     rays follow the incremental FR walk (remainders, no multiplication).
 // Empty blocks: on the timed first-hit path each run is read in blocks of kBlock voxels; a block
@@ -223,15 +223,18 @@ class TileScan {
     const std::int64_t X = ext_[0];
     const std::int64_t sx = step_[0], sy = step_[1], sz = step_[2];
     std::uint64_t tested = 0;
-    const std::int64_t y_first = std::max<std::int64_t>(0, view_.F1(0) - (tile_.r1 - 1));
-    const std::int64_t y_last = std::min<std::int64_t>(ext_[1] - 1, view_.F1(X - 1) - tile_.r0);
-    for (std::int64_t y = y_first; y <= y_last; ++y) {
-      const XRange ry = x_band(a1, c_, w_, y + tile_.r0, y + tile_.r1 - 1, X);
-      if (ry.first > ry.last) continue;
-      const std::int64_t z_first = std::max<std::int64_t>(0, view_.F2(ry.first) - (tile_.c1 - 1));
-      const std::int64_t z_last = std::min<std::int64_t>(ext_[2] - 1, view_.F2(ry.last) - tile_.c0);
-      for (std::int64_t z = z_first; z <= z_last; ++z) {
-        const XRange rz = x_band(a2, c_, w_, z + tile_.c0, z + tile_.c1 - 1, X);
+    // z outer, y inner: consecutive runs are one row of the volume apart in memory (z is the
+    // original axis of largest stride). Either order feeds each ray front to back: along a ray
+    // x grows and y, z never decrease.
+    const std::int64_t z_first = std::max<std::int64_t>(0, view_.F2(0) - (tile_.c1 - 1));
+    const std::int64_t z_last = std::min<std::int64_t>(ext_[2] - 1, view_.F2(X - 1) - tile_.c0);
+    for (std::int64_t z = z_first; z <= z_last; ++z) {
+      const XRange rz = x_band(a2, c_, w_, z + tile_.c0, z + tile_.c1 - 1, X);
+      if (rz.first > rz.last) continue;
+      const std::int64_t y_first = std::max<std::int64_t>(0, view_.F1(rz.first) - (tile_.r1 - 1));
+      const std::int64_t y_last = std::min<std::int64_t>(ext_[1] - 1, view_.F1(rz.last) - tile_.r0);
+      for (std::int64_t y = y_first; y <= y_last; ++y) {
+        const XRange ry = x_band(a1, c_, w_, y + tile_.r0, y + tile_.r1 - 1, X);
         const std::int64_t x0 = std::max(ry.first, rz.first), x1 = std::min(ry.last, rz.last);
         if (x0 > x1) continue;
         tested += static_cast<std::uint64_t>(x1 - x0 + 1);
