@@ -31,6 +31,10 @@ if(DRC_SANITIZE)
 endif()
 # Numerical targets are never built with -ffast-math: the float kernels rely on IEEE semantics.
 add_compile_options(-fno-fast-math)
+# No contraction of a * b + c into FMA: GCC contracts by default, and where it does depends on how
+# a loop was inlined, so the same accumulator (harness/projection.hpp) gave fr_ray and full_scan
+# composite images one ulp apart. Kernels that share arithmetic must round the same way.
+add_compile_options(-ffp-contract=off)
 
 find_package(TBB REQUIRED)
 find_package(fmt REQUIRED)

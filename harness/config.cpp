@@ -154,6 +154,7 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
   SceneSetup s;
   s.source.seed = default_seed;
   std::optional<Dims> n_resample;
+  std::optional<Projection> declared_projection;
   if (v.is_string()) {
     s.source.scene = v.get<std::string>();
   } else {
@@ -179,6 +180,13 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
     if (n.has("label")) s.label = get_string(n.at("label"), n.path("label"));
     if (n.has("format")) s.source.format = get_string(n.at("format"), n.path("format"));
     if (n.has("threshold")) s.threshold = get_number(n.at("threshold"), n.path("threshold"));
+    if (n.has("projection")) {
+      try {
+        declared_projection = parse_projection(get_string(n.at("projection"), n.path("projection")));
+      } catch (const std::invalid_argument& e) {
+        throw ConfigError(n.path("projection"), e.what());
+      }
+    }
     if (n.has("resample")) n_resample = read_dims(n.at("resample"), n.path("resample"));
     if (n.has("filter")) {
       const std::string f = get_string(n.at("filter"), n.path("filter"));
@@ -236,6 +244,7 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
     }
   }
   if (s.label.empty()) s.label = s.source.scene.empty() ? s.source.file : s.source.scene;
+  s.projection = declared_projection.value_or(scene_default_projection(s.source.scene));
   return s;
 }
 
@@ -256,7 +265,7 @@ std::string config_defaults() {
 /setup/seed              integer >= 0, 1      seed of random scenes without their own
 /setup/scenes            list, required       each "name" or {"name"|"file", "seed", "dims",
                                               "dtype", "format", "params", "threshold",
-                                              "label"}: built-in
+                                              "projection", "label"}: built-in
                                               scenes and generators (drc datasets) or
                                               volume files (raw dims and dtype from the Open
                                               SciVis name when absent)
@@ -274,9 +283,21 @@ std::string config_defaults() {
 /sweep/step              num | list, 0.5      raymarch step h (voxel units)
 /sweep/refine            bool | list, true    raymarch bisection of the iso-crossing
 /sweep/size              int | list, 0        screen width = height; 0 = the volume diagonal
-/sweep/normals           str | list, forward  forward | central (z-buffer), gradient, none
+/sweep/normals           str | list           forward | central (z-buffer), gradient, none;
+                                              default forward for first_hit, else none
 /sweep/warp              str | list, nearest  nearest | bilinear (ray-space kernels)
-/sweep/shading           str | list, lambert  lambert | none
+/sweep/shading           str | list           lambert | grey | none; default per projection:
+                                              lambert for first_hit, grey for mip and xray,
+                                              none for composite
+/sweep/projection        str | list, "scene"  first_hit | mip | xray | composite, or "scene":
+                                              the scene's "projection", else its kind's default
+                                              (drc datasets: mip for cloud and marschner_lobb,
+                                              xray for shepp_logan and ramp, else first_hit);
+                                              a kernel that cannot serve one is an error
+/sweep/attenuation       num | list, 0        xray: mu per voxel of depth (0 = exact sum)
+/sweep/opacity_threshold num | list, 0.99     composite: early termination once A >= this
+/sweep/transfer_function str                  composite: "v:r:g:b:a;..." (default: a ramp
+                                              over the volume's value range)
 /sweep/supersample       int | list, 1        s x s rays per pixel (per-pixel kernels)
 /accuracy                bool, false          metrics against the analytic truth (built-in
                                               sphere scenes, molecules, marschner_lobb)
@@ -412,6 +433,7 @@ Config parse_config(const json& j) {
       }
     });
   };
+  const bool normals_given = sw.has("normals"), shading_given = sw.has("shading");
   const auto normal_modes = names("normals", "forward", parse_normal_mode);
   const auto warps = names("warp", "nearest", parse_warp);
   const auto shadings = names("shading", "lambert", parse_shading);
@@ -421,6 +443,31 @@ Config parse_config(const json& j) {
   const auto refines = bools("refine", true);
   const auto thresholds = numbers("threshold", 1.0, -1e30);
   const auto steps = numbers("step", 0.5, 1e-6);
+  // Projections: "scene" (the default) is each scene's declared or default projection.
+  std::vector<std::optional<Projection>> projection_axis{std::nullopt};
+  if (sw.has("projection")) {
+    projection_axis = axis<std::optional<Projection>>(sw.at("projection"), "/sweep/projection",
+        [](const json& v, const std::string& p) -> std::optional<Projection> {
+          const std::string name = get_string(v, p);
+          if (name == "scene") return std::nullopt;
+          try {
+            return parse_projection(name);
+          } catch (const std::invalid_argument& e) {
+            throw ConfigError(p, std::string(e.what()) + ", or scene");
+          }
+        });
+  }
+  const auto attenuations = numbers("attenuation", 0.0, 0.0);
+  const auto opacities = numbers("opacity_threshold", RenderParams{}.opacity_threshold, 1e-9);
+  TransferFunction transfer;  // empty: the default ramp over the volume (complete_params)
+  if (sw.has("transfer_function")) {
+    try {
+      transfer = parse_transfer_function(get_string(sw.at("transfer_function"), "/sweep/transfer_function"));
+      transfer.check();
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError("/sweep/transfer_function", e.what());
+    }
+  }
   std::vector<Partitioner> partitioners{Partitioner::automatic};
   if (sw.has("partitioner")) {
     partitioners = axis<Partitioner>(sw.at("partitioner"), "/sweep/partitioner", [](const json& v, const std::string& p) {
@@ -435,6 +482,7 @@ Config parse_config(const json& j) {
   root.finish();
 
   // Cartesian product, scene and dims outermost so one volume serves a run of cases.
+  std::set<std::string> case_ids;
   for (std::size_t si = 0; si < cfg.scenes.size(); ++si) {
     const SceneSetup& scene = cfg.scenes[si];
     const std::vector<Dims> scene_dims =
@@ -454,17 +502,37 @@ Config parse_config(const json& j) {
                       for (double step : marches ? steps : std::vector<double>{steps.front()}) {
                         for (bool refine : marches ? refines : std::vector<bool>{refines.front()}) {
                          for (auto size : sizes) {
-                         for (NormalMode nm : find_kernel(kernel).computes_normals ? std::vector<NormalMode>{normal_modes.front()} : normal_modes) {
+                         for (const std::optional<Projection>& asked : projection_axis) {
+                         const Projection proj = asked.value_or(scene.projection);
+                         const ImageEffects fx_default = default_effects(proj);
+                         const auto& nms = normals_given ? normal_modes : std::vector<NormalMode>{fx_default.normals};
+                         const auto& shs = shading_given ? shadings : std::vector<Shading>{fx_default.shading};
+                         for (NormalMode nm : find_kernel(kernel).computes_normals ? std::vector<NormalMode>{nms.front()} : nms) {
                          for (Warp wp : kernel_is_rays(kernel) ? warps : std::vector<Warp>{warps.front()}) {
-                         for (Shading sh : shadings) {
+                         for (Shading sh : shs) {
+                         for (double mu : proj == Projection::xray ? attenuations : std::vector<double>{0.0}) {
+                         for (double opq : proj == Projection::composite ? opacities : std::vector<double>{opacities.front()}) {
                          for (auto ss : kernel_is_rays(kernel) ? std::vector<std::int64_t>{1} : supersamples) {
                           ImageEffects fx{nm, wp, sh};
                           try {
-                            check_effects(fx);
+                            check_effects(fx, proj);
                           } catch (const std::invalid_argument& e) {
-                            throw ConfigError("/sweep/shading", e.what());
+                            throw ConfigError(normals_given ? "/sweep/normals" : shading_given ? "/sweep/shading" : "/sweep/projection",
+                                              e.what());
                           }
                           Case c;
+                          c.params.projection = proj;
+                          c.params.attenuation = mu;
+                          c.params.opacity_threshold = opq;
+                          c.params.transfer = transfer;
+                          try {
+                            RenderParams checked = c.params;
+                            if (checked.transfer.points.empty()) checked.transfer = default_transfer_function(1.0);
+                            check_kernel_projection(find_kernel(kernel), checked);
+                          } catch (const std::invalid_argument& e) {
+                            throw ConfigError(asked ? "/sweep/projection" : "/sweep/kernels",
+                                              fmt::format("{} (scene {})", e.what(), scene.label));
+                          }
                           c.effects = fx;
                           c.size = static_cast<int>(size);
                           c.supersample = static_cast<int>(ss);
@@ -496,12 +564,19 @@ Config parse_config(const json& j) {
                           }
                           if (sh != Shading::lambert) c.id += fmt::format("|s{}", shading_name(sh));
                           if (ss != 1) c.id += fmt::format("|ss{}", ss);
+                          if (proj != Projection::first_hit) c.id += fmt::format("|p{}", projection_name(proj));
+                          if (proj == Projection::xray && mu != 0.0) c.id += fmt::format("|mu{}", mu);
+                          if (proj == Projection::composite) c.id += fmt::format("|A{}", opq);
                           if (dims[0] > 0) try {
                             (void)View(dims, c.direction());
                           } catch (const std::invalid_argument& e) {
                             throw ConfigError("/sweep/views", fmt::format("{}: {}", view.label, e.what()));
                           }
-                          cfg.cases.push_back(std::move(c));
+                          // "scene" and the scene's projection named explicitly are one case.
+                          if (case_ids.insert(c.id).second) cfg.cases.push_back(std::move(c));
+                         }
+                         }
+                         }
                          }
                          }
                          }

@@ -34,6 +34,9 @@ struct SceneSetup {
   VolumeSource source; // dims filled per case
   bool has_fixed_dims = false;  // raw files carry their own dims
   std::optional<double> threshold;  // overrides /sweep/threshold for this scene (iso-value)
+  /// The projection the scene calls for: its "projection" key, else its kind's default
+  /// (scene_default_projection: mip for clouds, xray for phantoms, first_hit for molecules/files).
+  Projection projection = Projection::first_hit;
 };
 
 struct ViewSpec {

@@ -134,6 +134,15 @@ Image8 shade_image(const ScreenImage& s) {
   return img;
 }
 
+Image8 projection_image(const ScreenImage& s) {
+  if (s.rgb.empty()) return shade_image(s);
+  Image8 img{s.width, s.height, 3, std::vector<std::uint8_t>(s.rgb.size())};
+  for (std::size_t i = 0; i < s.rgb.size(); ++i) {
+    img.pixels[i] = static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(s.rgb[i], 0.0f, 1.0f)));
+  }
+  return img;
+}
+
 Image8 montage(const std::vector<Image8>& images, int columns, int gap) {
   if (images.empty() || columns < 1) throw std::invalid_argument("montage: no images");
   int cw = 0, ch = 0;

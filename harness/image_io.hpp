@@ -23,6 +23,8 @@ std::vector<float> read_pfm(const std::string& path, int& width, int& height);
 
 /// Shade of a screen image as grey, background black.
 Image8 shade_image(const ScreenImage& s);
+/// The projection's image: the composited colour (RGB) for composite, else the grey shade.
+Image8 projection_image(const ScreenImage& s);
 
 /// Tiles images (same channel count) in a grid of `columns`, with a border of `gap` pixels.
 Image8 montage(const std::vector<Image8>& images, int columns, int gap = 4);

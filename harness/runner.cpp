@@ -16,6 +16,7 @@
 #include "harness/ground_truth.hpp"
 #include "harness/image_io.hpp"
 #include "harness/metrics.hpp"
+#include "harness/projection_verify.hpp"
 #include "harness/record.hpp"
 #include "harness/verify.hpp"
 
@@ -198,6 +199,7 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
                   {"context", results_context(options.command_line)},
                   {"config", config.source},
                   {"cases", json::array()}};
+  if (!options.shard.is_null()) results["context"]["shard"] = options.shard;
   auto write_results = [&](const std::vector<json>& records) {
     results["cases"] = records;
     write_text_atomic(config.output, results.dump(1) + "\n");
@@ -244,17 +246,20 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     parallel.grain = c.grain;
     parallel.partitioner = c.partitioner;
 
+    RenderParams params = c.params;
+    complete_params(params, volume);  // composite's default transfer function needs the volume
+    check_kernel_projection(kernel, params);
     auto t0 = Clock::now();
-    const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, c.params);
+    const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, params);
     const double prepare_s = seconds_since(t0);
-    const KernelInput in{volume, view, screen, c.params, prepared.get()};
+    const KernelInput in{volume, view, screen, params, prepared.get()};
 
     // One frame: cast, the chosen image stages, and the box filter of supersampled pixels.
     Frame frame;
     ScreenImage shown;
     StageTimes stages;
     auto one_frame = [&]() {
-      prepare_frame(kernel, view, screen, frame);
+      prepare_frame(kernel, in, frame);  // the buffers of the case's projection
       FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
       cast(kernel, in, parallel, buffers, frame.counters);
       finish_screen(kernel, in, frame, c.effects, &stages);
@@ -315,10 +320,11 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     rec["visits"] = counts["visits"];
     rec["screen"] = {{"width", base_screen.width}, {"height", base_screen.height},
                      {"pitch", base_screen.pitch}, {"supersample", c.supersample}};
-    rec["effects"] = {{"normals", kernel.computes_normals ? "kernel" : normal_mode_name(c.effects.normals)},
-                      {"warp", kernel.space == IndexSpace::rays ? warp_name(c.effects.warp) : "none"},
-                      {"shading", shading_name(c.effects.shading)}};
-    rec["stages_s"] = {{"normals", stages.normals_s}, {"warp", stages.warp_s}, {"shade", stages.shade_s}};
+    // What the frame simulated: the projection and only the stages that ran (each timed apart,
+    // as of the last timed frame); a stage that was not requested has no entry.
+    rec["effects"] = effects_json(params, c.effects, stages);
+    if (kernel.computes_normals && params.projection == Projection::first_hit) rec["effects"]["normals"] = "kernel";
+    rec["stages_s"] = stages_json(stages);
     const ScreenImage& final_image = c.supersample > 1 ? shown : frame.screen;
     if (config.accuracy) {
       const std::optional<ScreenImage> truth = truth_for(scene, loaded, view, base_screen, c.params.threshold);
@@ -340,16 +346,21 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
       t0 = Clock::now();
       VisitCounts visits(volume.voxel_count());
       const Frame checked = render_frame(kernel, in, parallel, &visits);
-      const VisitReport report = kernel.space == IndexSpace::rays
-                                     ? verify_fr(volume, view, c.params, checked.rays, visits, kernel.name)
-                                     : visit_histogram(visits);
-      add_verification(rec["visits"], report, c.params.early_termination);
+      const bool rays = kernel.space == IndexSpace::rays;
+      const bool surface = params.projection == Projection::first_hit;
+      VisitReport report = rays && surface ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
+                                           : visit_histogram(visits);
+      std::string checks = rays ? "ray image == full-scan reference; visit set exact; counters of the verify pass == timed pass"
+                                : "visit histogram (holes and repeats measured, not asserted)";
+      if (rays && !surface) {
+        const std::string bad = verify_projection(kernel, in, parallel, checked.rays, visits, report);
+        if (!bad.empty() && report.first_bad.empty()) report.first_bad = bad;
+        checks = projection_checks(params);
+      }
+      add_verification(rec["visits"], report, params.early_termination);
       const bool same_counters = checked.counters == frame.counters;
-      const bool ok = report.ok() && same_counters;
-      verdict = {{"ran", true}, {"ok", ok}, {"time_s", seconds_since(t0)},
-                 {"checks", kernel.space == IndexSpace::rays
-                                ? "ray image == full-scan reference; visit set exact; counters of the verify pass == timed pass"
-                                : "visit histogram (holes and repeats measured, not asserted)"}};
+      const bool ok = report.first_bad.empty() && (!rays || !surface || report.ok()) && same_counters;
+      verdict = {{"ran", true}, {"ok", ok}, {"time_s", seconds_since(t0)}, {"checks", checks}};
       if (!report.first_bad.empty()) verdict["message"] = report.first_bad;
       if (!same_counters) verdict["message"] = "counters of the verification pass differ from the timed pass";
       if (!ok) ++summary.verify_failures;
@@ -357,7 +368,7 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     rec["verify"] = verdict;
     if (!config.images_dir.empty()) {
       const std::string png = (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();
-      write_png(png, shade_image(final_image));
+      write_png(png, projection_image(final_image));
       rec["images"]["shade"] = png;
     }
     records.push_back(rec);

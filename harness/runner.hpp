@@ -20,6 +20,7 @@ struct RunOptions {
   bool quiet = false;              // no progress on stderr
   std::string command_line;        // recorded in the context block
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to stop after the current case
+  nlohmann::json shard;            // context.shard of `drc run --shard` (harness/shard.hpp); null: unsharded
 };
 
 struct RunSummary {

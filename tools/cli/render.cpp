@@ -9,6 +9,7 @@
 #include "harness/fr_walk.hpp"
 #include "harness/image_io.hpp"
 #include "harness/pixel_verify.hpp"
+#include "harness/projection_verify.hpp"
 #include "harness/record.hpp"
 #include "harness/render.hpp"
 #include "harness/verify.hpp"
@@ -57,16 +58,6 @@ void print_ray(const View& view, const Volume& volume, const std::string& spec) 
     if (walk.x == span.exit) break;
     walk.step();
   }
-}
-
-// The projection's image: the composited colour (RGB) for composite, else the grey shade.
-Image8 projection_image(const ScreenImage& s) {
-  if (s.rgb.empty()) return shade_image(s);
-  Image8 img{s.width, s.height, 3, std::vector<std::uint8_t>(s.rgb.size())};
-  for (std::size_t i = 0; i < s.rgb.size(); ++i) {
-    img.pixels[i] = static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(s.rgb[i], 0.0f, 1.0f)));
-  }
-  return img;
 }
 
 void run(RenderCommand& c) {
@@ -149,12 +140,18 @@ void run(RenderCommand& c) {
   if (c.verify) {
     VisitCounts visits(volume.voxel_count());
     const Frame checked = render_frame(kernel, in, parallel, &visits);
-    const VisitReport report =
-        kernel.space == IndexSpace::rays
-            ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
-            : visit_histogram(visits);
+    const bool rays = kernel.space == IndexSpace::rays;
+    VisitReport report = rays && params.projection == Projection::first_hit
+                             ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
+                             : visit_histogram(visits);
+    if (rays && params.projection != Projection::first_hit) {
+      // mip, xray, composite: the same rays in another order, the exact visit set, mass.
+      report.first_bad = verify_projection(kernel, in, parallel, checked.rays, visits, report);
+      rec["visits"]["projection_checks"] = projection_checks(params);
+      rec["visits"]["verified"] = report.first_bad.empty();
+    }
     add_verification(rec["visits"], report, params.early_termination);
-    if (!report.ok()) {
+    if (!report.ok() || !report.first_bad.empty()) {
       failed = true;
       std::fprintf(stderr, "drc: verification failed: %s\n", report.first_bad.c_str());
     }
