@@ -14,7 +14,8 @@
 //   prepare/fr_slice/<scene>/<n>/<major>       building the slice layout (timed apart by the
 //       harness too), 1 thread.
 //   stream/<n>                                 the streaming-read bound: sum of the bytes of an
-//       n^3 uint8 volume, one thread.
+//       n^3 uint8 volume, one thread, wall-clock time (tools/performance.sh records it beside the
+//       drc run sweeps as results/performance_stream.json).
 // Counters: tests/s = voxel value tests (Counters::visits_total) per second; voxels/s = volume
 // voxels per second (what the streaming bound is in). Every benchmark also reports a "min"
 // statistic when run with --benchmark_repetitions: on a shared machine the minimum is the least
@@ -258,7 +259,8 @@ void register_all() {
   for (std::int64_t n : {128, 256, 512}) {
     add_statistics(benchmark::RegisterBenchmark(fmt::format("stream/{}", n).c_str(),
                                                 [=](benchmark::State& s) { stream_benchmark(s, n); })
-                       ->Unit(benchmark::kMillisecond));
+                       ->Unit(benchmark::kMillisecond)
+                       ->UseRealTime());  // wall clock, as drc run times every frame
   }
 }
 

@@ -1,0 +1,454 @@
+#!/usr/bin/python3
+"""results/performance.md and its plots, from the results of one run of tools/performance.sh
+(reads result files only; every number in the report is computed here from them).
+
+Inputs (results/):
+  performance.json        drc run configs/performance.json       dims 64-256, every kernel but raymarch
+  performance_512.json    drc run configs/performance_512.json   512^3: fr_slice, full_scan, volpack
+  performance_1024.json   drc run configs/performance_1024.json  1024^3 spheres: fr_slice, volpack
+  performance_stream.json drc_bench --benchmark_filter=^stream/   the streaming-read bound
+  performance_machine.json  load average and CPU of the run (tools/performance.sh)
+Outputs (results/):
+  performance.md, performance_time_vs_dims.png, performance_tests_per_s.png,
+  performance_threads.png, performance_vs_volpack.png
+
+Statistics: each case's time is the median of its repetitions (drc run); a (kernel, scene, dims,
+threads) cell is the median over its views; "every direction" targets take the worst view.
+
+Usage: /usr/bin/python3 tools/performance.py [RESULTS_DIR]   (Debian's matplotlib and numpy)
+"""
+import json
+import math
+import os
+import statistics
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+PARTS = ["performance.json", "performance_512.json", "performance_1024.json"]
+FR_KERNELS = ["fr_ray", "fr_slice", "full_scan"]
+TARGET_SCENES = ["c60", "molecule", "spheres"]
+REAL_SCAN = "brainsmall_mri"
+
+
+def load(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def edge(c):
+    d = c["dims"]
+    return round((d[0] * d[1] * d[2]) ** (1 / 3))
+
+
+def dims_label(c):
+    d = c["dims"]
+    return f"{d[0]}x{d[1]}x{d[2]}" if len({*d}) > 1 else f"{d[0]}^3"
+
+
+def major_axis(direction):
+    m = max(abs(v) for v in direction)
+    return "xyz"[[abs(v) for v in direction].index(m)]
+
+
+def med(xs):
+    xs = list(xs)
+    return statistics.median(xs) if xs else float("nan")
+
+
+def fmt_t(s):
+    if s != s:
+        return "—"
+    if s < 1e-3:
+        return f"{s * 1e6:.0f} µs"
+    if s < 1:
+        return f"{s * 1e3:.2f} ms"
+    return f"{s:.2f} s"
+
+
+def fmt_x(r):
+    return "—" if r != r else f"{r:.2f}x"
+
+
+class Results:
+    def __init__(self, root):
+        self.root = root
+        self.parts = []
+        self.cases = []
+        for name in PARTS:
+            p = os.path.join(root, name)
+            if not os.path.exists(p):
+                continue
+            doc = load(p)
+            self.parts.append((name, doc))
+            self.cases.extend(doc["cases"])
+        if not self.cases:
+            sys.exit(f"{root}: none of {', '.join(PARTS)} holds cases")
+        self.stream = self._stream()
+        mp = os.path.join(root, "performance_machine.json")
+        self.machine = load(mp) if os.path.exists(mp) else {}
+
+    def _stream(self):
+        p = os.path.join(self.root, "performance_stream.json")
+        if not os.path.exists(p):
+            return {}
+        out = {}
+        for b in load(p)["benchmarks"]:
+            if b.get("run_type") == "aggregate":
+                continue  # the repetitions themselves; their median is taken here
+            name = b.get("run_name", b["name"])
+            n = int(name.split("/")[1])
+            out.setdefault(n, []).append(b["voxels/s"])
+        return {n: med(v) for n, v in out.items()}
+
+    def select(self, **kw):
+        out = []
+        for c in self.cases:
+            ok = True
+            for k, v in kw.items():
+                val = edge(c) if k == "edge" else (c["threads_used"] if k == "threads" else c[k])
+                if val != v:
+                    ok = False
+                    break
+            if ok:
+                out.append(c)
+        return out
+
+    def cell(self, kernel, scene, n, threads=1, key=lambda c: c["time"]["median_s"], agg=med):
+        cs = self.select(kernel=kernel, scene=scene, edge=n, threads=threads)
+        return agg(key(c) for c in cs) if cs else float("nan")
+
+
+def tests_per_s(c):
+    return c["visits"]["total"] / c["time"]["median_s"]
+
+
+def first_image_s(c):
+    return c["prepare_s"] + c["first_frame_s"]
+
+
+def plots(R, out):
+    kernels = [k for k in ["fr_ray", "fr_slice", "full_scan", "dda", "dda_f64", "volpack"]
+               if R.select(kernel=k)]
+    scenes = [s for s in TARGET_SCENES + ["cloud_fill0.2"] if R.select(scene=s)]
+    files = []
+    # 1. time per frame vs dims, log-log, one panel per scene, 1 thread.
+    fig, axes = plt.subplots(1, len(scenes), figsize=(4.2 * len(scenes), 4), squeeze=False)
+    for ax, s in zip(axes[0], scenes):
+        for k in kernels:
+            ns = sorted({edge(c) for c in R.select(kernel=k, scene=s, threads=1)})
+            ys = [R.cell(k, s, n) for n in ns]
+            if ns:
+                ax.plot(ns, ys, marker="o", label=k)
+        ax.set_xscale("log", base=2)
+        ax.set_yscale("log")
+        ax.set_title(f"{s}, 1 thread")
+        ax.set_xlabel("N (N^3 voxels)")
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].set_ylabel("time per frame [s] (median over 12 views)")
+    axes[0][0].legend(fontsize=8)
+    fig.tight_layout()
+    files.append("performance_time_vs_dims.png")
+    fig.savefig(os.path.join(out, files[-1]), dpi=100)
+    plt.close(fig)
+
+    # 2. voxel tests per second vs dims (1 thread), with the streaming-read bound.
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for k in [k for k in kernels if k != "volpack"]:
+        ns = sorted({edge(c) for c in R.select(kernel=k, threads=1)})
+        ys = [med(tests_per_s(c) for c in R.select(kernel=k, edge=n, threads=1)) for n in ns]
+        ax.plot(ns, ys, marker="o", label=k)
+    if R.stream:
+        ns = sorted(R.stream)
+        ax.plot(ns, [R.stream[n] for n in ns], "k--", label="streaming read (voxels/s)")
+    ax.set_xscale("log", base=2)
+    ax.set_yscale("log")
+    ax.set_xlabel("N (N^3 voxels)")
+    ax.set_ylabel("voxel tests per second, 1 thread")
+    ax.set_title("voxel tests/s (median over scenes and views); volpack reports no count")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    files.append("performance_tests_per_s.png")
+    fig.savefig(os.path.join(out, files[-1]), dpi=100)
+    plt.close(fig)
+
+    # 3. speedup 2 threads over 1 per kernel and dims.
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for k in kernels:
+        ns, ys = [], []
+        for n in sorted({edge(c) for c in R.select(kernel=k)}):
+            pairs = []
+            for s in {c["scene"] for c in R.select(kernel=k, edge=n)}:
+                t1, t2 = R.cell(k, s, n, 1), R.cell(k, s, n, 2)
+                if t1 == t1 and t2 == t2:
+                    pairs.append(t1 / t2)
+            if pairs:
+                ns.append(n)
+                ys.append(med(pairs))
+        if ns:
+            ax.plot(ns, ys, marker="o", label=k)
+    ax.axhline(1.8, color="red", lw=0.8, ls="--", label="target 1.8x")
+    ax.axhline(1.0, color="grey", lw=0.8)
+    ax.set_xscale("log", base=2)
+    ax.set_xlabel("N (N^3 voxels)")
+    ax.set_ylabel("speedup, 2 threads over 1 (median over scenes)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    files.append("performance_threads.png")
+    fig.savefig(os.path.join(out, files[-1]), dpi=100)
+    plt.close(fig)
+
+    # 4. ratio of each kernel's time per frame to VolPack's, per dims (median over scenes).
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for k in [k for k in kernels if k != "volpack"]:
+        ns, ys = [], []
+        for n in sorted({edge(c) for c in R.select(kernel=k, threads=1)}):
+            rs = []
+            for s in {c["scene"] for c in R.select(kernel=k, edge=n, threads=1)}:
+                a, b = R.cell(k, s, n), R.cell("volpack", s, n)
+                if a == a and b == b:
+                    rs.append(a / b)
+            if rs:
+                ns.append(n)
+                ys.append(med(rs))
+        if ns:
+            ax.plot(ns, ys, marker="o", label=k)
+    ax.axhline(0.5, color="red", lw=0.8, ls="--", label="target 0.5x")
+    ax.axhline(1.0, color="grey", lw=0.8)
+    ax.set_xscale("log", base=2)
+    ax.set_yscale("log")
+    ax.set_xlabel("N (N^3 voxels)")
+    ax.set_ylabel("time per frame / VolPack's (1 thread)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    files.append("performance_vs_volpack.png")
+    fig.savefig(os.path.join(out, files[-1]), dpi=100)
+    plt.close(fig)
+    return files
+
+
+def verdict(ok):
+    return "**met**" if ok else "**missed**"
+
+
+def report(R, files):
+    L = []
+    ctx = R.parts[0][1]["context"]
+    L.append("# Performance: the FR kernels, the baselines and the shear-warp peer, side by side")
+    L.append("")
+    L.append("Generated by `tools/performance.py` from one run of `tools/performance.sh` "
+             "(the configs `configs/performance*.json` and `drc_bench --benchmark_filter=^stream/`). "
+             "Each case's time is the median of its repetitions; a cell is the median over the 12 views "
+             "(paper12) unless it says \"worst view\". Times are per frame as the harness runs it: the cast "
+             "and, for ray-space kernels, the warp onto the screen (normals and shading off for every "
+             "kernel, so VolPack's own warp and the FR kernels' warp are both inside the frame).")
+    L.append("")
+    L.append("## Machine and run")
+    L.append("")
+    for name, doc in R.parts:
+        c = doc["context"]
+        L.append(f"- `{name}`: {len(doc['cases'])} cases, commit `{c.get('git_commit', '?')[:12]}`"
+                 f"{' (dirty)' if c.get('git_dirty') else ''}, {c.get('date', '?')}")
+    L.append(f"- CPU {ctx.get('cpu')}, {ctx.get('cores')} cores, caches {ctx.get('caches')}, "
+             f"{ctx.get('compiler')}, flags `{ctx.get('flags', '').strip()}`, oneTBB {ctx.get('tbb_version')}")
+    if R.machine:
+        L.append(f"- load average before/after the run: {R.machine.get('loadavg_before', '?')} / "
+                 f"{R.machine.get('loadavg_after', '?')} (a shared machine: other jobs ran beside it)")
+    if R.stream:
+        s = ", ".join(f"{n}^3: {R.stream[n] / 1e9:.2f} G voxels/s ({R.stream[n] / 1e9:.2f} GB/s)"
+                      for n in sorted(R.stream))
+        L.append(f"- streaming-read bound (drc_bench stream/N, uint8, 1 thread, median): {s}")
+    L.append("")
+    L.append("What each part covers, and what was dropped because it would take too long here: "
+             "`performance.json` runs fr_ray, fr_slice, full_scan, dda, dda_f64 and volpack on c60, molecule, "
+             "spheres, cloud at fill 0.05/0.2/0.5 and the real scan at 64^3, 128^3, 256^3 (the scan at its own "
+             "128x128x84); `performance_512.json` runs fr_slice, full_scan and volpack at 512^3 on c60, molecule, "
+             "spheres and cloud 0.2 (fr_ray, dda, dda_f64 dropped: 1-2 s per frame, 12 views x 2 threads x 4 "
+             "scenes would take most of the budget); `performance_1024.json` runs fr_slice and volpack on "
+             "spheres at 1024^3, 1 thread (VolPack is single-threaded; its classification takes seconds per "
+             "case). raymarch is in no part: seconds per frame from 256^3 on (results/accuracy.md has it). "
+             "Real scan: the MRI head brainsmall (128x128x84) shipped with VolPack's examples "
+             "(`configs/volumes/brainsmall.nhdr`), the only real scan available offline. Empty-space "
+             "skipping on/off is not an axis: no config switch for it existed when this config was written.")
+    L.append("")
+
+    # Time per frame table, 1 thread.
+    kernels = [k for k in ["fr_ray", "fr_slice", "full_scan", "dda", "dda_f64", "volpack"] if R.select(kernel=k)]
+    scenes = []
+    for c in R.cases:
+        if c["scene"] not in scenes:
+            scenes.append(c["scene"])
+    L.append("## Time per frame, 1 thread (median over views)")
+    L.append("")
+    L.append("| scene | dims | " + " | ".join(kernels) + " |")
+    L.append("|---|---|" + "---|" * len(kernels))
+    for s in scenes:
+        for n in sorted({edge(c) for c in R.select(scene=s)}):
+            d = dims_label(R.select(scene=s, edge=n)[0])
+            L.append(f"| {s} | {d} | " + " | ".join(fmt_t(R.cell(k, s, n)) for k in kernels) + " |")
+    L.append("")
+
+    # Targets.
+    L.append("## Targets")
+    L.append("")
+    # T1: fastest FR kernel <= 0.5x VolPack.
+    L.append("### 1. Fastest FR kernel <= 0.5x VolPack's time per frame (1 thread)")
+    L.append("")
+    L.append("| scene | dims | fastest FR kernel | its time | VolPack | ratio | verdict |")
+    L.append("|---|---|---|---|---|---|---|")
+    t1_all = []
+    for s in TARGET_SCENES + [REAL_SCAN]:
+        for n in sorted({edge(c) for c in R.select(scene=s, kernel="volpack")}):
+            if s != REAL_SCAN and n not in (128, 256, 512):
+                continue
+            cands = [(R.cell(k, s, n), k) for k in FR_KERNELS if R.cell(k, s, n) == R.cell(k, s, n)]
+            if not cands:
+                continue
+            t, k = min(cands)
+            v = R.cell("volpack", s, n)
+            r = t / v
+            t1_all.append(r)
+            d = dims_label(R.select(scene=s, edge=n)[0])
+            L.append(f"| {s} | {d} | {k} | {fmt_t(t)} | {fmt_t(v)} | {fmt_x(r)} | {verdict(r <= 0.5)} |")
+    if t1_all:
+        met = sum(r <= 0.5 for r in t1_all)
+        L.append("")
+        L.append(f"{met} of {len(t1_all)} cells meet it; the worst ratio is {max(t1_all):.2f}x "
+                 f"({max(t1_all) / 0.5:.1f} times the target), the best {min(t1_all):.2f}x.")
+    L.append("")
+
+    # T2: time to first image.
+    L.append("### 2. Time to first image after a threshold change <= 0.05x VolPack's")
+    L.append("")
+    L.append("Time to first image = `prepare_s` + `first_frame_s` (fr_slice: its slice layout and first "
+             "frame; fr_ray: no preparation; VolPack: classification + first render), median over views, "
+             "1 thread.")
+    L.append("")
+    L.append("| scene | dims | fr_ray | fr_slice | VolPack | best FR / VolPack | verdict |")
+    L.append("|---|---|---|---|---|---|---|")
+    t2 = []
+    for s in scenes:
+        for n in sorted({edge(c) for c in R.select(scene=s, kernel="volpack")}):
+            v = R.cell("volpack", s, n, key=first_image_s)
+            fr = {k: R.cell(k, s, n, key=first_image_s) for k in ["fr_ray", "fr_slice"]}
+            best = min(x for x in fr.values() if x == x) if any(x == x for x in fr.values()) else float("nan")
+            r = best / v
+            if r == r:
+                t2.append(r)
+            d = dims_label(R.select(scene=s, edge=n)[0])
+            L.append(f"| {s} | {d} | {fmt_t(fr['fr_ray'])} | {fmt_t(fr['fr_slice'])} | {fmt_t(v)} | "
+                     f"{fmt_x(r)} | {verdict(r <= 0.05)} |")
+    if t2:
+        L.append("")
+        L.append(f"{sum(r <= 0.05 for r in t2)} of {len(t2)} cells meet it (worst {max(t2):.3f}x, best {min(t2):.3f}x).")
+    L.append("")
+
+    # T3: fr_slice >= 10 G tests/s per thread at 512^3 per major axis; fr_ray >= 0.3 G/s every direction.
+    L.append("### 3. fr_slice >= 10 G voxel tests/s per thread at 512^3 for every major axis; fr_ray >= 0.3 G/s in every direction")
+    L.append("")
+    L.append("| kernel | dims | major axis | median G tests/s | worst view G tests/s | verdict |")
+    L.append("|---|---|---|---|---|---|")
+    fr_ray_ns = sorted({edge(c) for c in R.select(kernel="fr_ray") if c["scene"] != REAL_SCAN and edge(c) >= 128})
+    for k, target, ns in [("fr_slice", 10e9, [512]), ("fr_ray", 0.3e9, fr_ray_ns)]:
+        for n in ns:
+            cs = [c for c in R.select(kernel=k, edge=n, threads=1) if c["scene"] != REAL_SCAN]
+            for ax in "xyz":
+                sub = [c for c in cs if major_axis(c["view"]["direction"]) == ax]
+                if not sub:
+                    continue
+                rates = [tests_per_s(c) for c in sub]
+                m, w = med(rates), min(rates)
+                ok = (m >= target) if k == "fr_slice" else (w >= target)
+                L.append(f"| {k} | {n}^3 | {ax} | {m / 1e9:.2f} | {w / 1e9:.2f} | {verdict(ok)} |")
+    L.append("")
+    L.append("fr_slice's verdict is on the median over the views of that axis (all built-in scenes); fr_ray's "
+             "on the worst view of all built-in scenes, at 128^3 and up (below, fixed per-frame costs dominate). "
+             "The voxel tests are `visits.total` (early termination on) over the whole frame time.")
+    L.append("")
+
+    # T4: full_scan within 2x of streaming read.
+    L.append("### 4. full_scan within 2x of the streaming-read bound")
+    L.append("")
+    if R.stream:
+        L.append("| dims | full_scan G voxels/s (median, 1 thread) | streaming read G voxels/s | full_scan time / bound | verdict |")
+        L.append("|---|---|---|---|---|")
+        for n in sorted({edge(c) for c in R.select(kernel="full_scan")}):
+            near = min(R.stream, key=lambda m: abs(math.log(m / n)))
+            bound = R.stream[near]
+            rate = med(tests_per_s(c) for c in R.select(kernel="full_scan", edge=n, threads=1))
+            ratio = bound / rate
+            L.append(f"| {n}^3 | {rate / 1e9:.2f} | {bound / 1e9:.2f}{'' if n in R.stream else f' (at {near}^3)'} | "
+                     f"{ratio:.2f}x | {verdict(ratio <= 2)} |")
+    else:
+        L.append("No streaming-read measurement in this run (results/performance_stream.json missing).")
+    L.append("")
+
+    # T5: threads.
+    L.append("### 5. 2 threads >= 1.8x 1 thread at 512^3")
+    L.append("")
+    L.append("| kernel | scene | 1 thread | 2 threads | speedup | verdict |")
+    L.append("|---|---|---|---|---|---|")
+    sp = []
+    for k in kernels:
+        for s in scenes:
+            a, b = R.cell(k, s, 512, 1), R.cell(k, s, 512, 2)
+            if a == a and b == b:
+                sp.append((k, a / b))
+                L.append(f"| {k} | {s} | {fmt_t(a)} | {fmt_t(b)} | {a / b:.2f}x | {verdict(a / b >= 1.8)} |")
+    L.append("")
+    L.append("VolPack is single-threaded: its 2-thread cases measure the same single thread (the harness "
+             "hands it the whole screen as one tile).")
+    if R.machine:
+        L.append(f"Contention: the load average was {R.machine.get('loadavg_before', '?')} before and "
+                 f"{R.machine.get('loadavg_after', '?')} after the run on {ctx.get('cores')} cores; "
+                 "with other jobs on the machine a second thread rarely gets a free core.")
+    L.append("")
+
+    # VolPack ratios per dims.
+    L.append("## Ratio to VolPack per dims (1 thread, median over scenes of the per-scene median over views)")
+    L.append("")
+    L.append("| dims | " + " | ".join(k for k in kernels if k != "volpack") + " |")
+    L.append("|---|" + "---|" * (len(kernels) - 1))
+    for n in sorted({edge(c) for c in R.select(kernel="volpack")}):
+        row = []
+        for k in [k for k in kernels if k != "volpack"]:
+            rs = []
+            for s in scenes:
+                a, b = R.cell(k, s, n), R.cell("volpack", s, n)
+                if a == a and b == b:
+                    rs.append(a / b)
+            row.append(fmt_x(med(rs)) if rs else "—")
+        L.append(f"| {dims_label(R.select(kernel='volpack', edge=n)[0])} | " + " | ".join(row) + " |")
+    L.append("")
+    L.append("VolPack's classification (prepare) per case, median over views, 1 thread: " + ", ".join(
+        f"{s} {n}^3 {fmt_t(R.cell('volpack', s, n, key=lambda c: c['prepare_s']))}"
+        for s in TARGET_SCENES for n in sorted({edge(c) for c in R.select(scene=s, kernel='volpack')})))
+    L.append("")
+    L.append("## Plots")
+    L.append("")
+    for f in files:
+        L.append(f"![{f}]({f})")
+        L.append("")
+    return "\n".join(L) + "\n"
+
+
+def main():
+    root = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "results")
+    R = Results(root)
+    files = plots(R, root)
+    md = report(R, files)
+    out = os.path.join(root, "performance.md")
+    with open(out + ".tmp", "w") as f:
+        f.write(md)
+    os.replace(out + ".tmp", out)
+    print(f"wrote {out} and {', '.join(files)}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The performance run of issue 9, about 20-30 minutes on a 2-core machine:
+#   the streaming-read bound (drc_bench stream/N), the three sweeps configs/performance*.json
+#   (every kernel but raymarch up to 256^3; fr_slice, full_scan and volpack at 512^3; fr_slice
+#   and volpack at 1024^3), then tools/performance.py -> results/performance.md and its plots.
+# Usage: tools/performance.sh [BUILD_DIR]   (default build; needs drc and drc_bench built, Release)
+# Reruns skip finished cases (drc run resumes); pass FORCE=1 to rerun everything.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+B=${1:-build}
+for exe in "$B/drc" "$B/bench/drc_bench"; do
+  [ -x "$exe" ] || { echo "performance: $exe not built (cmake --build $B)" >&2; exit 2; }
+done
+force=(); [ "${FORCE:-0}" = 1 ] && force=(--force)
+loadavg() { cut -d' ' -f1-3 /proc/loadavg; }
+before=$(loadavg)
+"$B/bench/drc_bench" --benchmark_filter='^stream/' --benchmark_repetitions=5 \
+  --benchmark_out=results/performance_stream.json.tmp --benchmark_out_format=json >&2
+mv results/performance_stream.json.tmp results/performance_stream.json
+for c in performance performance_512 performance_1024; do
+  "$B/drc" run "configs/$c.json" "${force[@]}"
+done
+after=$(loadavg)
+printf '{"loadavg_before": "%s", "loadavg_after": "%s", "nproc": %s}\n' "$before" "$after" "$(nproc)" \
+  > results/performance_machine.json
+/usr/bin/python3 tools/performance.py results
