@@ -3,7 +3,8 @@
 (reads result files only; every number in the report is computed here from them).
 
 Inputs (results/):
-  performance.json        drc run configs/performance.json       dims 64-256, every kernel but raymarch
+  performance.json        drc run configs/performance.json       64^3, 128^3 and the real scan: every kernel but raymarch
+  performance_256.json    drc run configs/performance_256.json   256^3: fr_ray, fr_slice, full_scan, dda, volpack
   performance_512.json    drc run configs/performance_512.json   512^3: fr_slice, full_scan, volpack
   performance_1024.json   drc run configs/performance_1024.json  1024^3 spheres: fr_slice, volpack
   performance_stream.json drc_bench --benchmark_filter=^stream/   the streaming-read bound
@@ -28,7 +29,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-PARTS = ["performance.json", "performance_512.json", "performance_1024.json"]
+PARTS = ["performance.json", "performance_256.json", "performance_512.json", "performance_1024.json"]
 FR_KERNELS = ["fr_ray", "fr_slice", "full_scan"]
 TARGET_SCENES = ["c60", "molecule", "spheres"]
 REAL_SCAN = "brainsmall_mri"
@@ -267,8 +268,9 @@ def report(R, files):
     L.append("")
     L.append("What each part covers, and what was dropped because it would take too long here: "
              "`performance.json` runs fr_ray, fr_slice, full_scan, dda, dda_f64 and volpack on c60, molecule, "
-             "spheres, cloud at fill 0.05/0.2/0.5 and the real scan at 64^3, 128^3, 256^3 (the scan at its own "
-             "128x128x84); `performance_512.json` runs fr_slice, full_scan and volpack at 512^3 on c60, molecule, "
+             "spheres, cloud at fill 0.05/0.2/0.5 at 64^3 and 128^3 and on the real scan at its own 128x128x84; "
+             "`performance_256.json` the same scenes at 256^3 without dda_f64 (dda's double twin, about as slow "
+             "as dda; it is the accuracy study's subject); `performance_512.json` runs fr_slice, full_scan and volpack at 512^3 on c60, molecule, "
              "spheres and cloud 0.2 (fr_ray, dda, dda_f64 dropped: 1-2 s per frame, 12 views x 2 threads x 4 "
              "scenes would take most of the budget); `performance_1024.json` runs fr_slice and volpack on "
              "spheres at 1024^3, 1 thread (VolPack is single-threaded; its classification takes seconds per "
