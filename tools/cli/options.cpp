@@ -11,7 +11,8 @@
 namespace drc::cli {
 
 void RenderOptions::add_volume(CLI::App* cmd) {
-  cmd->add_option("--scene", scene, "Built-in scene (drc list): c60, molecule, spheres");
+  cmd->add_option("--scene", scene, "Built-in scene or generator (drc list): c60, molecule, spheres, marschner_lobb, "
+                  "shepp_logan, checkerboard, ramp, cloud");
   cmd->add_option("--volume", volume,
                   "Raw volume file, x fastest; dims and dtype from a name like "
                   "head_256x256x128_uint8.raw or from --dims/--dtype");
