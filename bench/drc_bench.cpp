@@ -11,6 +11,8 @@
 //       spheres at 128^3, 256^3, 512^3, a view per major axis (axis-aligned and oblique); fr_ray
 //       at the default grain 16, fr_slice at 16 and at 4096 (tiles = whole rows of the ray
 //       image). They sit side by side so their ratios come from one run.
+//   skip/<scene>/<n>/<view>/<mode>              fr_slice at grain 16 with empty-space skipping
+//       off, bbox only, bricks only, both (the default): time, tests and skipped apart.
 //   prepare/fr_slice/<scene>/<n>/<major>       building the slice layout (timed apart by the
 //       harness too), 1 thread.
 //   stream/<n>                                 the streaming-read bound: sum of the bytes of an
@@ -28,6 +30,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -148,7 +151,8 @@ void loop_benchmark(benchmark::State& state, const std::string& kernel_name,
 
 // The timed part of a frame as the harness runs it: cast() over oneTBB at 1 thread.
 void frame_benchmark(benchmark::State& state, const std::string& kernel_name,
-                     const std::string& scene, std::int64_t n, IVec3 d, std::int64_t grain) {
+                     const std::string& scene, std::int64_t n, IVec3 d, std::int64_t grain,
+                     bool skip_bbox = true, bool skip_bricks = true) {
   const KernelInfo& kernel = find_kernel(kernel_name);
   const Volume& volume = scene_volume(scene, n);
   const View view(volume.dims(), d);
@@ -156,6 +160,8 @@ void frame_benchmark(benchmark::State& state, const std::string& kernel_name,
   const ThreadLimit limit(1);
   RenderParams params;
   params.threshold = 1;
+  params.skip_bbox = skip_bbox;
+  params.skip_bricks = skip_bricks;
   const std::string key =
       fmt::format("{}/{}/{}/{},{},{}", kernel_name, scene, n, d[0], d[1], d[2]);
   const KernelInput in{volume, view, screen, params,
@@ -172,6 +178,7 @@ void frame_benchmark(benchmark::State& state, const std::string& kernel_name,
     benchmark::ClobberMemory();
   }
   report(state, counters, volume);
+  state.counters["skipped"] = static_cast<double>(counters.visits_skipped);
   state.counters["threads"] = active_threads();
 }
 
@@ -237,6 +244,27 @@ void register_all() {
                              name.c_str(),
                              [=](benchmark::State& s) {
                                frame_benchmark(s, kernel, scene, n, v.d, grain);
+                             })
+                             ->Unit(benchmark::kMillisecond)
+                             ->UseRealTime());
+        }
+      }
+    }
+  }
+  // Empty-space skipping timed apart: fr_slice at grain 16 with each switch (the frame/ runs
+  // above use the defaults, both on).
+  //   skip/<scene>/<n>/<view>/<off|bbox|bricks|both>
+  for (const char* scene : {"c60", "molecule", "spheres"}) {
+    for (std::int64_t n : {256, 512}) {
+      for (const DirectionClass& v : frame_views()) {
+        const std::tuple<const char*, bool, bool> modes[] = {
+            {"off", false, false}, {"bbox", true, false}, {"bricks", false, true}, {"both", true, true}};
+        for (const auto& [mode, bbox, bricks] : modes) {
+          const std::string name = fmt::format("skip/{}/{}/{}/{}", scene, n, v.name, mode);
+          add_statistics(benchmark::RegisterBenchmark(
+                             name.c_str(),
+                             [=](benchmark::State& s) {
+                               frame_benchmark(s, "fr_slice", scene, n, v.d, 16, bbox, bricks);
                              })
                              ->Unit(benchmark::kMillisecond)
                              ->UseRealTime());

@@ -279,6 +279,9 @@ std::string config_defaults() {
 /sweep/partitioner       str | list, "auto"   auto | simple | static
 /sweep/precision         int | list, 1024     S for float directions (presets, angles)
 /sweep/early_termination bool | list, true    false = visit all
+/sweep/skip              str | list,          empty-space skipping of fr_slice (first_hit):
+                         "bbox,bricks"        none | bbox | bricks | bbox,bricks; the image is
+                                              the same, visits.skipped counts what it saved
 /sweep/threshold         num | list, 1        voxel is object iff value >= threshold
 /sweep/step              num | list, 0.5      raymarch step h (voxel units)
 /sweep/refine            bool | list, true    raymarch bisection of the iso-crossing
@@ -440,6 +443,11 @@ Config parse_config(const json& j) {
   const auto grains = ints("grain", 16, 1, std::int64_t{1} << 30);
   const auto precisions = ints("precision", kDefaultPrecision, 1, std::int64_t{1} << 40);
   const auto earlies = bools("early_termination", true);
+  const auto skips = names("skip", "bbox,bricks", [](const std::string& v) {
+    RenderParams p;
+    parse_skip(v, p);
+    return std::pair<bool, bool>{p.skip_bbox, p.skip_bricks};
+  });
   const auto refines = bools("refine", true);
   const auto thresholds = numbers("threshold", 1.0, -1e30);
   const auto steps = numbers("step", 0.5, 1e-6);
@@ -573,7 +581,16 @@ Config parse_config(const json& j) {
                             throw ConfigError("/sweep/views", fmt::format("{}: {}", view.label, e.what()));
                           }
                           // "scene" and the scene's projection named explicitly are one case.
-                          if (case_ids.insert(c.id).second) cfg.cases.push_back(std::move(c));
+                          // /sweep/skip: fr_slice only (no other kernel skips empty space).
+                          for (std::size_t ki = 0; ki < (kernel == "fr_slice" ? skips.size() : 1); ++ki) {
+                            Case cs = c;
+                            cs.params.skip_bbox = skips[ki].first;
+                            cs.params.skip_bricks = skips[ki].second;
+                            if (!(cs.params.skip_bbox && cs.params.skip_bricks)) {
+                              cs.id += "|skip-" + skip_name(cs.params);
+                            }
+                            if (case_ids.insert(cs.id).second) cfg.cases.push_back(std::move(cs));
+                          }
                          }
                          }
                          }

@@ -15,11 +15,15 @@ struct Counters {
   std::uint64_t rays_crossing = 0;   // rays whose span inside the volume is non-empty
   std::uint64_t rays_hit = 0;        // rays that found a voxel >= threshold
   std::uint64_t visits_total = 0;    // voxel value tests
+  std::uint64_t visits_skipped = 0;  // voxels proven empty without a test (empty-space skipping:
+                                     // outside the occupied box, in bricks below the threshold);
+                                     // tested + skipped = what the kernel would test without it
   Counters& operator+=(const Counters& o) {
     rays_rectangle += o.rays_rectangle;
     rays_crossing += o.rays_crossing;
     rays_hit += o.rays_hit;
     visits_total += o.visits_total;
+    visits_skipped += o.visits_skipped;
     return *this;
   }
   bool operator==(const Counters&) const = default;

@@ -436,8 +436,16 @@ bool same_screen(const ScreenImage& a, const ScreenImage& b) {
          same_bits(a.value, b.value) && same_bits(a.shade, b.shade);
 }
 std::string counters_str(const Counters& c) {
-  return fmt::format("rectangle {} crossing {} hit {} visits {}", c.rays_rectangle,
-                     c.rays_crossing, c.rays_hit, c.visits_total);
+  return fmt::format("rectangle {} crossing {} hit {} visits {} skipped {}", c.rays_rectangle,
+                     c.rays_crossing, c.rays_hit, c.visits_total, c.visits_skipped);
+}
+
+// Mirrored views skip different voxels (bricks sit on the mirrored layout's grid): what must be
+// invariant is tested + skipped, and the ray counters.
+bool same_but_skipping(const Counters& a, const Counters& b) {
+  return a.rays_rectangle == b.rays_rectangle && a.rays_crossing == b.rays_crossing &&
+         a.rays_hit == b.rays_hit &&
+         a.visits_total + a.visits_skipped == b.visits_total + b.visits_skipped;
 }
 
 // One frame: prepare, cast, image stages, each under the FP check.
@@ -599,7 +607,8 @@ std::optional<RayImages> run_ray_view(ViewRun& run, const HardView& hv, int scre
     const bool all = !early || !kernel.honours_early_termination;
     rec.check(Invariant::steps,
               report.histogram[2] + report.histogram[3] == 0 && f1.counters.visits_total <= voxels &&
-                  (!all || !kernel.exactly_once || f1.counters.visits_total == voxels),
+                  (!all || !kernel.exactly_once ||
+                   f1.counters.visits_total + f1.counters.visits_skipped == voxels),  // skipped: proven empty
               [&] {
                 return fmt::format("{} tests for {} voxels, {} voxels tested twice or more",
                                    f1.counters.visits_total, voxels,
@@ -757,7 +766,7 @@ void check_mirror(ViewRun& run, const std::vector<HardView>& views,
           }
         }
       }
-      rec.check(Invariant::mirror, sizes && bad.empty() && got.counters[mode] == ci.counters[mode], [&] {
+      rec.check(Invariant::mirror, sizes && bad.empty() && same_but_skipping(got.counters[mode], ci.counters[mode]), [&] {
         if (!sizes) {
           return fmt::format("w, a1, a2 = {}, {}, {} for canonical magnitudes ({},{},{}) and "
                              "rectangle {}x{} vs {}x{}",

@@ -65,23 +65,52 @@ struct RenderParams {
   double attenuation = 0.0;         // xray: mu per voxel unit of t (0 = plain sum)
   TransferFunction transfer;        // composite (empty: default_transfer_function of the volume)
   double opacity_threshold = 0.99;  // composite: early ray termination once A >= this (> 1: never)
+  // Empty-space skipping (first_hit; kernels that have it: fr_slice with its prepared layout).
+  // Neither changes a bit of the image; skipped voxels are counted in Counters::visits_skipped.
+  bool skip_bbox = true;    // clip each slice's window to the occupied box of voxels >= threshold
+  bool skip_bricks = true;  // skip bricks of the prepared max grid whose maximum is < threshold
 };
 
-/// Per-voxel visit counts for --verify only: the timed path never touches it.
+/// The skipping switches as the CLI and configs spell them: "none", "bbox", "bricks" or
+/// "bbox,bricks" (either order). Throws std::invalid_argument for anything else.
+inline void parse_skip(const std::string& s, RenderParams& p) {
+  if (s == "none") {
+    p.skip_bbox = p.skip_bricks = false;
+  } else if (s == "bbox" || s == "bricks" || s == "bbox,bricks" || s == "bricks,bbox") {
+    p.skip_bbox = s.find("bbox") != std::string::npos;
+    p.skip_bricks = s.find("bricks") != std::string::npos;
+  } else {
+    throw std::invalid_argument("unknown skip mode '" + s +
+                                "': expected none, bbox, bricks or bbox,bricks");
+  }
+}
+inline std::string skip_name(const RenderParams& p) {
+  if (p.skip_bbox && p.skip_bricks) return "bbox,bricks";
+  if (p.skip_bbox) return "bbox";
+  return p.skip_bricks ? "bricks" : "none";
+}
+
+/// Per-voxel visit counts for --verify only: the timed path never touches it. `add` counts a
+/// test of the voxel; `skip` counts the voxel proven empty without a test (empty-space
+/// skipping), kept apart so the verifier checks tested + skipped coverage.
 class VisitCounts {
  public:
-  explicit VisitCounts(std::uint64_t voxels) : counts_(voxels, 0) {}
-  void add(std::size_t i) {
-    std::atomic_ref<std::uint16_t> c(counts_[i]);
+  explicit VisitCounts(std::uint64_t voxels) : counts_(voxels, 0), skips_(voxels, 0) {}
+  void add(std::size_t i) { bump(counts_[i]); }
+  void skip(std::size_t i) { bump(skips_[i]); }
+  std::uint16_t operator[](std::size_t i) const { return counts_[i]; }
+  std::uint16_t skipped(std::size_t i) const { return skips_[i]; }
+  std::size_t size() const { return counts_.size(); }
+
+ private:
+  static void bump(std::uint16_t& slot) {
+    std::atomic_ref<std::uint16_t> c(slot);
     std::uint16_t v = c.load(std::memory_order_relaxed);
     while (v != UINT16_MAX && !c.compare_exchange_weak(v, v + 1, std::memory_order_relaxed)) {
     }
   }
-  std::uint16_t operator[](std::size_t i) const { return counts_[i]; }
-  std::size_t size() const { return counts_.size(); }
-
- private:
   std::vector<std::uint16_t> counts_;
+  std::vector<std::uint16_t> skips_;
 };
 
 struct KernelInput {

@@ -44,7 +44,7 @@ nlohmann::json screen_json(const Screen& s) {
 
 nlohmann::json counters_json(const Counters& c) {
   return {{"rays", {{"rectangle", c.rays_rectangle}, {"crossing", c.rays_crossing}, {"hit", c.rays_hit}}},
-          {"visits", {{"total", c.visits_total}}}};
+          {"visits", {{"total", c.visits_total}, {"skipped", c.visits_skipped}}}};
 }
 
 nlohmann::json time_json(const TimeSummary& t) {
@@ -55,6 +55,7 @@ nlohmann::json time_json(const TimeSummary& t) {
 void add_verification(nlohmann::json& visits, const VisitReport& r, bool early_termination) {
   visits["histogram"] = {{"0", r.histogram[0]}, {"1", r.histogram[1]}, {"2", r.histogram[2]},
                          {"3+", r.histogram[3]}};
+  if (r.skipped > 0) visits["skipped_checked"] = r.skipped;  // voxels skipped, each covered once
   if (r.checked_fr) {
     if (early_termination) {
       visits["front_set_exact"] = r.front_set_exact;

@@ -306,6 +306,7 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     rec["partitioner"] = partitioner_name(c.partitioner);
     rec["threshold"] = c.params.threshold;
     rec["early_termination"] = c.params.early_termination;
+    rec["skip"] = skip_name(c.params);
     if (kernel.name == "raymarch") {
       rec["step"] = c.params.step;
       rec["refine"] = c.params.refine;

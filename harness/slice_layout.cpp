@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range2d.h>
@@ -89,6 +90,68 @@ void transpose(const T* in, T* out, const View& view) {
   });
 }
 
+// The larger of two voxel values as the "voxel >= threshold" test needs it: NaN never wins.
+template <class T>
+T max_value(T a, T b) {
+  if constexpr (std::is_floating_point_v<T>) {
+    return b > a ? b : a;  // a NaN b loses; a NaN a (only the -inf start) is never stored
+  } else {
+    return std::max(a, b);
+  }
+}
+
+template <class T>
+constexpr T lowest_value() {
+  if constexpr (std::is_floating_point_v<T>) return -std::numeric_limits<T>::infinity();
+  return std::numeric_limits<T>::lowest();
+}
+
+// The max grid of the copy: one parallel pass over slabs of kBrickX slices. Each slab owns its
+// bricks and slice maxima; its yr and zr maxima go to per-slab rows reduced afterwards.
+template <class T>
+void build_max_grid(const T* copy, std::int64_t X, std::int64_t Y, std::int64_t Z,
+                    std::int64_t nbx, std::int64_t nby, std::int64_t nbz, MaxGrid<T>& g) {
+  constexpr std::int64_t Bx = SliceLayout::kBrickX, By = SliceLayout::kBrickY,
+                         Bz = SliceLayout::kBrickZ, pad = SliceLayout::kGridPadding;
+  const T low = lowest_value<T>();
+  g.bricks.assign(static_cast<std::size_t>(nbx * nby * nbz + pad), low);
+  g.slice.assign(static_cast<std::size_t>(X + pad), low);
+  g.row.assign(static_cast<std::size_t>(Y + pad), low);
+  g.column.assign(static_cast<std::size_t>(Z + pad), low);
+  std::vector<T> slab_row(static_cast<std::size_t>(nbx * Y), low);
+  std::vector<T> slab_column(static_cast<std::size_t>(nbx * Z), low);
+  tbb::parallel_for(std::int64_t{0}, nbx, [&](std::int64_t bx) {
+    T* rows = slab_row.data() + bx * Y;
+    T* columns = slab_column.data() + bx * Z;
+    for (std::int64_t x = bx * Bx; x < std::min(X, (bx + 1) * Bx); ++x) {
+      T slice_max = low;
+      for (std::int64_t yr = 0; yr < Y; ++yr) {
+        const T* e = copy + (x * Y + yr) * Z;
+        T* brick = g.bricks.data() + (bx * nby + yr / By) * nbz;
+        T row_max = low;
+        for (std::int64_t b = 0; b < nbz; ++b) {
+          T m = brick[b];
+          for (std::int64_t zr = b * Bz; zr < std::min(Z, (b + 1) * Bz); ++zr) m = max_value(m, e[zr]);
+          brick[b] = m;
+          row_max = max_value(row_max, m);
+        }
+        for (std::int64_t zr = 0; zr < Z; ++zr) columns[zr] = max_value(columns[zr], e[zr]);
+        rows[yr] = max_value(rows[yr], row_max);
+        slice_max = max_value(slice_max, row_max);
+      }
+      g.slice[static_cast<std::size_t>(x)] = slice_max;
+    }
+  });
+  for (std::int64_t bx = 0; bx < nbx; ++bx) {
+    for (std::int64_t yr = 0; yr < Y; ++yr) {
+      g.row[static_cast<std::size_t>(yr)] = max_value(g.row[static_cast<std::size_t>(yr)], slab_row[static_cast<std::size_t>(bx * Y + yr)]);
+    }
+    for (std::int64_t zr = 0; zr < Z; ++zr) {
+      g.column[static_cast<std::size_t>(zr)] = max_value(g.column[static_cast<std::size_t>(zr)], slab_column[static_cast<std::size_t>(bx * Z + zr)]);
+    }
+  }
+}
+
 // Storage for the copy (uninitialized; the transpose writes every element). Copies of 4 MiB and
 // more are 2 MiB aligned and advised into transparent huge pages.
 void* allocate_copy(std::size_t bytes) {
@@ -126,6 +189,15 @@ SliceLayout::SliceLayout(const Volume& volume, const View& view)
     std::unique_ptr<T[], Free> buffer(static_cast<T*>(allocate_copy(count * sizeof(T))));
     std::fill(buffer.get() + volume.voxel_count(), buffer.get() + count, T{});
     transpose(in, buffer.get(), view);
+    if constexpr (std::is_same_v<T, std::uint8_t>) {
+      build_max_grid(buffer.get(), X(), Y(), Z(), bricks_x(), bricks_y(), bricks_z(), grid_u8_);
+    }
+    if constexpr (std::is_same_v<T, std::uint16_t>) {
+      build_max_grid(buffer.get(), X(), Y(), Z(), bricks_x(), bricks_y(), bricks_z(), grid_u16_);
+    }
+    if constexpr (std::is_same_v<T, float>) {
+      build_max_grid(buffer.get(), X(), Y(), Z(), bricks_x(), bricks_y(), bricks_z(), grid_f32_);
+    }
     if constexpr (std::is_same_v<T, std::uint8_t>) u8_ = std::move(buffer);
     if constexpr (std::is_same_v<T, std::uint16_t>) u16_ = std::move(buffer);
     if constexpr (std::is_same_v<T, float>) f32_ = std::move(buffer);

@@ -9,6 +9,12 @@
 // by row, k2 fastest. Reversing y and z folds the integer shift of §4 into the copy and makes a
 // row of constant k1 contiguous in k2 whatever the major axis and signs.
 //
+// The copy also keeps a max grid for empty-space skipping (threshold-independent, so one layout
+// serves every threshold): the maximum of each brick of kBrickX x kBrickY x kBrickZ elements
+// (x, yr, zr), and the maximum of each slice x, each yr and each zr over the whole copy, whose
+// entries >= a threshold give the exact occupied bounding box. Float maxima ignore NaN (a NaN
+// voxel is never object): an all-NaN brick holds -inf.
+//
 // The copy also keeps the per-view depth tables (the naive depth of §3 split into a y part and a
 // z part, see DepthTables) so a kernel computes a hit's depth without a division.
 // Cost of building: one pass over the volume, blocked 3D transpose, parallel over oneTBB.
@@ -39,8 +45,24 @@ struct DepthTables {
   }
 };
 
+/// Maxima of one voxel type (see above); every array is followed by kGridPadding entries of the
+/// type's lowest value so 64-lane compares may read past its end.
+template <class T>
+struct MaxGrid {
+  std::vector<T> bricks;  // [bx][by][bz], bz fastest: nbx x nby x nbz
+  std::vector<T> slice;   // [x]
+  std::vector<T> row;     // [yr]
+  std::vector<T> column;  // [zr]
+};
+
 class SliceLayout {
  public:
+  /// Brick of the max grid, in elements along x, yr, zr of the copy. Short in x and yr (a ray
+  /// enters an occupied brick at most a few slices before its hit), longer along the contiguous
+  /// zr so one 64-lane compare of the grid covers 512 rays of a row.
+  static constexpr std::int64_t kBrickX = 4, kBrickY = 4, kBrickZ = 8;
+  static constexpr std::int64_t kGridPadding = 64;
+
   /// Reads past the end of the last row that vector loops may make: that many elements of
   /// padding (zero) follow the copy, so a 64-lane load starting inside it stays inside it.
   static constexpr std::int64_t kPadding = 64;
@@ -59,6 +81,16 @@ class SliceLayout {
   std::int64_t Y() const { return ext_[1]; }
   std::int64_t Z() const { return ext_[2]; }
   const DepthTables& depth_tables() const { return tables_; }
+  /// Bricks along x, yr, zr: ceil(X / kBrickX) etc.
+  std::int64_t bricks_x() const { return (ext_[0] + kBrickX - 1) / kBrickX; }
+  std::int64_t bricks_y() const { return (ext_[1] + kBrickY - 1) / kBrickY; }
+  std::int64_t bricks_z() const { return (ext_[2] + kBrickZ - 1) / kBrickZ; }
+  template <class T>
+  const MaxGrid<T>& max_grid() const {
+    if constexpr (std::is_same_v<T, std::uint8_t>) return grid_u8_;
+    if constexpr (std::is_same_v<T, std::uint16_t>) return grid_u16_;
+    if constexpr (std::is_same_v<T, float>) return grid_f32_;
+  }
 
   /// Typed elements (x*Y*Z + yr*Z + zr), followed by kPadding zero elements.
   template <class T>
@@ -83,6 +115,9 @@ class SliceLayout {
   std::unique_ptr<std::uint8_t[], Free> u8_;
   std::unique_ptr<std::uint16_t[], Free> u16_;
   std::unique_ptr<float[], Free> f32_;
+  MaxGrid<std::uint8_t> grid_u8_;
+  MaxGrid<std::uint16_t> grid_u16_;
+  MaxGrid<float> grid_f32_;
 };
 
 }  // namespace drc

@@ -77,7 +77,11 @@ bool VisitReport::ok() const {
 
 VisitReport visit_histogram(const VisitCounts& visits) {
   VisitReport r;
-  for (std::size_t i = 0; i < visits.size(); ++i) ++r.histogram[std::min<std::size_t>(visits[i], 3)];
+  for (std::size_t i = 0; i < visits.size(); ++i) {
+    ++r.histogram[std::min<std::size_t>(visits[i], 3)];
+    r.skipped += visits.skipped(i);
+    r.skipped_twice += visits.skipped(i) + visits[i] > 1 && visits.skipped(i) > 0 ? 1 : 0;
+  }
   return r;
 }
 
@@ -110,6 +114,8 @@ VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams
     }
   }
   // Which voxels must have been visited: all (visit-all), or those not behind their ray's hit.
+  // A visit is a test or a skip (empty-space skipping proves a voxel empty without a test); the
+  // hit voxel itself must have been tested.
   bool once = true, front = true;
   for (std::int64_t p2 = 0; p2 < n[2] && (once || front); ++p2) {
     for (std::int64_t p1 = 0; p1 < n[1]; ++p1) {
@@ -118,19 +124,24 @@ VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams
         const IVec3 q = view.normalize({p0, p1, p2});
         const auto [k1, k2] = view.ray_of(q);
         const std::int32_t hit_depth = ref.depth[ref.at(k1, k2)];
+        const std::int64_t depth = view.naive_depth(q);
         const bool expected =
-            !params.early_termination || hit_depth < 0 || view.naive_depth(q) <= hit_depth;
-        const unsigned count = visits[vi];
+            !params.early_termination || hit_depth < 0 || depth <= hit_depth;
+        const unsigned tested = visits[vi], skipped = visits.skipped(vi);
+        const unsigned count = tested + skipped;
         once = once && count == 1;
-        const bool good = count == (expected ? 1u : 0u);
-        if (!good && front) {
+        const bool hit_untested = depth == hit_depth && tested != 1;
+        const bool good = count == (expected ? 1u : 0u) && !hit_untested;
+        if (!good && (front || once)) {
           front = false;
           if (r.first_bad.empty()) {
-            r.first_bad = fmt::format("{}: voxel ({},{},{}) on ray ({},{}) visited {} times, "
-                                      "expected {}",
-                                      where, p0, p1, p2, k1, k2, count, expected ? 1 : 0);
+            r.first_bad = fmt::format("{}: voxel ({},{},{}) on ray ({},{}) tested {} and skipped {} "
+                                      "times, expected {}{}",
+                                      where, p0, p1, p2, k1, k2, tested, skipped, expected ? 1 : 0,
+                                      hit_untested ? " test (its ray's hit)" : "");
           }
         }
+        if (hit_untested) once = false;
       }
     }
   }

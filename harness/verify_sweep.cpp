@@ -80,11 +80,17 @@ VerifySweepResult run_verify_sweep(const std::vector<const KernelInfo*>& kernels
     const View view(vc.dims, vc.direction);
     const Screen screen = make_screen(view, 8);
     for (const KernelInfo* kernel : kernels) {
+      // Kernels with a preparation run twice: prepared (fr_slice: its slice layout, with
+      // empty-space skipping on, so tested + skipped coverage is checked) and bare.
+      for (bool prepared_run : {false, true}) {
+      if (prepared_run && kernel->prepare == nullptr) continue;
       for (bool early : {false, true}) {
         RenderParams params;
         params.threshold = vc.threshold;
         params.early_termination = early;
-        const KernelInput in{volume, view, screen, params};
+        const std::shared_ptr<const void> prepared =
+            prepared_run ? prepare_kernel(*kernel, volume, view, params) : nullptr;
+        const KernelInput in{volume, view, screen, params, prepared.get()};
         VisitCounts visits(volume.voxel_count());
         Frame frame;
         prepare_frame(*kernel, view, screen, frame);
@@ -93,26 +99,26 @@ VerifySweepResult run_verify_sweep(const std::vector<const KernelInfo*>& kernels
         VisitReport report = verify_fr(volume, view, params, frame.rays, visits, kernel->name);
         ++result.checks;
         result.voxels_checked += volume.voxel_count();
+        const Counters& c = frame.counters;
+        const std::string what = fmt::format("kernel {}{} dir ({},{},{}) dims {}x{}x{}", kernel->name,
+                                             prepared_run ? " (prepared)" : "", vc.direction[0],
+                                             vc.direction[1], vc.direction[2], vc.dims[0],
+                                             vc.dims[1], vc.dims[2]);
         std::string bad = report.first_bad;
-        if (bad.empty() && !early && frame.counters.visits_total != volume.voxel_count()) {
-          bad = fmt::format("kernel {} dir ({},{},{}) dims {}x{}x{}: visits.total {} != {}",
-                            kernel->name, vc.direction[0], vc.direction[1], vc.direction[2],
-                            vc.dims[0], vc.dims[1], vc.dims[2], frame.counters.visits_total,
-                            volume.voxel_count());
+        if (bad.empty() && !early && c.visits_total + c.visits_skipped != volume.voxel_count()) {
+          bad = fmt::format("{}: visits.total {} + visits.skipped {} != {}", what, c.visits_total,
+                            c.visits_skipped, volume.voxel_count());
         }
-        if (bad.empty() && frame.counters.rays_rectangle != static_cast<std::uint64_t>(view.ray_count())) {
-          bad = fmt::format("kernel {} dir ({},{},{}): rays.rectangle {} != {}", kernel->name,
-                            vc.direction[0], vc.direction[1], vc.direction[2],
-                            frame.counters.rays_rectangle, view.ray_count());
+        if (bad.empty() && c.rays_rectangle != static_cast<std::uint64_t>(view.ray_count())) {
+          bad = fmt::format("{}: rays.rectangle {} != {}", what, c.rays_rectangle, view.ray_count());
         }
-        // visits.total must count the visits the per-voxel counts saw, in first-hit mode too.
+        // visits.total and visits.skipped must count what the per-voxel counts saw, in first-hit
+        // mode too.
         std::uint64_t counted = 0;
         for (std::size_t v = 0; v < visits.size(); ++v) counted += visits[v];
-        if (bad.empty() && frame.counters.visits_total != counted) {
-          bad = fmt::format("kernel {} dir ({},{},{}) dims {}x{}x{}: visits.total {} != {} counted "
-                            "per voxel", kernel->name, vc.direction[0], vc.direction[1],
-                            vc.direction[2], vc.dims[0], vc.dims[1], vc.dims[2],
-                            frame.counters.visits_total, counted);
+        if (bad.empty() && (c.visits_total != counted || c.visits_skipped != report.skipped)) {
+          bad = fmt::format("{}: visits.total {} != {} counted per voxel, or visits.skipped {} != {}",
+                            what, c.visits_total, counted, c.visits_skipped, report.skipped);
         }
         if (!bad.empty() || !report.ok()) {
           ++result.failures;
@@ -121,6 +127,7 @@ VerifySweepResult run_verify_sweep(const std::vector<const KernelInfo*>& kernels
                                                           vc.fill, early ? "first-hit" : "visit-all"));
           }
         }
+      }
       }
     }
     if (progress) progress(i + 1, cases.size());

@@ -10,6 +10,19 @@
 //   into the view's normalized frame with y and z reversed, so every run of a slice is
 //   contiguous in memory whatever the major axis and signs. Without a prepared layout (a bare
 //   cast()) the same sweep reads the original volume in place, with a stride, scalar.
+// Empty-space skipping (first_hit, prepared layout; RenderParams::skip_bbox, skip_bricks, each
+//   switchable): the layout's max grid (harness/slice_layout.hpp, threshold-independent) gives
+//   per frame the exact occupied box of voxels >= threshold and per brick of 4 x 4 x 8 elements
+//   (x, yr, zr) whether it may hold one. A band sweeps only the slices where its window meets the
+//   box; a slice whose window (clipped to the box) covers no occupied brick costs O(bricks); in a
+//   row only the runs of occupied bricks are tested. Skipped voxels are never read, the image is
+//   unchanged bit for bit. visits.skipped: in timed frames, in closed form per tile as (voxels in
+//   front of and including each hit, or the whole span; fr-lines.md §2 spans) - tested; the verify
+//   instantiation walks every slice and marks each skipped voxel (VisitCounts::skip) so the
+//   verifier checks tested + skipped coverage voxel by voxel, and tests demand both counts agree.
+// Projections mip, xray, composite (project_tile): the same rays and slice order, each ray's
+//   accumulator (harness/projection.hpp) fed front to back as in fr_ray: bit-identical ray image
+//   (doubles included) and counters; no skipping there.
 // Early termination: a "done" bit per ray of the band; a ray's bit is set at its first hit and
 //   the ray is no longer tested (64-lane chunks that are all done are not loaded); each row keeps
 //   the span [lo, hi) of k2 outside which every ray is done, and the band the rows still active.
@@ -18,7 +31,8 @@
 // Source: fr-lines.md §2-4, §6; Lacroute & Levoy 1994 for the slice order.
 // Guarantees: integer arithmetic only; bit-identical to fr_ray in both modes: ray image (depth,
 //   hit_x, value) and every counter (rays in the rectangle and crossing the volume are counted in
-//   closed form per row, tested voxels as the active lanes of every chunk).
+//   closed form per row, tested voxels as the active lanes of every chunk); with skipping on,
+//   visits.total + visits.skipped = fr_ray's visits.total.
 // Cost: per 64 voxels one vector load + compare, a few scalar bit operations, a popcount; per row
 //   of a slice O(1) set-up; per hit O(1). The timed path never touches the visit counts: --verify
 //   runs a separate instantiation.
@@ -32,6 +46,7 @@
 #include <immintrin.h>
 #endif
 
+#include "harness/projection.hpp"
 #include "harness/slice_layout.hpp"
 #include "kernels/kernels.hpp"
 
@@ -199,6 +214,38 @@ std::int64_t crossing_in_row(const View& v, std::int64_t k1, std::int64_t c0, st
   return std::max<std::int64_t>(0, hi - lo + 1);
 }
 
+/// The occupied box of voxels >= threshold in the SliceLayout's coordinates (x, yr, zr), from the
+/// layout's slice, row and column maxima: exact, inclusive; `empty` when no voxel reaches it.
+struct OccupiedBox {
+  bool empty = true;
+  std::int64_t x0 = 0, x1 = -1, yr0 = 0, yr1 = -1, zr0 = 0, zr1 = -1;
+};
+
+/// First and last i < n with m[i] passing the test (m padded by 64 entries); false if none.
+template <class T>
+bool occupied_range(const std::vector<T>& m, std::int64_t n, const LaneTest<T>& test,
+                    std::int64_t& first, std::int64_t& last) {
+  first = -1;
+  for (std::int64_t i = 0; i < n; i += kLanes) {
+    std::uint64_t bits = object_bits64(m.data() + i, test.t) & test.possible;
+    if (n - i < kLanes) bits &= (std::uint64_t{1} << (n - i)) - 1;
+    if (bits == 0) continue;
+    if (first < 0) first = i + std::countr_zero(bits);
+    last = i + 63 - std::countl_zero(bits);
+  }
+  return first >= 0;
+}
+
+template <class T>
+OccupiedBox occupied_box(const SliceLayout& layout, const LaneTest<T>& test) {
+  const MaxGrid<T>& g = layout.max_grid<T>();
+  OccupiedBox b;
+  b.empty = !(occupied_range(g.slice, layout.X(), test, b.x0, b.x1) &&
+              occupied_range(g.row, layout.Y(), test, b.yr0, b.yr1) &&
+              occupied_range(g.column, layout.Z(), test, b.zr0, b.zr1));
+  return b;
+}
+
 template <class T>
 struct Sweep {
   const View& view;
@@ -210,6 +257,10 @@ struct Sweep {
   RayImage& image;
   VisitCounts* visits;
   bool prefetch;  // software prefetch of the next slice's runs (volumes past the caches)
+  // Empty-space skipping (SliceLayout copy only): the occupied box, and the max grid's bricks.
+  const OccupiedBox* box = nullptr;
+  const T* bricks = nullptr;  // null: no brick skipping
+  std::int64_t bricks_y = 0, bricks_z = 0;
 };
 
 /// Per-thread scratch, reused across tiles.
@@ -219,14 +270,17 @@ struct Scratch {
 };
 
 struct SweepCount {
-  std::uint64_t tests = 0, hits = 0;
+  std::uint64_t tests = 0, hits = 0, skipped = 0;
 };
 
 /// Rows [b0, b1) x cols [c0, c1) of the ray image, front to back over every slice.
 /// Contiguous: `read` steps by +1 along a run of k2 (the SliceLayout copy).
-template <class T, bool Contiguous, bool Early, bool Verify>
+/// Skip: the sweep may skip empty space (s.box / s.bricks; Contiguous only): a skipped ray voxel
+/// is counted in `skipped` exactly where it would have been tested.
+template <class T, bool Contiguous, bool Early, bool Verify, bool Skip>
 void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_t c0,
                 std::int64_t c1, Scratch& scratch, SweepCount& count) {
+  static_assert(Contiguous || !Skip, "skipping needs the SliceLayout copy");
   const View& v = s.view;
   const std::int64_t X = v.X(), Y = v.Y(), Z = v.Z(), w = v.w(), a1 = v.a1(), a2 = v.a2();
   const std::int64_t words = (c1 - c0 + kLanes - 1) / kLanes + 1;
@@ -246,7 +300,7 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
   const T* const voxels = s.voxels;
   const T threshold = s.test.t;
   const std::uint64_t possible = s.test.possible;
-  std::uint64_t tests = 0, hits = 0;
+  std::uint64_t tests = 0, hits = 0, skipped = 0;
   std::int64_t row_lo = b0, row_hi = b1;  // rows that may still hold active rays
   // Slices before x0 hold none of the band's rays (F1(x) < b0 or F2(x) < c0): start there, or a
   // tile of a long volume steps through O(X) empty slices, O(X * tiles) in all (65536x1x1).
@@ -254,10 +308,28 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
     if (a == 0) return v.c() / w >= k ? 0 : X;
     return std::max<std::int64_t>(0, ceil_div(k * w - v.c(), a));
   };
-  const std::int64_t x0 = std::max(first_x(a1, b0), first_x(a2, c0));
+  std::int64_t x0 = std::max(first_x(a1, b0), first_x(a2, c0));
+  std::int64_t x_end = X;  // slices [x_end, X) hold no voxel >= threshold of the band's rays
+  if constexpr (Skip && !Verify) {
+    // The slices where the band's window meets the occupied box (timed path only: the verify
+    // instantiation walks every slice and marks each skipped voxel). Ray (k1, k2) is at
+    // yr = k1 + Y-1-F1(x), zr = k2 + Z-1-F2(x): it meets the box's yr range iff
+    // F1(x) in [k1 + Y-1-yr1, k1 + Y-1-yr0], and F1 never decreases.
+    if (s.box != nullptr) {
+      const OccupiedBox& b = *s.box;
+      if (b.empty) return;
+      const auto last_x = [&](std::int64_t a, std::int64_t k) -> std::int64_t {  // F(x) <= k
+        if (a == 0) return v.c() / w <= k ? X - 1 : -1;
+        return std::min<std::int64_t>(X - 1, floor_div((k + 1) * w - v.c() - 1, a));
+      };
+      x0 = std::max({x0, b.x0, first_x(a1, b0 + Y - 1 - b.yr1), first_x(a2, c0 + Z - 1 - b.zr1)});
+      x_end = 1 + std::min({b.x1, last_x(a1, b1 - 1 + Y - 1 - b.yr0),
+                            last_x(a2, c1 - 1 + Z - 1 - b.zr0)});
+    }
+  }
   std::int64_t F1 = v.F1(x0), F2 = v.F2(x0);
   std::int64_t r1 = floor_mod(a1 * x0 + v.c(), w), r2 = floor_mod(a2 * x0 + v.c(), w);
-  for (std::int64_t x = x0; x < X; ++x) {
+  for (std::int64_t x = x0; x < x_end; ++x) {
     // F1, F2 never decrease: once the slice's window is past the band, so are all later ones.
     if (F1 - Y + 1 >= row_hi || F2 - Z + 1 >= c1) break;
     const std::int64_t k1a = std::max(row_lo, F1 - Y + 1), k1b = std::min(row_hi, F1 + 1);
@@ -269,21 +341,39 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
           s.original.origin + x * s.original.sx + F1 * s.original.sy + F2 * s.original.sz;
       // The same rows one slice further: prefetched while this slice is tested, since a tile
       // narrower than the slice reads it as short runs the hardware prefetchers do not follow.
-      const std::int64_t next0 = slice0 + s.read.sx + (r1 + a1 >= w ? s.read.sy : 0) +
-                                 (r2 + a2 >= w ? s.read.sz : 0);
-      for (std::int64_t k1 = k1a; k1 < k1b; ++k1) {
-        const std::int64_t i = k1 - b0;
-        std::int64_t lo = k2a, hi = k2b;
-        if constexpr (Early) {
-          lo = std::max(lo, span_lo[i]);
-          hi = std::min(hi, span_hi[i]);
-          if (lo >= hi) continue;
+      const std::int64_t next_delta = s.read.sx + (r1 + a1 >= w ? s.read.sy : 0) +
+                                      (r2 + a2 >= w ? s.read.sz : 0);
+      // Rays k2 in [lo, hi) of row i (k1), not yet done, proven empty without a test.
+      const auto skip_range = [&](std::int64_t i, std::int64_t k1, std::int64_t lo,
+                                  std::int64_t hi) {
+        if (lo >= hi) return;
+        if constexpr (!Verify) {
+          return;  // the timed path counts skipped voxels in closed form (sweep_tile)
+        } else {
+          const std::uint64_t* done = scratch.done.data() + i * words;
+          for (std::int64_t j = lo; j < hi; j += kLanes) {
+            const std::int64_t lanes = std::min(kLanes, hi - j);
+            const std::uint64_t valid =
+                lanes == kLanes ? ~std::uint64_t{0} : (std::uint64_t{1} << lanes) - 1;
+            const std::uint64_t active = Early ? valid & ~bits_at(done, j - c0) : valid;
+            skipped += static_cast<std::uint64_t>(std::popcount(active));
+            if constexpr (Verify) {
+              const std::int64_t o = orig0 + k1 * orig_row_step + j * orig_run_step;
+              for (std::uint64_t m = active; m != 0; m &= m - 1) {
+                s.visits->skip(static_cast<std::size_t>(o + std::countr_zero(m) * orig_run_step));
+              }
+            }
+          }
         }
+      };
+      // Tests rays k2 in [lo, hi) of row i (k1); true if one of them hit.
+      const auto test_range = [&](std::int64_t i, std::int64_t k1, std::int64_t lo,
+                                  std::int64_t hi) {
         std::uint64_t* done = scratch.done.data() + i * words;
         const std::int64_t first = slice0 + k1 * row_step + lo * run_step;
         const std::int64_t n = hi - lo;
         if constexpr (Contiguous) {
-          if (s.prefetch) prefetch_run(voxels, next0 + k1 * row_step + lo, n);
+          if (s.prefetch) prefetch_run(voxels, first + next_delta, n);
         }
         if constexpr (!Early) tests += static_cast<std::uint64_t>(n);
         bool row_hit = false;
@@ -323,8 +413,101 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
             row_hit = true;
           }
         }
+        return row_hit;
+      };
+      // Layout coordinates of ray (k1, k2) in this slice: yr = k1 + yr_off, zr = k2 + zr_off.
+      const std::int64_t yr_off = Y - 1 - F1, zr_off = Z - 1 - F2;
+      // The occupied box as ray-image rows [box_k1a, box_k1b) and cols [box_k2a, box_k2b).
+      std::int64_t box_k1a = k1a, box_k1b = k1b, box_k2a = k2a, box_k2b = k2b;
+      bool k1b_skip = false;  // the whole slice window is empty (timed path: nothing to do)
+      if constexpr (Skip) {
+        if (s.box != nullptr) {
+          const OccupiedBox& b = *s.box;
+          if (b.empty || x < b.x0 || x > b.x1) {
+            box_k1a = box_k1b = k1a;  // the whole slice is outside the box
+          } else {
+            box_k1a = std::max(k1a, b.yr0 - yr_off);
+            box_k1b = std::min(k1b, b.yr1 - yr_off + 1);
+            box_k2a = std::max(k2a, b.zr0 - zr_off);
+            box_k2b = std::min(k2b, b.zr1 - zr_off + 1);
+          }
+        }
+      }
+      const std::int64_t brick_x = x / SliceLayout::kBrickX;
+      if constexpr (Skip && !Verify) {
+        // No occupied brick under the window (box-clipped): the whole slice is skipped.
+        if (s.bricks != nullptr && box_k1a < box_k1b && box_k2a < box_k2b) {
+          const std::int64_t g0 = (box_k2a + zr_off) / SliceLayout::kBrickZ;
+          const std::int64_t g1 = (box_k2b - 1 + zr_off) / SliceLayout::kBrickZ;
+          const std::int64_t by0 = (box_k1a + yr_off) / SliceLayout::kBrickY;
+          const std::int64_t by1 = (box_k1b - 1 + yr_off) / SliceLayout::kBrickY;
+          bool any = false;
+          for (std::int64_t by = by0; by <= by1 && !any; ++by) {
+            const T* grid = s.bricks + (brick_x * s.bricks_y + by) * s.bricks_z;
+            for (std::int64_t g = g0; g <= g1 && !any; g += kLanes) {
+              std::uint64_t bits = object_bits64(grid + g, threshold) & possible;
+              if (g1 - g + 1 < kLanes) bits &= (std::uint64_t{1} << (g1 - g + 1)) - 1;
+              any = bits != 0;
+            }
+          }
+          if (!any) box_k1b = box_k1a;
+        }
+        if (box_k1a >= box_k1b || box_k2a >= box_k2b) k1b_skip = true;
+      }
+      for (std::int64_t k1 = k1a; k1 < (k1b_skip ? k1a : k1b); ++k1) {
+        const std::int64_t i = k1 - b0;
+        std::int64_t lo = k2a, hi = k2b;
+        if constexpr (Early) {
+          lo = std::max(lo, span_lo[i]);
+          hi = std::min(hi, span_hi[i]);
+          if (lo >= hi) continue;
+        }
+        bool row_hit = false;
+        if constexpr (Skip) {
+          if (k1 < box_k1a || k1 >= box_k1b || box_k2a >= box_k2b) {
+            skip_range(i, k1, lo, hi);
+            continue;
+          }
+          const std::int64_t a = std::max(lo, box_k2a), b = std::min(hi, box_k2b);
+          if (a >= b) {
+            skip_range(i, k1, lo, hi);
+            continue;
+          }
+          skip_range(i, k1, lo, a);
+          skip_range(i, k1, b, hi);
+          if (s.bricks == nullptr) {
+            row_hit = test_range(i, k1, a, b);
+          } else {
+            // Runs of occupied bricks along zr of this row's brick row; the gaps are skipped.
+            const T* grid = s.bricks + (brick_x * s.bricks_y + (k1 + yr_off) / SliceLayout::kBrickY) *
+                                           s.bricks_z;
+            const std::int64_t zr_a = a + zr_off, zr_b = b + zr_off;
+            const std::int64_t g_last = (zr_b - 1) / SliceLayout::kBrickZ;
+            std::int64_t cursor = a;  // k2 below it are tested or skipped
+            for (std::int64_t g = zr_a / SliceLayout::kBrickZ; g <= g_last; g += kLanes) {
+              std::uint64_t bits = object_bits64(grid + g, threshold) & possible;
+              if (g_last - g + 1 < kLanes) bits &= (std::uint64_t{1} << (g_last - g + 1)) - 1;
+              while (bits != 0) {
+                const int p = std::countr_zero(bits);
+                const int q = std::countr_one(bits >> p);  // q <= 64 - p
+                bits = q + p >= 64 ? 0 : bits & ~(((std::uint64_t{1} << q) - 1) << p);
+                const std::int64_t run_a =
+                    std::max(a, (g + p) * SliceLayout::kBrickZ - zr_off);
+                const std::int64_t run_b =
+                    std::min(b, (g + p + q) * SliceLayout::kBrickZ - zr_off);
+                skip_range(i, k1, cursor, run_a);
+                if (test_range(i, k1, run_a, run_b)) row_hit = true;
+                cursor = run_b;
+              }
+            }
+            skip_range(i, k1, cursor, b);
+          }
+        } else {
+          row_hit = test_range(i, k1, lo, hi);
+        }
         if constexpr (Early) {
           if (row_hit) {
+            std::uint64_t* done = scratch.done.data() + i * words;
             while (span_lo[i] < span_hi[i] && bit_set(done, span_lo[i] - c0)) ++span_lo[i];
             while (span_hi[i] > span_lo[i] && bit_set(done, span_hi[i] - 1 - c0)) --span_hi[i];
             auto empty = [&](std::int64_t k) { return span_lo[k - b0] >= span_hi[k - b0]; };
@@ -350,9 +533,57 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
   }
   count.tests += tests;
   count.hits += hits;
+  count.skipped += skipped;
 }
 
-template <class T, bool Contiguous, bool Early, bool Verify>
+/// Voxels of the tile's rays in front of and including each hit (Early; the whole span of a ray
+/// without a hit), or of every ray (visit-all), from the O(1) spans of fr-lines.md §2: the y part
+/// of the span depends on k1 only and the z part on k2 only, so a tile costs one division per row
+/// and per column and a few compares per ray.
+template <bool Early>
+std::uint64_t front_voxels(const View& v, const Tile& tile, const RayImage& image) {
+  thread_local std::vector<std::int64_t> col_lo, col_hi;
+  // x range where F(x) - k lies in [0, extent - 1], clipped to [0, X - 1] (empty: lo > hi).
+  const auto range = [&](std::int64_t a, std::int64_t k, std::int64_t extent, std::int64_t& lo,
+                         std::int64_t& hi) {
+    if (a == 0) {  // F(x) = floor(c / w) for every x
+      const std::int64_t p = floor_div(v.c(), v.w()) - k;
+      const bool inside = p >= 0 && p <= extent - 1;
+      lo = inside ? 0 : 1;
+      hi = inside ? v.X() - 1 : 0;
+      return;
+    }
+    lo = std::max<std::int64_t>(0, ceil_div(k * v.w() - v.c(), a));
+    hi = std::min<std::int64_t>(v.X() - 1, floor_div((k + extent) * v.w() - v.c() - 1, a));
+  };
+  const auto cols = static_cast<std::size_t>(tile.c1 - tile.c0);
+  col_lo.resize(cols);
+  col_hi.resize(cols);
+  for (std::int64_t k2 = tile.c0; k2 < tile.c1; ++k2) {
+    range(v.a2(), k2, v.Z(), col_lo[static_cast<std::size_t>(k2 - tile.c0)],
+          col_hi[static_cast<std::size_t>(k2 - tile.c0)]);
+  }
+  std::uint64_t total = 0;
+  for (std::int64_t k1 = tile.r0; k1 < tile.r1; ++k1) {
+    std::int64_t row_lo = 0, row_hi = -1;
+    range(v.a1(), k1, v.Y(), row_lo, row_hi);
+    if (row_lo > row_hi) continue;
+    const std::int32_t* hit_x = image.hit_x.data() + image.at(k1, tile.c0);
+    std::int64_t row_total = 0;
+    for (std::size_t j = 0; j < cols; ++j) {
+      const std::int64_t entry = std::max(row_lo, col_lo[j]);
+      std::int64_t exit = std::min(row_hi, col_hi[j]);
+      if constexpr (Early) {
+        if (hit_x[j] >= 0) exit = hit_x[j];
+      }
+      row_total += std::max<std::int64_t>(0, exit - entry + 1);
+    }
+    total += static_cast<std::uint64_t>(row_total);
+  }
+  return total;
+}
+
+template <class T, bool Contiguous, bool Early, bool Verify, bool Skip>
 void sweep_tile(const Sweep<T>& s, const Tile& tile, Counters& counters) {
   if (tile.r1 <= tile.r0 || tile.c1 <= tile.c0) return;
   thread_local Scratch scratch;
@@ -364,21 +595,125 @@ void sweep_tile(const Sweep<T>& s, const Tile& tile, Counters& counters) {
   const std::int64_t band = std::max<std::int64_t>(1, kBandWords / words);
   SweepCount count;
   for (std::int64_t b0 = tile.r0; b0 < tile.r1; b0 += band) {
-    sweep_band<T, Contiguous, Early, Verify>(s, b0, std::min(tile.r1, b0 + band), tile.c0,
-                                             tile.c1, scratch, count);
+    sweep_band<T, Contiguous, Early, Verify, Skip>(s, b0, std::min(tile.r1, b0 + band), tile.c0,
+                                                   tile.c1, scratch, count);
   }
   counters.visits_total += count.tests;
+  if constexpr (Skip && !Verify) {
+    // Every voxel in front of and including each hit (first-hit), or of each ray (visit-all), was
+    // tested or skipped exactly once (the verify instantiation marks each skipped voxel and the
+    // verifier checks that coverage voxel by voxel; tests demand both counts agree).
+    counters.visits_skipped += front_voxels<Early>(s.view, tile, s.image) - count.tests;
+  } else {
+    counters.visits_skipped += count.skipped;
+  }
   counters.rays_hit += count.hits;
 }
 
+// The other projections (harness/projection.hpp) over the same rays in the same slice order:
+// each ray's voxels reach its accumulator front to back (increasing x), as in fr_ray's walk, so
+// every accumulator performs the same operations in the same order and the ray image is
+// bit-identical to fr_ray's (doubles included). The accumulator lives in the ray image (loaded,
+// fed, stored per voxel, as full_scan does); a ray row of a slice is contiguous in the image.
+// mip and xray read every voxel (visits.total = n0 n1 n2); composite stops a ray once its opacity
+// reaches the threshold (a done bit per ray, as first_hit's). No empty-space skipping here: a
+// voxel below the threshold still counts for mip, xray and composite.
+template <class T, class Acc, bool Contiguous, bool Verify>
+void project_tile(const Sweep<T>& s, const RenderParams& params, const Tile& tile,
+                  Counters& counters) {
+  if (tile.r1 <= tile.r0 || tile.c1 <= tile.c0) return;
+  const View& v = s.view;
+  const ProjectionSetup setup(v, params);
+  const std::int64_t X = v.X(), Y = v.Y(), Z = v.Z(), w = v.w(), a1 = v.a1(), a2 = v.a2();
+  const std::int64_t c0 = tile.c0, c1 = tile.c1, b0 = tile.r0, b1 = tile.r1;
+  counters.rays_rectangle += static_cast<std::uint64_t>((b1 - b0) * (c1 - c0));
+  for (std::int64_t k1 = b0; k1 < b1; ++k1) {
+    counters.rays_crossing += static_cast<std::uint64_t>(crossing_in_row(v, k1, c0, c1));
+  }
+  const std::int64_t words = (c1 - c0 + kLanes - 1) / kLanes + 1;
+  thread_local std::vector<std::uint64_t> stopped;  // composite: rays past the opacity threshold
+  stopped.assign(static_cast<std::size_t>((b1 - b0) * words), 0);
+  const std::int64_t run_step = -s.read.sz, row_step = -s.read.sy;
+  const std::int64_t orig_run_step = -s.original.sz, orig_row_step = -s.original.sy;
+  RayImage& image = s.image;
+  std::uint64_t tests = 0;
+  const auto first_x = [&](std::int64_t a, std::int64_t k) -> std::int64_t {
+    if (a == 0) return v.c() / w >= k ? 0 : X;
+    return std::max<std::int64_t>(0, ceil_div(k * w - v.c(), a));
+  };
+  const std::int64_t x0 = std::max(first_x(a1, b0), first_x(a2, c0));
+  std::int64_t F1 = v.F1(x0), F2 = v.F2(x0);
+  std::int64_t r1 = floor_mod(a1 * x0 + v.c(), w), r2 = floor_mod(a2 * x0 + v.c(), w);
+  for (std::int64_t x = x0; x < X; ++x) {
+    if (F1 - Y + 1 >= b1 || F2 - Z + 1 >= c1) break;
+    const std::int64_t k1a = std::max(b0, F1 - Y + 1), k1b = std::min(b1, F1 + 1);
+    const std::int64_t k2a = std::max(c0, F2 - Z + 1), k2b = std::min(c1, F2 + 1);
+    const std::int64_t slice0 = s.read.origin + x * s.read.sx + F1 * s.read.sy + F2 * s.read.sz;
+    const std::int64_t orig0 =
+        s.original.origin + x * s.original.sx + F1 * s.original.sy + F2 * s.original.sz;
+    for (std::int64_t k1 = k1a; k1 < k1b && k2a < k2b; ++k1) {
+      std::uint64_t* stop = stopped.data() + (k1 - b0) * words;
+      std::int64_t index = slice0 + k1 * row_step + k2a * run_step;
+      std::int64_t original = orig0 + k1 * orig_row_step + k2a * orig_run_step;
+      // Depth numerator w x + a1 y + a2 z + c of ray (k1, k2a)'s voxel; z falls by 1 per k2.
+      std::int64_t numerator = w * x + a1 * (F1 - k1) + a2 * (F2 - k2a) + v.c();
+      std::size_t slot = image.at(k1, k2a);
+      for (std::int64_t k2 = k2a; k2 < k2b;
+           ++k2, index += run_step, original += orig_run_step, numerator -= a2, ++slot) {
+        if constexpr (std::is_same_v<Acc, CompositeRay<T>>) {
+          if (bit_set(stop, k2 - c0)) continue;
+        }
+        ++tests;
+        if constexpr (Verify) s.visits->add(static_cast<std::size_t>(original));
+        Acc acc{};
+        acc.load(image, slot, setup);
+        const bool done = acc.add(s.voxels[index], numerator, x, setup);
+        acc.store(image, slot, setup);
+        if constexpr (std::is_same_v<Acc, CompositeRay<T>>) {
+          if (done) stop[(k2 - c0) >> 6] |= std::uint64_t{1} << ((k2 - c0) & 63);
+        }
+      }
+    }
+    r1 += a1;
+    if (r1 >= w) {
+      r1 -= w;
+      ++F1;
+    }
+    r2 += a2;
+    if (r2 >= w) {
+      r2 -= w;
+      ++F2;
+    }
+  }
+  counters.visits_total += tests;
+  for (std::int64_t k1 = b0; k1 < b1; ++k1) {
+    for (std::int64_t k2 = c0; k2 < c1; ++k2) {
+      counters.rays_hit += projected_hit(image, image.at(k1, k2)) ? 1 : 0;
+    }
+  }
+}
+
 template <class T, bool Contiguous>
+void dispatch_projection(const Sweep<T>& s, const RenderParams& params, const Tile& tile,
+                         Counters& counters) {
+  with_projection<T>(params, [&](auto acc) {
+    using Acc = decltype(acc);
+    if (s.visits != nullptr) {
+      project_tile<T, Acc, Contiguous, true>(s, params, tile, counters);
+    } else {
+      project_tile<T, Acc, Contiguous, false>(s, params, tile, counters);
+    }
+  });
+}
+
+template <class T, bool Contiguous, bool Skip>
 void dispatch(const Sweep<T>& s, bool early, const Tile& tile, Counters& counters) {
   if (s.visits != nullptr) {
-    if (early) sweep_tile<T, Contiguous, true, true>(s, tile, counters);
-    else sweep_tile<T, Contiguous, false, true>(s, tile, counters);
+    if (early) sweep_tile<T, Contiguous, true, true, Skip>(s, tile, counters);
+    else sweep_tile<T, Contiguous, false, true, Skip>(s, tile, counters);
   } else {
-    if (early) sweep_tile<T, Contiguous, true, false>(s, tile, counters);
-    else sweep_tile<T, Contiguous, false, false>(s, tile, counters);
+    if (early) sweep_tile<T, Contiguous, true, false, Skip>(s, tile, counters);
+    else sweep_tile<T, Contiguous, false, false, Skip>(s, tile, counters);
   }
 }
 
@@ -402,15 +737,38 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
   with_voxels(in.volume, [&](const auto* volume_voxels) {
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(volume_voxels)>>;
     const LaneTest<T> test(in.params.threshold);
+    const bool surface = in.params.projection == Projection::first_hit;
     if (layout != nullptr) {
       const bool prefetch = in.volume.byte_size() >= kPrefetchBytes;
-      const Sweep<T> s{view, layout->data<T>(), layout_addressing(view), original, *tables,
-                       test, *out.rays,         out.visits,              prefetch};
-      dispatch<T, true>(s, in.params.early_termination, tile, counters);
+      Sweep<T> s{view, layout->data<T>(), layout_addressing(view), original, *tables,
+                 test, *out.rays,         out.visits,              prefetch};
+      if (!surface) {
+        dispatch_projection<T, true>(s, in.params, tile, counters);
+        return;
+      }
+      OccupiedBox box;
+      if (in.params.skip_bbox) {
+        box = occupied_box(*layout, test);
+        s.box = &box;
+      }
+      if (in.params.skip_bricks) {
+        s.bricks = layout->max_grid<T>().bricks.data();
+        s.bricks_y = layout->bricks_y();
+        s.bricks_z = layout->bricks_z();
+      }
+      if (s.box != nullptr || s.bricks != nullptr) {
+        dispatch<T, true, true>(s, in.params.early_termination, tile, counters);
+      } else {
+        dispatch<T, true, false>(s, in.params.early_termination, tile, counters);
+      }
     } else {
       const Sweep<T> s{view, volume_voxels, original,   original, *tables,
                        test, *out.rays,     out.visits, false};
-      dispatch<T, false>(s, in.params.early_termination, tile, counters);
+      if (!surface) {
+        dispatch_projection<T, false>(s, in.params, tile, counters);
+      } else {
+        dispatch<T, false, false>(s, in.params.early_termination, tile, counters);
+      }
     }
   });
 }
@@ -422,7 +780,7 @@ std::shared_ptr<const void> prepare(const Volume& volume, const View& view, cons
 }  // namespace
 
 KernelInfo fr_slice_kernel() {
-  return {"fr_slice",
+  KernelInfo k{"fr_slice",
           "the FR rays slice by slice: integer shifts of contiguous slices, 64-lane SIMD tests",
           "fr-lines.md s4 (shear-warp order, Lacroute-Levoy 1994); Salam-Nehlig-Andres 1999",
           /*integer_only=*/true,
@@ -431,6 +789,8 @@ KernelInfo fr_slice_kernel() {
           /*computes_normals=*/false,
           &run,
           &prepare};
+  k.projections = kAllProjections;  // mip, xray, composite over the same rays (project_tile)
+  return k;
 }
 
 }  // namespace drc

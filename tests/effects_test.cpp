@@ -2,9 +2,10 @@
 // refusal of requests a kernel cannot serve, and the stages built only when asked.
 //
 // - xray: the FR rays tile the volume, so the sum over the ray image equals the sum over the
-//   volume exactly, in int64 (fr_ray and full_scan, every sign/axis class). A per-pixel DDA
+//   volume exactly, in int64 (fr_ray, fr_slice and full_scan, every sign/axis class). A per-pixel DDA
 //   X-ray would sum each voxel as many times as it visits it: that mass is reported, not asserted.
-// - mip: fr_ray's ray image equals full_scan's bit for bit (maximum and first occurrence).
+// - mip: the ray image of each FR ray-order kernel (fr_ray, fr_slice) equals full_scan's bit for
+//   bit (maximum and first occurrence). The FrProjections tests are parameterised over them.
 // - composite: early termination at opacity threshold T changes a ray's colour by at most its
 //   remaining transmittance 1 - A_stop <= 1 - T per channel (colours in [0, 1]).
 // - stages: the StageInvocations spy shows that a stage not requested never runs.
@@ -25,11 +26,13 @@
 namespace drc {
 namespace {
 
+// The kernel's timed path: prepared (fr_slice's slice layout) when the kernel has a preparation.
 RayImage cast_rays(const KernelInfo& kernel, const Volume& volume, const View& view,
                    const RenderParams& params, Counters* counters = nullptr,
                    VisitCounts* visits = nullptr) {
   const Screen screen = make_screen(view, 4);
-  const KernelInput in{volume, view, screen, params};
+  const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, params);
+  const KernelInput in{volume, view, screen, params, prepared.get()};
   Frame frame;
   prepare_frame(kernel, in, frame);
   FrameBuffers buffers{&frame.rays, &frame.screen, visits};
@@ -64,7 +67,7 @@ Dims capped(const Dims& d) { return {std::min<std::int64_t>(d[0], 40), std::min<
 TEST(Effects, XrayConservesMassExactlyOnFrKernels) {
   const std::vector<VerifyCase> cases = verify_cases(240, 7007);
   std::set<int> classes;
-  for (const char* name : {"fr_ray", "full_scan"}) {
+  for (const char* name : {"fr_ray", "fr_slice", "full_scan"}) {
     const KernelInfo& kernel = find_kernel(name);
     for (const VerifyCase& vc : cases) {
       const Volume volume = random_volume(capped(vc.dims), 0.3, vc.seed);
@@ -118,7 +121,15 @@ TEST(Effects, DdaXrayMassDiscrepancyIsReported) {
   }
 }
 
-TEST(Effects, MipOfFrRayEqualsFullScanBitForBit) {
+// The FR kernels that walk rays front to back in ray order (fr_ray) or slice order (fr_slice).
+class FrProjections : public ::testing::TestWithParam<const char*> {
+ protected:
+  const KernelInfo& kernel() const { return find_kernel(GetParam()); }
+};
+INSTANTIATE_TEST_SUITE_P(FrKernels, FrProjections, ::testing::Values("fr_ray", "fr_slice"),
+                         [](const auto& info) { return std::string(info.param); });
+
+TEST_P(FrProjections, MipEqualsFullScanBitForBit) {
   const std::vector<VerifyCase> cases = verify_cases(120, 4242);
   for (const VerifyCase& vc : cases) {
     const Volume volume = random_volume(capped(vc.dims), 0.2, vc.seed);
@@ -126,11 +137,12 @@ TEST(Effects, MipOfFrRayEqualsFullScanBitForBit) {
     RenderParams params;
     params.projection = Projection::mip;
     Counters c_ray, c_scan;
-    const RayImage a = cast_rays(find_kernel("fr_ray"), volume, view, params, &c_ray);
+    const RayImage a = cast_rays(kernel(), volume, view, params, &c_ray);
     const RayImage b = cast_rays(find_kernel("full_scan"), volume, view, params, &c_scan);
     ASSERT_TRUE(a == b) << "dir (" << vc.direction[0] << "," << vc.direction[1] << ","
                         << vc.direction[2] << ") seed " << vc.seed;
     ASSERT_EQ(c_ray.rays_hit, c_scan.rays_hit);
+    ASSERT_EQ(c_ray.visits_total, volume.voxel_count()) << "mip tests every voxel once";
     // The maximum of each ray against a brute-force scan of the ray's voxels.
     for (std::int64_t k1 = view.k1_min(); k1 <= view.k1_max(); ++k1) {
       for (std::int64_t k2 = view.k2_min(); k2 <= view.k2_max(); ++k2) {
@@ -157,7 +169,7 @@ TEST(Effects, MipOfFrRayEqualsFullScanBitForBit) {
   }
 }
 
-TEST(Effects, AttenuatedXrayMatchesItsDefinition) {
+TEST_P(FrProjections, AttenuatedXrayMatchesItsDefinition) {
   const Volume volume = random_volume({23, 30, 19}, 0.3, 5);
   const IVec3 dirs[] = {{1024, 300, -77}, {-5, 1024, 1024}, {0, 0, -1}};
   for (const IVec3& d : dirs) {
@@ -165,7 +177,7 @@ TEST(Effects, AttenuatedXrayMatchesItsDefinition) {
     RenderParams params;
     params.projection = Projection::xray;
     params.attenuation = 0.05;
-    const RayImage rays = cast_rays(find_kernel("fr_ray"), volume, view, params);
+    const RayImage rays = cast_rays(kernel(), volume, view, params);
     ASSERT_TRUE(rays.sum.empty());
     const RayImage scan = cast_rays(find_kernel("full_scan"), volume, view, params);
     // Per voxel: v * exp(-mu t), t = (w x + a1 y + a2 z) / |d| in the normalized frame.
@@ -189,7 +201,7 @@ TEST(Effects, AttenuatedXrayMatchesItsDefinition) {
   }
 }
 
-TEST(Effects, CompositeEarlyTerminationIsWithinTheThresholdBound) {
+TEST_P(FrProjections, CompositeEarlyTerminationIsWithinTheThresholdBound) {
   const Volume volume = random_volume({40, 36, 33}, 0.3, 99);
   RenderParams params;
   params.projection = Projection::composite;
@@ -201,8 +213,8 @@ TEST(Effects, CompositeEarlyTerminationIsWithinTheThresholdBound) {
       early.opacity_threshold = threshold;
       full.opacity_threshold = 2.0;  // never reached: every voxel composited
       Counters ce, cf;
-      const RayImage a = cast_rays(find_kernel("fr_ray"), volume, view, early, &ce);
-      const RayImage b = cast_rays(find_kernel("fr_ray"), volume, view, full, &cf);
+      const RayImage a = cast_rays(kernel(), volume, view, early, &ce);
+      const RayImage b = cast_rays(kernel(), volume, view, full, &cf);
       const RayImage s = cast_rays(find_kernel("full_scan"), volume, view, early);
       EXPECT_LT(ce.visits_total, cf.visits_total) << "early termination must save visits";
       std::size_t stopped = 0;

@@ -14,6 +14,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fmt/format.h>
 #include <limits>
 #include <random>
@@ -76,8 +77,33 @@ std::string first_difference(const RayImage& a, const RayImage& b) {
 }
 
 std::string counters_text(const Counters& c) {
-  return fmt::format("rectangle {} crossing {} hit {} visits {}", c.rays_rectangle,
-                     c.rays_crossing, c.rays_hit, c.visits_total);
+  return fmt::format("rectangle {} crossing {} hit {} visits {} skipped {}", c.rays_rectangle,
+                     c.rays_crossing, c.rays_hit, c.visits_total, c.visits_skipped);
+}
+
+// The empty-space skipping switches: off, each alone, both (the default).
+struct SkipMode {
+  bool bbox, bricks;
+  const char* name;
+};
+constexpr SkipMode kSkipOff{false, false, "skipping off"};
+constexpr SkipMode kSkipModes[] = {
+    {true, false, "bbox"}, {false, true, "bricks"}, {true, true, "bbox+bricks"}};
+
+RenderParams with_skip(RenderParams p, const SkipMode& m) {
+  p.skip_bbox = m.bbox;
+  p.skip_bricks = m.bricks;
+  return p;
+}
+
+// fr_slice with skipping against fr_ray (no skipping): the same ray image and ray counters, and
+// tested + skipped = fr_ray's tests (skipping only replaces tests of voxels proven empty).
+bool same_with_skipping(const Result& got, const Result& ref) {
+  return got.rays == ref.rays && got.counters.rays_rectangle == ref.counters.rays_rectangle &&
+         got.counters.rays_crossing == ref.counters.rays_crossing &&
+         got.counters.rays_hit == ref.counters.rays_hit &&
+         got.counters.visits_total + got.counters.visits_skipped == ref.counters.visits_total &&
+         ref.counters.visits_skipped == 0;
 }
 
 const KernelInfo& fr_ray() { return find_kernel("fr_ray"); }
@@ -99,9 +125,11 @@ int compare_case(const Volume& volume, const IVec3& d, double threshold,
     if (!early) {
       EXPECT_EQ(ref.counters.visits_total, volume.voxel_count()) << where;
     }
+    // Skipping off: every counter equal, prepared and in place (no layout: nothing to skip).
     for (Prep prep : {Prep::layout, Prep::none}) {
       const char* how = prep == Prep::layout ? "prepared" : "in place";
-      const Result got = cast_with(fr_slice(), volume, view, params, parallel, prep);
+      const Result got =
+          cast_with(fr_slice(), volume, view, with_skip(params, kSkipOff), parallel, prep);
       const bool same = got.rays == ref.rays && got.counters == ref.counters;
       EXPECT_TRUE(same) << "fr_slice " << how << " != fr_ray: " << where << "\n  "
                         << first_difference(got.rays, ref.rays) << "\n  fr_slice "
@@ -109,13 +137,43 @@ int compare_case(const Volume& volume, const IVec3& d, double threshold,
                         << counters_text(ref.counters);
       failures += same ? 0 : 1;
     }
+    if (const Result bare = cast_with(fr_slice(), volume, view, params, parallel, Prep::none);
+        bare.counters != ref.counters) {
+      ADD_FAILURE() << "in place, the default switches must not skip: " << where;
+      ++failures;
+    }
+    // Skipping on: each switch alone and both; the same image, tested + skipped = fr_ray's tests.
+    for (const SkipMode& mode : kSkipModes) {
+      const RenderParams p = with_skip(params, mode);
+      const Result got = cast_with(fr_slice(), volume, view, p, parallel, Prep::layout);
+      const bool same = same_with_skipping(got, ref);
+      EXPECT_TRUE(same) << "fr_slice " << mode.name << " != fr_ray: " << where << "\n  "
+                        << first_difference(got.rays, ref.rays) << "\n  fr_slice "
+                        << counters_text(got.counters) << "\n  fr_ray   "
+                        << counters_text(ref.counters);
+      failures += same ? 0 : 1;
+      if (with_verifier) {
+        VisitCounts visits(volume.voxel_count());
+        const Result checked = cast_with(fr_slice(), volume, view, p, parallel, Prep::layout, &visits);
+        const VisitReport report = verify_fr(volume, view, p, checked.rays, visits, "fr_slice");
+        EXPECT_TRUE(report.ok()) << report.first_bad << " (" << where << ", " << mode.name << ")";
+        EXPECT_TRUE(early ? report.front_set_exact : report.exactly_once) << where << " " << mode.name;
+        EXPECT_EQ(report.skipped, checked.counters.visits_skipped) << where << " " << mode.name;
+        // The verification instantiation computes the same frame as the timed one.
+        EXPECT_TRUE(checked.rays == got.rays && checked.counters == got.counters)
+            << where << " " << mode.name << ": verify path " << counters_text(checked.counters)
+            << " timed " << counters_text(got.counters);
+        failures += report.ok() ? 0 : 1;
+      }
+    }
     if (with_verifier) {
       VisitCounts visits(volume.voxel_count());
-      const Result checked =
-          cast_with(fr_slice(), volume, view, params, parallel, Prep::layout, &visits);
-      const VisitReport report = verify_fr(volume, view, params, checked.rays, visits, "fr_slice");
+      const RenderParams p = with_skip(params, kSkipOff);
+      const Result checked = cast_with(fr_slice(), volume, view, p, parallel, Prep::layout, &visits);
+      const VisitReport report = verify_fr(volume, view, p, checked.rays, visits, "fr_slice");
       EXPECT_TRUE(report.ok()) << report.first_bad << " (" << where << ")";
       EXPECT_TRUE(early ? report.front_set_exact : report.exactly_once) << where;
+      EXPECT_EQ(report.skipped, 0u) << where;
       // The verification instantiation computes the same frame as the timed one.
       EXPECT_TRUE(checked.rays == ref.rays && checked.counters == ref.counters) << where;
       failures += report.ok() ? 0 : 1;
@@ -300,6 +358,104 @@ TEST(FrSlice, EqualsFrRayOverRandomDirections) {
   EXPECT_GE(random.size(), 500u);
 }
 
+// Bit-for-bit equality of two ray images, doubles and floats by their bits (so -0.0 != +0.0).
+template <class V>
+bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(V)) == 0);
+}
+bool same_ray_image_bits(const RayImage& a, const RayImage& b) {
+  return a.k1_min == b.k1_min && a.k2_min == b.k2_min && a.rows == b.rows && a.cols == b.cols &&
+         same_bits(a.depth, b.depth) && same_bits(a.hit_x, b.hit_x) && same_bits(a.value, b.value) &&
+         same_bits(a.sum, b.sum) && same_bits(a.accum, b.accum) && same_bits(a.rgba, b.rgba);
+}
+
+Result cast_projection(const KernelInfo& kernel, const Volume& volume, const View& view,
+                       const RenderParams& params, const ParallelOptions& parallel, Prep prep,
+                       VisitCounts* visits = nullptr) {
+  const Screen screen = make_screen(view, 4);
+  std::shared_ptr<const void> prepared;
+  if (prep == Prep::layout) prepared = prepare_kernel(kernel, volume, view, params);
+  const KernelInput in{volume, view, screen, params, prepared.get()};
+  Frame frame;
+  prepare_frame(kernel, in, frame);
+  FrameBuffers buffers{&frame.rays, &frame.screen, visits};
+  cast(kernel, in, parallel, buffers, frame.counters);
+  return {frame.rays, frame.counters};
+}
+
+// Issue 7: fr_slice serves mip, xray (exact int64 sums, attenuated doubles) and composite (with
+// and without early termination) over the same rays, bit-identical to fr_ray's ray image and
+// counters, prepared and in place; > 500 random directions (48 classes) and the special ones,
+// random and thin dims, uint8, uint16 and float volumes.
+TEST(FrSlice, ProjectionsEqualFrRayBitForBit) {
+  std::vector<IVec3> dirs = special_directions();
+  const std::vector<IVec3> random = random_directions(528, 31);
+  dirs.insert(dirs.end(), random.begin(), random.end());
+  static const std::vector<Dims> special_dims = {{1, 1, 1}, {1, 13, 1}, {1, 1, 9}, {300, 2, 2},
+                                                 {2, 2, 300}, {9, 70, 3}, {30, 1, 30}};
+  std::mt19937_64 rng(2024);
+  std::set<int> classes;
+  int failures = 0;
+  for (std::size_t i = 0; i < dirs.size() && failures < 10; ++i) {
+    const Dims dims = i % 5 == 0 ? special_dims[(i / 5) % special_dims.size()]
+                                 : Dims{static_cast<std::int64_t>(1 + rng() % 11),
+                                        static_cast<std::int64_t>(1 + rng() % 11),
+                                        static_cast<std::int64_t>(1 + rng() % 11)};
+    Volume volume = random_volume(dims, 0.3, rng());
+    if (i % 7 == 3) volume = typed_copy(volume, DType::u16, i);
+    if (i % 7 == 5) {  // float without NaN: composite and sums see finite values
+      Volume f(dims, DType::f32);
+      for (std::size_t k = 0; k < volume.voxel_count(); ++k) {
+        f.data<float>()[k] = static_cast<float>(volume.value(k) / 255.0 - 0.25);
+      }
+      volume = std::move(f);
+    }
+    const View view(dims, dirs[i]);
+    if (i >= special_directions().size()) classes.insert(sign_axis_class(dirs[i]));
+    ParallelOptions parallel;
+    parallel.grain = 1 + static_cast<std::int64_t>(i % 5) * 7;
+    const ThreadLimit limit(i % 2 == 0 ? 1 : 2);
+    const double vmax = volume.dtype() == DType::u16 ? 65535.0 : volume.dtype() == DType::f32 ? 1.0 : 255.0;
+    for (int p = 0; p < 5; ++p) {
+      RenderParams params;
+      params.projection = p == 0 ? Projection::mip : p <= 2 ? Projection::xray : Projection::composite;
+      if (p == 2) params.attenuation = 0.03;
+      if (p >= 3) params.transfer = default_transfer_function(vmax);
+      if (p == 3) params.opacity_threshold = 0.6;
+      if (p == 4) params.opacity_threshold = 2.0;  // never reached: every voxel composited
+      const Result ref = cast_projection(fr_ray(), volume, view, params, parallel, Prep::none);
+      for (Prep prep : {Prep::layout, Prep::none}) {
+        VisitCounts visits(volume.voxel_count());
+        const bool verify = i % 4 == 0;
+        const Result got = cast_projection(fr_slice(), volume, view, params, parallel, prep,
+                                           verify ? &visits : nullptr);
+        const bool same = same_ray_image_bits(got.rays, ref.rays) && got.counters == ref.counters;
+        EXPECT_TRUE(same) << "fr_slice " << projection_name(params.projection) << " case " << p
+                          << (prep == Prep::layout ? " prepared" : " in place") << " != fr_ray: "
+                          << describe(dirs[i], dims, params, volume.dtype()) << "\n  fr_slice "
+                          << counters_text(got.counters) << "\n  fr_ray   "
+                          << counters_text(ref.counters) << "\n  "
+                          << first_difference(got.rays, ref.rays);
+        failures += same ? 0 : 1;
+        if (verify) {  // each voxel tested at most once; mip and xray: exactly once
+          std::uint64_t once = 0, more = 0;
+          for (std::size_t k = 0; k < visits.size(); ++k) {
+            once += visits[k] == 1 ? 1 : 0;
+            more += visits[k] > 1 ? 1 : 0;
+          }
+          EXPECT_EQ(more, 0u);
+          if (p <= 2 || p == 4) {
+            EXPECT_EQ(once, volume.voxel_count());
+          }
+        }
+      }
+    }
+  }
+  EXPECT_EQ(classes.size(), 48u);
+  EXPECT_GE(random.size(), 500u);
+}
+
 // uint16 and float volumes take their own SIMD compares: same equality, thresholds at the
 // edges of the type (0, max, max + 1, negative, fractional) and NaN voxels.
 TEST(FrSlice, EqualsFrRayForUint16AndFloat) {
@@ -364,6 +520,11 @@ TEST(FrSlice, IndependentOfThreadsGrainAndPartitioner) {
       params.threshold = 128;
       params.early_termination = early;
       const Result ref = cast_with(fr_ray(), volume, view, params, {}, Prep::none);
+      // Skipping decides per voxel (bricks and box are fixed by the layout), so its counters are
+      // independent of the tiling too.
+      const Result skip_ref = cast_with(fr_slice(), volume, view, params, {}, Prep::layout);
+      ASSERT_TRUE(same_with_skipping(skip_ref, ref)) << counters_text(skip_ref.counters);
+      ASSERT_GT(skip_ref.counters.visits_skipped, 0u);
       for (int threads : {1, 2}) {
         const ThreadLimit limit(threads);
         for (Partitioner part : {Partitioner::automatic, Partitioner::simple, Partitioner::fixed}) {
@@ -372,7 +533,7 @@ TEST(FrSlice, IndependentOfThreadsGrainAndPartitioner) {
             p.grain = grain;
             p.partitioner = part;
             const Result got = cast_with(fr_slice(), volume, view, params, p, Prep::layout);
-            ASSERT_TRUE(got.rays == ref.rays && got.counters == ref.counters)
+            ASSERT_TRUE(got.rays == ref.rays && got.counters == skip_ref.counters)
                 << fmt::format("dir ({},{},{}) threads {} {} grain {} {}", d[0], d[1], d[2],
                                threads, partitioner_name(part), grain,
                                early ? "first-hit" : "visit-all")
@@ -426,7 +587,7 @@ TEST(FrSlice, PreparedLayoutReuseAndRefusal) {
     FrameBuffers buffers{&got.rays, &got.screen, nullptr};
     cast(fr_slice(), in, {}, buffers, got.counters);
     const Result ref = cast_with(fr_ray(), volume, view, params, {}, Prep::none);
-    EXPECT_TRUE(got.rays == ref.rays && got.counters == ref.counters) << d[0] << d[1] << d[2];
+    EXPECT_TRUE(same_with_skipping({got.rays, got.counters}, ref)) << d[0] << d[1] << d[2];
   }
   const View other(dims, {2, 9, 4});
   const Screen screen = make_screen(other, 4);

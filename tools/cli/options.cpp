@@ -50,6 +50,11 @@ void RenderOptions::add_kernel(CLI::App* cmd) {
       ->capture_default_str();
   cmd->add_flag("--no-early-termination", no_early_termination,
                 "Walk every ray to its exit (visit all)");
+  cmd->add_option("--skip", skip,
+                  "Empty-space skipping (first_hit, fr_slice): none, bbox (occupied box), bricks "
+                  "(max grid), bbox,bricks; the image is the same, visits.skipped counts what "
+                  "was proven empty untested")
+      ->capture_default_str();
   cmd->add_option("--threads", threads, "Cap oneTBB's threads (default: all cores)");
   cmd->add_option("--grain", grain, "Grain of the 2D blocked range")->capture_default_str();
   cmd->add_option("--partitioner", partitioner, "auto, simple or static")->capture_default_str();
@@ -188,6 +193,7 @@ RenderParams RenderOptions::params() const {
   if (!std::isfinite(threshold)) throw std::invalid_argument("--threshold must be finite");
   p.threshold = threshold;
   p.early_termination = !no_early_termination;
+  parse_skip(skip, p);
   if (!(step > 0) || !std::isfinite(step)) throw std::invalid_argument("--step must be > 0");
   p.step = step;
   p.refine = !no_refine;

@@ -28,6 +28,7 @@ struct RenderOptions {
   std::string normals, warp = "nearest", shading, projection, effects_spec, transfer;
   double attenuation = 0.0, opacity_threshold = 0.99;
   std::string format, resample, filter = "trilinear";
+  std::string skip = "bbox,bricks";  // --skip: empty-space skipping switches (parse_skip)
   std::vector<std::string> volume_params;  // --param NAME=VALUE
 
   void add_volume(CLI::App* cmd);

@@ -122,6 +122,7 @@ void run(RenderCommand& c) {
   rec["precision"] = c.opt.precision;
   rec["threshold"] = params.threshold;
   rec["early_termination"] = params.early_termination;
+  rec["skip"] = skip_name(params);
   rec["threads"] = active_threads();
   rec["grain"] = parallel.grain;
   rec["partitioner"] = partitioner_name(parallel.partitioner);
@@ -172,11 +173,12 @@ void run(RenderCommand& c) {
               ray_projection_values(frame.rays, params.projection));
   }
   if (!c.json.empty()) write_text_atomic(c.json, rec.dump(2) + "\n");
-  std::fprintf(stderr, "%s: %s median %.3f ms, rays hit %llu of %llu, visits %llu\n",
+  std::fprintf(stderr, "%s: %s median %.3f ms, rays hit %llu of %llu, visits %llu, skipped %llu\n",
                kernel.name.c_str(), view.describe().c_str(), 1e3 * times.median(),
                static_cast<unsigned long long>(frame.counters.rays_hit),
                static_cast<unsigned long long>(frame.counters.rays_rectangle),
-               static_cast<unsigned long long>(frame.counters.visits_total));
+               static_cast<unsigned long long>(frame.counters.visits_total),
+               static_cast<unsigned long long>(frame.counters.visits_skipped));
   if (kernel.prepare != nullptr) {
     std::fprintf(stderr, "%s: prepare %.3f ms (apart from frames), first frame %.3f ms\n",
                  kernel.name.c_str(), 1e3 * prepare_s, 1e3 * first_frame_s);
