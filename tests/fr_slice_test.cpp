@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "harness/config.hpp"
 #include "harness/render.hpp"
 #include "harness/scene.hpp"
 #include "harness/screen.hpp"
@@ -454,6 +455,32 @@ TEST(FrSlice, ProjectionsEqualFrRayBitForBit) {
   }
   EXPECT_EQ(classes.size(), 48u);
   EXPECT_GE(random.size(), 500u);
+}
+
+// The switches as the CLI and configs spell them, and /sweep/skip expanding fr_slice cases only.
+TEST(FrSlice, SkipSwitchesParseAndExpandInConfigs) {
+  RenderParams p;
+  for (const char* name : {"none", "bbox", "bricks", "bbox,bricks"}) {
+    parse_skip(name, p);
+    EXPECT_EQ(skip_name(p), name);
+  }
+  parse_skip("bricks,bbox", p);
+  EXPECT_TRUE(p.skip_bbox && p.skip_bricks);
+  EXPECT_THROW(parse_skip("box", p), std::invalid_argument);
+  const Config cfg = parse_config(nlohmann::json::parse(R"({
+    "experiment": "skip_axis", "setup": {"scenes": ["c60"]},
+    "sweep": {"kernels": ["fr_slice", "fr_ray"], "dims": 8, "views": [[3, 2, 1]],
+              "skip": ["none", "bbox", "bricks", "bbox,bricks"]}})"));
+  ASSERT_EQ(cfg.cases.size(), 5u);  // fr_slice x 4 switches, fr_ray once
+  std::set<std::string> modes;
+  for (const Case& c : cfg.cases) {
+    if (c.kernel == "fr_slice") modes.insert(skip_name(c.params));
+  }
+  EXPECT_EQ(modes.size(), 4u);
+  EXPECT_THROW(parse_config(nlohmann::json::parse(R"({
+    "experiment": "bad", "setup": {"scenes": ["c60"]},
+    "sweep": {"kernels": ["fr_slice"], "dims": 8, "views": [[1, 0, 0]], "skip": "all"}})")),
+               ConfigError);
 }
 
 // uint16 and float volumes take their own SIMD compares: same equality, thresholds at the
