@@ -129,10 +129,18 @@ void build_max_grid(const T* copy, std::int64_t X, std::int64_t Y, std::int64_t 
         const T* e = copy + (x * Y + yr) * Z;
         T* brick = g.bricks.data() + (bx * nby + yr / By) * nbz;
         T row_max = low;
-        for (std::int64_t b = 0; b < nbz; ++b) {
-          T m = brick[b];
-          for (std::int64_t zr = b * Bz; zr < std::min(Z, (b + 1) * Bz); ++zr) m = max_value(m, e[zr]);
-          brick[b] = m;
+        const std::int64_t full = Z / Bz;  // whole bricks: a fixed trip count the compiler unrolls
+        // m: this row's part of the brick (the brick also holds other rows and slices).
+        for (std::int64_t b = 0; b < full; ++b) {
+          T m = low;
+          for (std::int64_t k = 0; k < Bz; ++k) m = max_value(m, e[b * Bz + k]);
+          brick[b] = max_value(brick[b], m);
+          row_max = max_value(row_max, m);
+        }
+        for (std::int64_t b = full; b < nbz; ++b) {
+          T m = low;
+          for (std::int64_t zr = b * Bz; zr < Z; ++zr) m = max_value(m, e[zr]);
+          brick[b] = max_value(brick[b], m);
           row_max = max_value(row_max, m);
         }
         for (std::int64_t zr = 0; zr < Z; ++zr) columns[zr] = max_value(columns[zr], e[zr]);

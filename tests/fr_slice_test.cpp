@@ -305,6 +305,60 @@ TEST(FrSlice, LayoutIsTheNormalizedFrameReversed) {
   EXPECT_EQ(classes.size(), 48u);
 }
 
+// The max grid is the exact maximum of each brick, slice, row and column of the copy (float: NaN
+// ignored, an all-NaN brick is -inf), for every axis class and dims that are not brick multiples.
+TEST(FrSlice, MaxGridIsTheMaximaOfTheCopy) {
+  const Dims n{9, 6, 19};
+  Volume u16(n, DType::u16), f32(n, DType::f32);
+  std::mt19937_64 rng(8);
+  for (std::size_t i = 0; i < u16.voxel_count(); ++i) {
+    u16.set(i, static_cast<double>(rng() % 60000));
+    f32.data<float>()[i] = rng() % 5 == 0 ? std::numeric_limits<float>::quiet_NaN()
+                                          : static_cast<float>(rng() % 1000) - 500.0f;
+  }
+  auto check = [&](const Volume& vol, auto tag) {
+    using T = decltype(tag);
+    for (const IVec3& d : random_directions(48, 9)) {
+      const View view(n, d);
+      const SliceLayout layout(vol, view);
+      const T* e = layout.data<T>();
+      const MaxGrid<T>& g = layout.max_grid<T>();
+      const std::int64_t X = layout.X(), Y = layout.Y(), Z = layout.Z();
+      const T low = std::is_floating_point_v<T> ? -std::numeric_limits<T>::infinity()
+                                                : std::numeric_limits<T>::lowest();
+      std::vector<T> bricks(g.bricks.size(), low), slice(X, low), row(Y, low), column(Z, low);
+      auto up = [](T& m, T v) {
+        if (v > m) m = v;  // NaN never wins
+      };
+      for (std::int64_t x = 0; x < X; ++x) {
+        for (std::int64_t yr = 0; yr < Y; ++yr) {
+          for (std::int64_t zr = 0; zr < Z; ++zr) {
+            const T v = e[(x * Y + yr) * Z + zr];
+            up(bricks[static_cast<std::size_t>(
+                   ((x / SliceLayout::kBrickX) * layout.bricks_y() + yr / SliceLayout::kBrickY) *
+                       layout.bricks_z() +
+                   zr / SliceLayout::kBrickZ)],
+               v);
+            up(slice[x], v);
+            up(row[yr], v);
+            up(column[zr], v);
+          }
+        }
+      }
+      const std::string where = fmt::format("{} dir ({},{},{})", dtype_name(vol.dtype()), d[0], d[1], d[2]);
+      ASSERT_EQ(g.bricks.size(), static_cast<std::size_t>(layout.bricks_x() * layout.bricks_y() *
+                                                              layout.bricks_z() +
+                                                          SliceLayout::kGridPadding));
+      for (std::size_t i = 0; i < bricks.size(); ++i) ASSERT_EQ(g.bricks[i], bricks[i]) << where << " brick " << i;
+      for (std::int64_t x = 0; x < X; ++x) ASSERT_EQ(g.slice[x], slice[x]) << where;
+      for (std::int64_t y = 0; y < Y; ++y) ASSERT_EQ(g.row[y], row[y]) << where;
+      for (std::int64_t z = 0; z < Z; ++z) ASSERT_EQ(g.column[z], column[z]) << where;
+    }
+  };
+  check(u16, std::uint16_t{});
+  check(f32, float{});
+}
+
 // depth tables == naive_depth for every voxel (§3), at small and 2^20 scales, a1 = 0 and a1 = w.
 TEST(FrSlice, DepthTablesAreTheNaiveDepth) {
   const Dims n{9, 11, 13};
