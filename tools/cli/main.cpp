@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   drc::cli::add_convert(app);
   drc::cli::add_run(app, argc, argv);
   drc::cli::add_hardcases(app);
+  drc::cli::add_merge(app, argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

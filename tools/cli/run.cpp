@@ -5,11 +5,13 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "harness/record.hpp"
 #include "harness/runner.hpp"
+#include "harness/shard.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {
@@ -23,14 +25,24 @@ struct RunCommand {
   std::string config;
   bool force = false, explain = false, quiet = false;
   std::string command_line;
+  std::string shard;  // "I/N": only the cases whose sweep index is I mod N (harness/shard.hpp)
 };
 
 void run(const RunCommand& c) {
-  const Config cfg = load_config(c.config);
+  // A bad --shard is refused before the config is read or anything is written.
+  std::optional<Shard> shard;
+  if (!c.shard.empty()) shard = parse_shard(c.shard);
+  Config cfg = load_config(c.config);
+  if (shard) {
+    apply_shard(cfg, *shard);
+    cfg.output = shard_output_path(cfg.output, *shard);
+  }
   if (c.explain) {
     fmt::print("{}\n", config_defaults());
-    fmt::print("{}: experiment '{}', {} scenes, {} cases -> {}\n", c.config, cfg.experiment,
-               cfg.scenes.size(), cfg.cases.size(), cfg.output);
+    fmt::print("{}: experiment '{}', {} scenes, {} cases{} -> {}\n", c.config, cfg.experiment,
+               cfg.scenes.size(), cfg.cases.size(),
+               shard ? fmt::format(" (shard {}/{} of {})", shard->index, shard->count, shard->cases_total) : "",
+               cfg.output);
     for (std::size_t i = 0; i < cfg.cases.size() && i < 10; ++i) fmt::print("  {}\n", cfg.cases[i].id);
     if (cfg.cases.size() > 10) fmt::print("  ... {} more\n", cfg.cases.size() - 10);
     return;
@@ -42,6 +54,7 @@ void run(const RunCommand& c) {
   opt.quiet = c.quiet;
   opt.command_line = c.command_line;
   opt.stop = &g_stop;
+  if (shard) opt.shard = shard_json(*shard);
   const RunSummary s = run_experiment(cfg, opt);
   std::fprintf(stderr, "drc run: %zu cases: %zu ran, %zu already in %s, %zu failed verification%s\n",
                s.total, s.ran, s.skipped, cfg.output.c_str(), s.verify_failures,
@@ -153,6 +166,9 @@ void add_run(CLI::App& app, int argc, char** argv) {
   cmd->add_flag("--force", c->force, "Rerun cases already in the results file");
   cmd->add_flag("--explain", c->explain, "Print every config key with its default, and the expanded cases; run nothing");
   cmd->add_flag("--quiet", c->quiet, "No progress on stderr");
+  cmd->add_option("--shard", c->shard,
+                  "I/N: run only the cases whose index in the expanded sweep is I mod N (0 <= I < N), "
+                  "into OUTPUT.shard-I-of-N.json; combine the N files with drc merge");
   cmd->callback([c] { run(*c); });
 
   auto t = std::make_shared<TableCommand>();
