@@ -15,6 +15,7 @@ option(DRC_NATIVE "Tune for this machine (-march=native)" ON)
 option(DRC_BUILD_TESTS "Build the tests" ON)
 option(DRC_BUILD_BENCH "Build the micro-benchmarks" ON)
 option(DRC_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++ only; tests/fuzz/run_fuzz.sh)" OFF)
+option(DRC_MPI "Sort-last rendering on MPI: mpirun -np P drc render (Open MPI; harness/mpi_render.hpp)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(DRC_WERROR)
@@ -57,6 +58,7 @@ else()
   message(STATUS "VolPack not found: no kernel volpack (apt-get install libvolpack1-dev)")
   list(FILTER DRC_KERNEL_SOURCES EXCLUDE REGEX "/kernels/volpack\\.cpp$")
 endif()
+list(FILTER DRC_HARNESS_SOURCES EXCLUDE REGEX "/harness/mpi_[^/]*\\.cpp$")  # DRC_MPI only
 add_library(drc_harness STATIC ${DRC_HARNESS_SOURCES} ${DRC_KERNEL_SOURCES})
 if(DRC_HAVE_VOLPACK)
   target_compile_definitions(drc_harness PUBLIC DRC_HAVE_VOLPACK)
@@ -79,8 +81,16 @@ target_compile_definitions(drc_harness PRIVATE
   DRC_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${DRC_BUILD_TYPE_UPPER}} ${DRC_COMPILE_OPTIONS}")
 
 file(GLOB DRC_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/cli/*.cpp)
+list(FILTER DRC_CLI_SOURCES EXCLUDE REGEX "/tools/cli/render_mpi\\.cpp$")  # DRC_MPI only
 add_executable(drc ${DRC_CLI_SOURCES})
 target_link_libraries(drc PRIVATE drc_harness CLI11::CLI11)
+if(DRC_MPI)
+  # Only the drc binary links MPI; the harness library, the tests and the tools stay MPI-free.
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  target_sources(drc PRIVATE ${PROJECT_SOURCE_DIR}/harness/mpi_render.cpp ${PROJECT_SOURCE_DIR}/tools/cli/render_mpi.cpp)
+  target_link_libraries(drc PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(drc PRIVATE DRC_MPI=1)
+endif()
 
 if(DRC_BUILD_TESTS)
   enable_testing()

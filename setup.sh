@@ -6,6 +6,9 @@ PKGS=(g++ cmake make pkg-config libtbb-dev libbenchmark-dev nlohmann-json3-dev l
       python3-matplotlib python3-numpy
       clang teem-apps nifti-bin openbabel python3-nibabel
       libvolpack1-dev)  # libvolpack1-dev: the optional peer kernel volpack
+# Optional: Open MPI for the sort-last renderer (cmake -DDRC_MPI=ON); DRC_WITH_MPI=1 ./setup.sh.
+# The default build needs no MPI.
+if [[ "${DRC_WITH_MPI:-0}" == 1 ]]; then PKGS+=(libopenmpi-dev openmpi-bin); fi
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

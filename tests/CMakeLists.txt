@@ -14,6 +14,13 @@ add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_errors
 add_test(NAME cli_raw_volume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_raw_volume.sh $<TARGET_FILE:drc>)
 add_test(NAME cli_print_ray COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_print_ray.sh $<TARGET_FILE:drc>)
 set_tests_properties(cli_raw_volume cli_print_ray PROPERTIES SKIP_RETURN_CODE 77)
+# Sharded sweeps (issue 10): shard-and-merge == one run up to timings; bad shards and merges refused.
+add_test(NAME cli_shard_merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/shard_merge.sh $<TARGET_FILE:drc>)
+# Sort-last MPI rendering (issue 10): only in DRC_MPI builds, label mpi (ctest -L mpi).
+if(DRC_MPI)
+  add_test(NAME mpi_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_render.sh $<TARGET_FILE:drc>)
+  set_tests_properties(mpi_render PROPERTIES LABELS mpi SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)
+endif()
 
 # Loader tests run the drc binary for the end-to-end bad-input checks.
 add_dependencies(drc_tests drc)

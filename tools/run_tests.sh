@@ -7,8 +7,13 @@ JOBS=${JOBS:-$(nproc)}
 sanitize=1
 [[ "${1:-}" == "--no-sanitize" ]] && sanitize=0
 
-echo "== Release build, warnings as errors ==" >&2
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDRC_WERROR=ON >/dev/null
+# With Open MPI installed (DRC_WITH_MPI=1 ./setup.sh) the Release build is also the MPI build:
+# drc links MPI (it takes the MPI path only under mpirun) and ctest adds the mpi-labelled tests,
+# so MPI costs no third build directory. Without mpicxx the build needs no MPI at all.
+mpi=OFF
+command -v mpicxx >/dev/null && mpi=ON
+echo "== Release build, warnings as errors (DRC_MPI=$mpi) ==" >&2
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDRC_WERROR=ON -DDRC_MPI=$mpi >/dev/null
 cmake --build build -j "$JOBS"
 ctest --test-dir build --output-on-failure -j "$JOBS"
 

@@ -15,6 +15,9 @@
 #include "harness/verify.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
+#ifdef DRC_MPI
+#include "tools/cli/render_mpi.hpp"  // mpirun -np P drc render (issue 10)
+#endif
 
 namespace drc::cli {
 
@@ -61,6 +64,9 @@ void print_ray(const View& view, const Volume& volume, const std::string& spec) 
 }
 
 void run(RenderCommand& c) {
+#ifdef DRC_MPI
+  if (render_under_mpi()) return render_mpi(c.opt, {c.out, c.json, c.ray_image, c.depth, c.ray, c.repeat, c.verify});
+#endif
   using Clock = std::chrono::steady_clock;
   // Everything that can be refused is checked before any output is written.
   const KernelInfo& kernel = find_kernel(c.opt.kernel);

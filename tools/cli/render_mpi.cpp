@@ -1,0 +1,91 @@
+#include "tools/cli/render_mpi.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "harness/image_io.hpp"
+#include "harness/mpi_render.hpp"
+#include "harness/record.hpp"
+#include "tools/cli/commands.hpp"
+
+namespace drc::cli {
+
+bool render_under_mpi() { return launched_by_mpi(); }
+
+void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
+  const MpiSession session;
+  try {
+    MpiRenderJob job;
+    job.kernel = opt.kernel;
+    job.params = opt.params();
+    job.parallel = opt.parallel();
+    job.effects = opt.effects();
+    job.direction = opt.direction();
+    job.up = opt.up_vector();
+    job.screen_size = opt.size;
+    job.source = opt.volume_source();
+    job.repeat = o.repeat;
+    job.verify = o.verify;
+    if (!o.ray.empty()) throw std::invalid_argument("--ray prints one ray of the whole volume: run it without mpirun");
+    if (o.out.empty() && o.json.empty() && o.ray_image.empty() && o.depth.empty() && !o.verify) {
+      throw std::invalid_argument("nothing to do: give --out, --json, --ray-image, --depth or --verify");
+    }
+    const ThreadLimit limit(opt.threads);
+    const MpiRenderResult r = mpi_render(session, job);
+    if (!r.root) return;
+    const Frame& frame = r.frame;
+    const View view(r.dims, job.direction);
+    TimeSummary times{r.frame_s};
+    nlohmann::json rec;
+    rec["kernel"] = job.kernel;
+    rec["volume"] = {{"source", job.source.describe()}, {"dims", r.dims}, {"dtype", dtype_name(r.dtype)}, {"load_s", r.load_s}};
+    rec["direction"] = job.direction;
+    if (opt.dir.empty()) {
+      rec["angles"] = {{"azimuth", opt.azimuth.value_or(0)}, {"elevation", opt.elevation.value_or(0)}};
+    }
+    rec["precision"] = opt.precision;
+    rec["threshold"] = job.params.threshold;
+    rec["early_termination"] = job.params.early_termination;
+    rec["threads"] = active_threads();
+    rec["grain"] = job.parallel.grain;
+    rec["partitioner"] = partitioner_name(job.parallel.partitioner);
+    rec["view"] = view_json(view);
+    rec["screen"] = screen_json(r.screen);
+    rec["time"] = time_json(times);
+    rec["effects"] = effects_json(job.params, job.effects, r.stages);
+    rec["stages_s"] = stages_json(r.stages);
+    rec["first_frame_s"] = r.first_frame_s;
+    const nlohmann::json counts = counters_json(frame.counters);
+    rec["rays"] = counts["rays"];
+    rec["visits"] = counts["visits"];
+    rec["mpi"] = r.mpi;
+    if (o.verify) {
+      for (const auto& [k, v] : r.verification.items()) rec["visits"][k] = v;
+      if (!r.verified) std::fprintf(stderr, "drc: verification failed: %s\n", r.first_bad.c_str());
+    }
+    if (!o.out.empty()) write_png(o.out, projection_image(frame.screen));
+    if (!o.depth.empty()) write_pfm(o.depth, r.screen.width, r.screen.height, frame.screen.depth);
+    if (!o.ray_image.empty()) {
+      write_pfm(o.ray_image, static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows),
+                ray_projection_values(frame.rays, job.params.projection));
+    }
+    if (!o.json.empty()) write_text_atomic(o.json, rec.dump(2) + "\n");
+    std::fprintf(stderr, "%s on %d MPI ranks: %s median %.3f ms, rays hit %llu of %llu, visits %llu (%llu tested), %llu bytes reduced\n",
+                 job.kernel.c_str(), session.size(), view.describe().c_str(), 1e3 * times.median(),
+                 static_cast<unsigned long long>(frame.counters.rays_hit),
+                 static_cast<unsigned long long>(frame.counters.rays_rectangle),
+                 static_cast<unsigned long long>(frame.counters.visits_total),
+                 static_cast<unsigned long long>(r.mpi["visits_tested"].get<std::uint64_t>()),
+                 static_cast<unsigned long long>(r.mpi["bytes_passed_to_reduce"].get<std::uint64_t>()));
+    if (!r.verified) set_exit_code(1);
+  } catch (const std::exception& e) {
+    // Every rank throws alike (harness/mpi_render.hpp): rank 0 reports, the others only exit.
+    if (session.rank() == 0) throw;
+    set_exit_code(2);
+  }
+}
+
+}  // namespace drc::cli
