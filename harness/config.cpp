@@ -16,51 +16,7 @@ namespace {
 
 using nlohmann::json;
 
-// Reads an object's keys, remembering which were read; finish() reports the rest.
-class Node {
- public:
-  Node(const json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (!j_.is_object()) throw ConfigError(path_.empty() ? "/" : path_, "expected an object");
-  }
-  bool has(const std::string& key) const { return j_.contains(key); }
-  const json& at(const std::string& key) {
-    if (!j_.contains(key)) throw ConfigError(path(key), "required");
-    used_.insert(key);
-    return j_.at(key);
-  }
-  std::string path(const std::string& key) const { return path_ + "/" + key; }
-  void finish() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it) {
-      if (!used_.count(it.key())) throw ConfigError(path(it.key()), "unknown key");
-    }
-  }
-
- private:
-  const json& j_;
-  std::string path_;
-  std::set<std::string> used_;
-};
-
-std::string type_name(const json& v) { return v.type_name(); }
-
-std::string get_string(const json& v, const std::string& path) {
-  if (!v.is_string()) throw ConfigError(path, "expected a string, got " + type_name(v));
-  return v.get<std::string>();
-}
-bool get_bool(const json& v, const std::string& path) {
-  if (!v.is_boolean()) throw ConfigError(path, "expected true or false, got " + type_name(v));
-  return v.get<bool>();
-}
-std::int64_t get_int(const json& v, const std::string& path) {
-  if (!v.is_number_integer()) throw ConfigError(path, "expected an integer, got " + v.dump());
-  return v.get<std::int64_t>();
-}
-double get_number(const json& v, const std::string& path) {
-  if (!v.is_number()) throw ConfigError(path, "expected a number, got " + v.dump());
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) throw ConfigError(path, "expected a finite number");
-  return d;
-}
+using Node = JsonObject;  // harness/json_reader.hpp
 
 // An axis: a scalar or a list of scalars; each element read by `read`.
 template <class T, class Read>

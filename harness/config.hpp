@@ -12,22 +12,12 @@
 #include <vector>
 
 #include "harness/effects.hpp"
+#include "harness/json_reader.hpp"
 #include "harness/render.hpp"
 #include "harness/views.hpp"
 #include "harness/volume_source.hpp"
 
 namespace drc {
-
-/// A config error: the message starts with the JSON path of the offending value.
-class ConfigError : public std::runtime_error {
- public:
-  ConfigError(const std::string& path, const std::string& what)
-      : std::runtime_error(path + ": " + what), path_(path) {}
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-};
 
 struct SceneSetup {
   std::string label;   // unique name used in case ids

@@ -32,51 +32,8 @@ using nlohmann::json;
 // ---------------------------------------------------------------------------------------------
 // Config: a strict reader (every key must be read, else ConfigError with its path).
 
-class Obj {
- public:
-  Obj(const json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (!j_.is_object()) throw ConfigError(path_.empty() ? "/" : path_, "expected an object");
-  }
-  bool has(const std::string& key) const { return j_.contains(key); }
-  const json& at(const std::string& key) {
-    if (!j_.contains(key)) throw ConfigError(path(key), "required");
-    used_.insert(key);
-    return j_.at(key);
-  }
-  std::string path(const std::string& key) const { return path_ + "/" + key; }
-  void finish() const {
-    for (auto it = j_.begin(); it != j_.end(); ++it) {
-      if (!used_.count(it.key())) throw ConfigError(path(it.key()), "unknown key (nothing reads it)");
-    }
-  }
+using Obj = JsonObject;  // harness/json_reader.hpp
 
- private:
-  const json& j_;
-  std::string path_;
-  std::set<std::string> used_;
-};
-
-std::string get_string(const json& v, const std::string& path) {
-  if (!v.is_string()) throw ConfigError(path, "expected a string, got " + v.dump());
-  return v.get<std::string>();
-}
-bool get_bool(const json& v, const std::string& path) {
-  if (!v.is_boolean()) throw ConfigError(path, "expected true or false, got " + v.dump());
-  return v.get<bool>();
-}
-std::int64_t get_int(const json& v, const std::string& path) {
-  if (!v.is_number_integer()) throw ConfigError(path, "expected an integer, got " + v.dump());
-  if (v.is_number_unsigned() && v.get<std::uint64_t>() > std::uint64_t{INT64_MAX}) {
-    throw ConfigError(path, "integer out of the int64 range");
-  }
-  return v.get<std::int64_t>();
-}
-double get_number(const json& v, const std::string& path) {
-  if (!v.is_number()) throw ConfigError(path, "expected a number, got " + v.dump());
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) throw ConfigError(path, "expected a finite number");
-  return d;
-}
 const json& get_array(const json& v, const std::string& path, std::size_t size = 0) {
   if (!v.is_array()) throw ConfigError(path, "expected a list, got " + v.dump());
   if (size != 0 && v.size() != size) throw ConfigError(path, fmt::format("expected {} entries", size));
