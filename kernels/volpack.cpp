@@ -12,7 +12,7 @@
 //   value in its image; the pixel's opacity A / 255 is stored instead.
 // How the view is handed over: VolPack maps object coordinates (the volume in a unit cube, voxel
 //   i at (i - n/2) / max n) through model, view and projection matrices and a viewport to image
-//   coordinates; pixel (x, y) of its image is image point (x, y) (checked with single voxels,
+//   coordinates; pixel (x, y) of its image is image point (x, y) (checked with a voxel block,
 //   tests/volpack_test.cpp). The model matrix is set to the affine map that sends voxel centre p
 //   (original frame) to ((p - o) . e1 / pitch, (p - o) . e2 / pitch) and clip depth (p - c) . u / r,
 //   so its pixel (x, y) is the ray of drc's pixel (x, y); view and projection are identities.
