@@ -9,6 +9,7 @@ Inputs (results/):
   performance_1024.json   drc run configs/performance_1024.json  1024^3 spheres: fr_slice, volpack
   performance_stream.json drc_bench --benchmark_filter=^stream/   the streaming-read bound
   performance_grain.json  drc run configs/performance_grain.json 512^3, grain 16/64/4096: the tile-size effect
+  performance_skip.json   drc run configs/performance_skip.json  fr_slice with/without empty-space skipping, volpack
   performance_machine.json  load average and CPU of the run (tools/performance.sh)
 Outputs (results/):
   performance.md, performance_time_vs_dims.png, performance_tests_per_s.png,
@@ -89,6 +90,8 @@ class Results:
             self.cases.extend(doc["cases"])
         if not self.cases:
             sys.exit(f"{root}: none of {', '.join(PARTS)} holds cases")
+        sp = os.path.join(root, "performance_skip.json")
+        self.skip_doc = load(sp) if os.path.exists(sp) else None
         gp = os.path.join(root, "performance_grain.json")
         self.grain_cases = load(gp)["cases"] if os.path.exists(gp) else []
         self.stream = self._stream()
@@ -241,6 +244,48 @@ def verdict(ok):
     return "**met**" if ok else "**missed**"
 
 
+def report_skip(R, L):
+    doc = R.skip_doc
+    cs = doc["cases"]
+    c0 = doc["context"]
+    L.append("## Empty-space skipping: fr_slice with and without, beside VolPack (`configs/performance_skip.json`)")
+    L.append("")
+    L.append(f"A separate run at commit `{c0.get('git_commit', '?')[:12]}` ({c0.get('date', '?')}), after fr_slice's "
+             "empty-space skipping (`/sweep/skip`: the occupied box and bricks of the prepared max grid) landed; "
+             "1 thread, the 12 views, medians over views. Skipping changes no bit of the image "
+             "(tests/fr_slice_test.cpp); `visits.skipped` counts the voxels it proved empty without a test. "
+             "Target 1 (fastest FR kernel <= 0.5x VolPack) and target 2 (time to first image <= 0.05x) with it:")
+    L.append("")
+    L.append("| scene | dims | fr_slice, no skipping | fr_slice, bbox+bricks | tests / skipped per frame | VolPack | ratio (skipping) | target 1 | first image: fr_slice / VolPack | target 2 |")
+    L.append("|---|---|---|---|---|---|---|---|---|---|")
+    met1 = met2 = total = 0
+    for s in TARGET_SCENES:
+        for n in sorted({edge(c) for c in cs if c["scene"] == s}):
+            def sel(kernel, skip=None):
+                return [c for c in cs if c["scene"] == s and edge(c) == n and c["kernel"] == kernel
+                        and (skip is None or c.get("skip") == skip)]
+            off, on, vp = sel("fr_slice", "none"), [c for c in sel("fr_slice") if c.get("skip") != "none"], sel("volpack")
+            if not (off and on and vp):
+                continue
+            t_off = med(c["time"]["median_s"] for c in off)
+            t_on = med(c["time"]["median_s"] for c in on)
+            t_vp = med(c["time"]["median_s"] for c in vp)
+            tests = med(c["visits"]["total"] for c in on)
+            skipped = med(c["visits"].get("skipped", 0) for c in on)
+            fi = med(first_image_s(c) for c in on) / med(first_image_s(c) for c in vp)
+            r = t_on / t_vp
+            total += 1
+            met1 += r <= 0.5
+            met2 += fi <= 0.05
+            L.append(f"| {s} | {n}^3 | {fmt_t(t_off)} | {fmt_t(t_on)} | {tests / 1e6:.2f} M / {skipped / 1e6:.1f} M | "
+                     f"{fmt_t(t_vp)} | {fmt_x(r)} | {verdict(r <= 0.5)} | {fi:.3f}x | {verdict(fi <= 0.05)} |")
+    L.append("")
+    if total:
+        L.append(f"With skipping, target 1 holds in {met1} of {total} cells and target 2 in {met2} of {total}; the sweeps "
+                 "below (run before skipping landed) are fr_slice without it.")
+        L.append("")
+
+
 def report(R, files):
     L = []
     ctx = R.parts[0][1]["context"]
@@ -280,7 +325,7 @@ def report(R, files):
              "case). raymarch is in no part: seconds per frame from 256^3 on (results/accuracy.md has it). "
              "Real scan: the MRI head brainsmall (128x128x84) shipped with VolPack's examples "
              "(`configs/volumes/brainsmall.nhdr`), the only real scan available offline. Empty-space "
-             "skipping on/off is not an axis: no config switch for it existed when this config was written.")
+             "skipping on/off is an axis of `performance_skip.json` only (its switch landed after the main sweeps ran).")
     L.append("")
 
     # Time per frame table, 1 thread.
@@ -298,6 +343,9 @@ def report(R, files):
             d = dims_label(R.select(scene=s, edge=n)[0])
             L.append(f"| {s} | {d} | " + " | ".join(fmt_t(R.cell(k, s, n)) for k in kernels) + " |")
     L.append("")
+
+    if R.skip_doc is not None:
+        report_skip(R, L)
 
     # Targets.
     L.append("## Targets")

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The performance run of issue 9, about 20-30 minutes on a 2-core machine:
-#   the streaming-read bound (drc_bench stream/N), the four sweeps configs/performance*.json
+#   the streaming-read bound (drc_bench stream/N), the sweeps configs/performance*.json
 #   (every kernel but raymarch at 64^3, 128^3 and the real scan; the same but dda_f64 at 256^3;
 #   fr_slice, full_scan and volpack at 512^3; fr_slice and volpack at 1024^3; fr_slice and
-#   full_scan at three tile sizes), then tools/performance.py -> results/performance.md and plots.
+#   full_scan at three tile sizes; fr_slice with and without empty-space skipping beside volpack),
+#   then tools/performance.py -> results/performance.md and plots.
 # Usage: tools/performance.sh [BUILD_DIR]   (default build; needs drc and drc_bench built, Release)
 # Reruns skip finished cases (drc run resumes); pass FORCE=1 to rerun everything.
 set -euo pipefail
@@ -18,7 +19,7 @@ before=$(loadavg)
 "$B/bench/drc_bench" --benchmark_filter='^stream/' --benchmark_repetitions=5 \
   --benchmark_out=results/performance_stream.json.tmp --benchmark_out_format=json >&2
 mv results/performance_stream.json.tmp results/performance_stream.json
-for c in performance performance_256 performance_512 performance_1024 performance_grain; do
+for c in performance performance_256 performance_512 performance_1024 performance_grain performance_skip; do
   "$B/drc" run "configs/$c.json" "${force[@]}"
 done
 after=$(loadavg)
