@@ -165,7 +165,11 @@ std::shared_ptr<const void> prepare(const Volume& volume, const View& view, cons
   check_vp(vpc, vpEnable(vpc, VP_DEPTH_CUE, 1), "vpEnable(VP_DEPTH_CUE)");
 
   // Classification, one scanline at a time (z-major, then y), so no 3D voxel array is kept.
-  std::vector<std::uint16_t> scanline(static_cast<std::size_t>(n[0]));
+  // Padded: vpClassifyScanline copies the last voxel with a memcpy a few bytes wider than the
+  // 2-byte voxel (ASan saw a 3-byte read at the end of a 7-voxel scanline), so the buffer holds
+  // kScanlinePad zero voxels more than the scanline; VolPack reads, never uses, them.
+  constexpr std::size_t kScanlinePad = 8;
+  std::vector<std::uint16_t> scanline(static_cast<std::size_t>(n[0]) + kScanlinePad, 0);
   with_voxels(volume, [&](const auto* v) {
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(v)>>;
     const ThresholdTest<T> is_object(params.threshold);
