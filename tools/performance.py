@@ -130,7 +130,9 @@ class Results:
 
 
 def tests_per_s(c):
-    return c["visits"]["total"] / c["time"]["median_s"]
+    """Voxels decided per second: tested, plus proven empty without a test (fr_slice's skipping);
+    the two together are the voxels in front of each hit, the same count for every FR kernel."""
+    return (c["visits"]["total"] + c["visits"].get("skipped", 0)) / c["time"]["median_s"]
 
 
 def first_image_s(c):
@@ -174,8 +176,8 @@ def plots(R, out):
     ax.set_xscale("log", base=2)
     ax.set_yscale("log")
     ax.set_xlabel("N (N^3 voxels)")
-    ax.set_ylabel("voxel tests per second, 1 thread")
-    ax.set_title("voxel tests/s (median over scenes and views); volpack reports no count")
+    ax.set_ylabel("voxels tested or skipped per second, 1 thread")
+    ax.set_title("voxels decided/s (median over scenes and views); volpack reports no count")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -281,8 +283,10 @@ def report_skip(R, L):
                      f"{fmt_t(t_vp)} | {fmt_x(r)} | {verdict(r <= 0.5)} | {fi:.3f}x | {verdict(fi <= 0.05)} |")
     L.append("")
     if total:
-        L.append(f"With skipping, target 1 holds in {met1} of {total} cells and target 2 in {met2} of {total}; the sweeps "
-                 "below (run before skipping landed) are fr_slice without it.")
+        main_skipped = sum(c["visits"].get("skipped", 0) for c in R.select(kernel="fr_slice"))
+        L.append(f"With skipping, target 1 holds in {met1} of {total} cells and target 2 in {met2} of {total}; " +
+                 ("the sweeps below ran fr_slice with its default, skipping on." if main_skipped else
+                  "the sweeps below (run before skipping landed) are fr_slice without it."))
         L.append("")
 
 
@@ -379,10 +383,17 @@ def report(R, files):
                      if skipped == 0 else f"fr_slice's empty-space skipping proved {skipped} voxels empty "
                      "without a test over the whole run")
         L.append("")
-        L.append("Why, from the same cases: what fr_slice tests per frame and the rate it would need to reach "
-                 "0.5x VolPack's time. VolPack composites only the voxels its run-length encoding kept (opacity "
-                 "> 0) and stops each pixel at opacity 0.95; the FR kernels test every voxel in front of each hit "
-                 f"({skip_note}), so the gap is the empty space in front of the surfaces:")
+        if skipped == 0:
+            L.append("Why, from the same cases: what fr_slice tests per frame and the rate it would need to reach "
+                     "0.5x VolPack's time. VolPack composites only the voxels its run-length encoding kept (opacity "
+                     "> 0) and stops each pixel at opacity 0.95; the FR kernels test every voxel in front of each hit "
+                     f"({skip_note}), so the gap is the empty space in front of the surfaces:")
+        else:
+            L.append("Why, from the same cases: what fr_slice tests per frame and the rate it would need to reach "
+                     "0.5x VolPack's time. VolPack composites only the voxels its run-length encoding kept (opacity "
+                     f"> 0) and stops each pixel at opacity 0.95; {skip_note}, so what it still tests are the voxels "
+                     "of occupied bricks in front of each hit, and the frame also holds its single-threaded warp "
+                     "onto the screen (the stage times in the records; see target 5):")
         L.append("")
         L.append("| scene | dims | fr_slice voxel tests per frame | of them empty (tests - hits) | its rate G tests/s | rate needed for 0.5x | VolPack |")
         L.append("|---|---|---|---|---|---|---|")
@@ -457,7 +468,8 @@ def report(R, files):
         L.append("")
     L.append("fr_slice's verdict is on the median over the views of that axis (all built-in scenes); fr_ray's "
              "on the worst view of all built-in scenes, at 128^3 and up (below, fixed per-frame costs dominate). "
-             "The voxel tests are `visits.total` (early termination on) over the whole frame time.")
+             "The rate is the voxels decided per second: `visits.total` (tested) + `visits.skipped` (proven empty "
+             "by fr_slice's skipping without a test), early termination on, over the whole frame time.")
     L.append("")
 
     # T4: full_scan within 2x of streaming read.
@@ -522,11 +534,36 @@ def report(R, files):
     L.append("")
     L.append("VolPack is single-threaded: its 2-thread cases measure the same single thread (the harness "
              "hands it the whole screen as one tile).")
+    # The frame is the parallel cast plus the image stages, which run on one thread: split them.
+    def part(k, s, t, stages):
+        cs = R.select(kernel=k, scene=s, edge=512, threads=t)
+        if not cs:
+            return float("nan")
+        st = [sum(c.get("stages_s", {}).values()) for c in cs]
+        return med(st) if stages else med(c["time"]["median_s"] - x for c, x in zip(cs, st))
+    rows = []
+    for k in kernels:
+        if k == "volpack":
+            continue
+        for s in scenes:
+            c1, c2, w1 = part(k, s, 1, False), part(k, s, 2, False), part(k, s, 1, True)
+            if c1 == c1 and c2 == c2 and c2 > 0:
+                rows.append(f"| {k} | {s} | {fmt_t(c1)} | {fmt_t(c2)} | {c1 / c2:.2f}x | {fmt_t(w1)} |")
+    if rows:
+        L.append("")
+        L.append("The frame is the cast, which runs on oneTBB over the ray tiles, plus the image stages (here the "
+                 "warp onto the screen), which run on one thread. Split from the same records:")
+        L.append("")
+        L.append("| kernel | scene | cast, 1 thread | cast, 2 threads | cast speedup | serial stages |")
+        L.append("|---|---|---|---|---|---|")
+        L.extend(rows)
+        L.append("")
+        L.append("Where the cast is short (fr_slice with skipping), the serial warp is a large part of the frame and "
+                 "bounds the frame's speedup (Amdahl); full_scan's long cast scales.")
     if R.machine:
-        L.append("Why it misses: the machine was saturated by other jobs. "
-                 f"Contention: the load average was {R.machine.get('loadavg_before', '?')} before and "
-                 f"{R.machine.get('loadavg_after', '?')} after the run on {ctx.get('cores')} cores; "
-                 "with other jobs on the machine a second thread rarely gets a free core.")
+        L.append(f"Machine load: the load average was {R.machine.get('loadavg_before', '?')} before and "
+                 f"{R.machine.get('loadavg_after', '?')} after the run on {ctx.get('cores')} cores "
+                 "(other jobs on a shared machine take cores from the second thread).")
     L.append("")
 
     # VolPack ratios per dims.
