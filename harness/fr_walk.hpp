@@ -11,6 +11,15 @@
 
 namespace drc {
 
+/// One FR step of a remainder (fr-lines.md §2): r += a, and on r >= w, r -= w. Returns whether it
+/// carried, i.e. whether the minor coordinate moves by one. Every FR traversal steps through this.
+inline bool fr_carry(std::int64_t& r, std::int64_t a, std::int64_t w) {
+  r += a;
+  if (r < w) return false;
+  r -= w;
+  return true;
+}
+
 struct FrWalker {
   std::int64_t x, y, z;     // normalized coordinates of the current voxel
   std::int64_t r1, r2;      // remainders in [0, w)
@@ -41,15 +50,11 @@ struct FrWalker {
   void step() {
     ++x;
     index += dx;
-    r1 += a1;
-    if (r1 >= w) {
-      r1 -= w;
+    if (fr_carry(r1, a1, w)) {
       ++y;
       index += dy;
     }
-    r2 += a2;
-    if (r2 >= w) {
-      r2 -= w;
+    if (fr_carry(r2, a2, w)) {
       ++z;
       index += dz;
     }

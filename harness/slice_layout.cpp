@@ -12,6 +12,8 @@
 #include <sys/mman.h>
 #endif
 
+#include "harness/fr_walk.hpp"
+
 namespace drc {
 
 DepthTables::DepthTables(const View& view) : w(view.w()) {
@@ -23,11 +25,7 @@ DepthTables::DepthTables(const View& view) : w(view.w()) {
     for (std::size_t i = 0; i < q.size(); ++i) {
       q[i] = qi;
       r[i] = ri;
-      ri += a;  // a <= w: at most one carry per step
-      if (ri >= w) {
-        ri -= w;
-        ++qi;
-      }
+      if (fr_carry(ri, a, w)) ++qi;  // a <= w: at most one carry per step
     }
   };
   fill(view.a1(), view.c(), view.Y(), qy, ry);

@@ -48,6 +48,7 @@
 
 #include "harness/projection.hpp"
 #include "harness/slice_layout.hpp"
+#include "harness/fr_walk.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -517,16 +518,8 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
         }
       }
     }
-    r1 += a1;
-    if (r1 >= w) {
-      r1 -= w;
-      ++F1;
-    }
-    r2 += a2;
-    if (r2 >= w) {
-      r2 -= w;
-      ++F2;
-    }
+    if (fr_carry(r1, a1, w)) ++F1;
+    if (fr_carry(r2, a2, w)) ++F2;
     if constexpr (Early) {
       if (row_lo >= row_hi) break;  // every ray of the band has hit
     }
@@ -674,16 +667,8 @@ void project_tile(const Sweep<T>& s, const RenderParams& params, const Tile& til
         }
       }
     }
-    r1 += a1;
-    if (r1 >= w) {
-      r1 -= w;
-      ++F1;
-    }
-    r2 += a2;
-    if (r2 >= w) {
-      r2 -= w;
-      ++F2;
-    }
+    if (fr_carry(r1, a1, w)) ++F1;
+    if (fr_carry(r2, a2, w)) ++F2;
   }
   counters.visits_total += tests;
   for (std::int64_t k1 = b0; k1 < b1; ++k1) {

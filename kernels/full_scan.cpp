@@ -36,6 +36,7 @@
 #include <limits>
 
 #include "harness/projection.hpp"
+#include "harness/fr_walk.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -256,16 +257,8 @@ class TileScan {
                   record(static_cast<std::size_t>(slot), x + depth_offset, x, v);
                 }
                 index += sx;
-                r1 += a1;
-                if (r1 >= w_) {
-                  r1 -= w_;
-                  slot += image_.cols;
-                }
-                r2 += a2;
-                if (r2 >= w_) {
-                  r2 -= w_;
-                  slot += 1;
-                }
+                if (fr_carry(r1, a1, w_)) slot += image_.cols;
+                if (fr_carry(r2, a2, w_)) slot += 1;
               }
               continue;
             }
@@ -289,16 +282,8 @@ class TileScan {
             project(static_cast<std::size_t>(slot), numerator, x, v);
           }
           index += sx;
-          r1 += a1;
-          if (r1 >= w_) {
-            r1 -= w_;
-            slot += image_.cols;
-          }
-          r2 += a2;
-          if (r2 >= w_) {
-            r2 -= w_;
-            slot += 1;
-          }
+          if (fr_carry(r1, a1, w_)) slot += image_.cols;
+          if (fr_carry(r2, a2, w_)) slot += 1;
         }
       }
     }
