@@ -15,7 +15,7 @@ option(DRC_NATIVE "Tune for this machine (-march=native)" ON)
 option(DRC_BUILD_TESTS "Build the tests" ON)
 option(DRC_BUILD_BENCH "Build the micro-benchmarks" ON)
 option(DRC_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++ only; tests/fuzz/run_fuzz.sh)" OFF)
-option(DRC_MPI "Sort-last rendering on MPI: mpirun -np P drc render (Open MPI; harness/mpi_render.hpp)" OFF)
+option(DRC_MPI "Sort-last rendering on MPI: mpirun -np P drc render (Open MPI; harness/dist/mpi_render.hpp)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(DRC_WERROR)
@@ -33,7 +33,7 @@ endif()
 # Numerical targets are never built with -ffast-math: the float kernels rely on IEEE semantics.
 add_compile_options(-fno-fast-math)
 # No contraction of a * b + c into FMA: GCC contracts by default, and where it does depends on how
-# a loop was inlined, so the same accumulator (harness/projection.hpp) gave fr_ray and full_scan
+# a loop was inlined, so the same accumulator (harness/core/projection.hpp) gave fr_ray and full_scan
 # composite images one ulp apart. Kernels that share arithmetic must round the same way.
 add_compile_options(-ffp-contract=off)
 
@@ -45,40 +45,10 @@ find_package(PNG REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
-# The harness library: everything the CLI, the tests, the tools and the benchmarks share.
-file(GLOB DRC_HARNESS_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/harness/*.cpp)
-file(GLOB DRC_KERNEL_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.cpp)
-# The peer renderer (kernels/volpack.cpp), optional: built only when libvolpack is found.
-find_path(VOLPACK_INCLUDE_DIR volpack.h)
-find_library(VOLPACK_LIBRARY volpack)
-if(VOLPACK_INCLUDE_DIR AND VOLPACK_LIBRARY)
-  message(STATUS "VolPack found: ${VOLPACK_LIBRARY} (kernel volpack)")
-  set(DRC_HAVE_VOLPACK ON)
-else()
-  message(STATUS "VolPack not found: no kernel volpack (apt-get install libvolpack1-dev)")
-  list(FILTER DRC_KERNEL_SOURCES EXCLUDE REGEX "/kernels/volpack\\.cpp$")
-endif()
-list(FILTER DRC_HARNESS_SOURCES EXCLUDE REGEX "/harness/mpi_[^/]*\\.cpp$")  # DRC_MPI only
-add_library(drc_harness STATIC ${DRC_HARNESS_SOURCES} ${DRC_KERNEL_SOURCES})
-if(DRC_HAVE_VOLPACK)
-  target_compile_definitions(drc_harness PUBLIC DRC_HAVE_VOLPACK)
-  target_include_directories(drc_harness SYSTEM PRIVATE ${VOLPACK_INCLUDE_DIR})
-  target_link_libraries(drc_harness PUBLIC ${VOLPACK_LIBRARY})
-endif()
-target_include_directories(drc_harness PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(drc_harness PUBLIC TBB::tbb fmt::fmt nlohmann_json::nlohmann_json
-                      PNG::PNG ZLIB::ZLIB Threads::Threads)
-target_link_libraries(drc_harness PUBLIC gmpxx gmp)  # exact rationals (harness/exact_traversal)
-target_compile_definitions(drc_harness PUBLIC DRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
-# drc run times every case through Google Benchmark.
+# The harness rooms and the kernels (harness/CMakeLists.txt). drc run times cases through Google
+# Benchmark.
 find_package(benchmark REQUIRED)
-target_link_libraries(drc_harness PUBLIC benchmark::benchmark)
-string(TOUPPER "${CMAKE_BUILD_TYPE}" DRC_BUILD_TYPE_UPPER)
-get_directory_property(DRC_COMPILE_OPTIONS COMPILE_OPTIONS)
-string(REPLACE ";" " " DRC_COMPILE_OPTIONS "${DRC_COMPILE_OPTIONS}")
-target_compile_definitions(drc_harness PRIVATE
-  DRC_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${DRC_BUILD_TYPE_UPPER}} ${DRC_COMPILE_OPTIONS}")
+add_subdirectory(harness)
 
 file(GLOB DRC_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/cli/*.cpp)
 list(FILTER DRC_CLI_SOURCES EXCLUDE REGEX "/tools/cli/render_mpi\\.cpp$")  # DRC_MPI only
@@ -86,9 +56,8 @@ add_executable(drc ${DRC_CLI_SOURCES})
 target_link_libraries(drc PRIVATE drc_harness CLI11::CLI11)
 if(DRC_MPI)
   # Only the drc binary links MPI; the harness library, the tests and the tools stay MPI-free.
-  find_package(MPI REQUIRED COMPONENTS CXX)
-  target_sources(drc PRIVATE ${PROJECT_SOURCE_DIR}/harness/mpi_render.cpp ${PROJECT_SOURCE_DIR}/tools/cli/render_mpi.cpp)
-  target_link_libraries(drc PRIVATE MPI::MPI_CXX)
+  target_sources(drc PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli/render_mpi.cpp)
+  target_link_libraries(drc PRIVATE drc_dist)
   target_compile_definitions(drc PRIVATE DRC_MPI=1)
 endif()
 

@@ -34,9 +34,9 @@
 #include <utility>
 #include <vector>
 
-#include "harness/render.hpp"
-#include "harness/scene.hpp"
-#include "harness/screen.hpp"
+#include "harness/render/render.hpp"
+#include "harness/scenes/scene.hpp"
+#include "harness/core/screen.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {

@@ -14,9 +14,9 @@
 #include <memory>
 #include <string>
 
-#include "harness/render.hpp"
-#include "harness/scene.hpp"
-#include "harness/screen.hpp"
+#include "harness/render/render.hpp"
+#include "harness/scenes/scene.hpp"
+#include "harness/core/screen.hpp"
 
 namespace drc {
 namespace {
@@ -70,7 +70,7 @@ void effects_frame(benchmark::State& state, const std::string& scene, std::int64
     benchmark::DoNotOptimize(frame.screen.shade.data());
     benchmark::ClobberMemory();
   }
-  // The spy of harness/render.hpp: how often each stage ran per frame (0 for those not asked for).
+  // The spy of harness/render/render.hpp: how often each stage ran per frame (0 for those not asked for).
   const StageInvocations after = stage_invocations();
   const auto frames = static_cast<double>(state.iterations());
   state.counters["normals_runs"] = static_cast<double>(after.normals - before.normals) / frames;

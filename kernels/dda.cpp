@@ -14,7 +14,7 @@
 //   at most n0 + n1 + n2 - 2). Robust set-up: a zero or negative-zero component is disabled (its
 //   slab is a containment test, it is never divided by, its next boundary is +inf); denormal
 //   components are divided by (never multiplied by an overflowed reciprocal, so no 0 * inf NaN),
-//   and a quotient past the float range is +inf without FE_OVERFLOW (harness/fp_div.hpp).
+//   and a quotient past the float range is +inf without FE_OVERFLOW (harness/core/fp_div.hpp).
 //   The next boundary t is recomputed each step as (boundary - o) / u, correctly rounded, with the
 //   same expression as the box exit, so there is no drift and the exit test agrees with the index
 //   range bit for bit; entry voxels are fixed up so every next boundary lies past t_enter. At an
@@ -27,8 +27,8 @@
 #include <cmath>
 #include <limits>
 
-#include "harness/fp_div.hpp"
-#include "harness/pixel_verify.hpp"
+#include "harness/core/fp_div.hpp"
+#include "harness/core/ray_trace.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -193,7 +193,7 @@ template <class T>
 void trace(const KernelInput& in, const Vec3& origin, const Vec3& direction, RayTrace& tr) {
   T o[3], u[3];
   to_scalar(origin, o);
-  // Any finite non-zero direction: normalized first unless unit already (harness/fp_div.hpp), so
+  // Any finite non-zero direction: normalized first unless unit already (harness/core/fp_div.hpp), so
   // t is a distance and a direction beyond the float range or all denormal is still a ray.
   to_scalar(unit_or_normalized(direction), u);
   tr = RayTrace{};

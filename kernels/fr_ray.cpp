@@ -10,8 +10,8 @@
 //   and including each hit. Its ray image equals full_scan's bit for bit (§3).
 // Cost: O(1) per ray set-up + one add/compare pair per axis per voxel step; memory access follows
 //   the ray, so it strides through the volume (the slice-order kernel fixes that).
-#include "harness/fr_walk.hpp"
-#include "harness/projection.hpp"
+#include "harness/core/fr_walk.hpp"
+#include "harness/core/projection.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {

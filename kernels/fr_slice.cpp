@@ -6,12 +6,12 @@
 //   k1 in [F1(x)-Y+1, F1(x)] and, in every row, the contiguous run k2 in [F2(x)-Z+1, F2(x)]; each
 //   run is tested 64 rays at a time (one SIMD compare -> a 64-bit object mask). Per ray it keeps
 //   the first hit: discrete depth (§3, from per-view tables, no division), hit_x = x, value.
-// Layout: the `prepare` hook builds a SliceLayout (harness/slice_layout.hpp), the volume copied
+// Layout: the `prepare` hook builds a SliceLayout (harness/core/slice_layout.hpp), the volume copied
 //   into the view's normalized frame with y and z reversed, so every run of a slice is
 //   contiguous in memory whatever the major axis and signs. Without a prepared layout (a bare
 //   cast()) the same sweep reads the original volume in place, with a stride, scalar.
 // Empty-space skipping (first_hit, prepared layout; RenderParams::skip_bbox, skip_bricks, each
-//   switchable): the layout's max grid (harness/slice_layout.hpp, threshold-independent) gives
+//   switchable): the layout's max grid (harness/core/slice_layout.hpp, threshold-independent) gives
 //   per frame the exact occupied box of voxels >= threshold and per brick of 4 x 4 x 8 elements
 //   (x, yr, zr) whether it may hold one. A band sweeps only the slices where its window meets the
 //   box; a slice whose window (clipped to the box) covers no occupied brick costs O(bricks); in a
@@ -21,7 +21,7 @@
 //   instantiation walks every slice and marks each skipped voxel (VisitCounts::skip) so the
 //   verifier checks tested + skipped coverage voxel by voxel, and tests demand both counts agree.
 // Projections mip, xray, composite (project_tile): the same rays and slice order, each ray's
-//   accumulator (harness/projection.hpp) fed front to back as in fr_ray: bit-identical ray image
+//   accumulator (harness/core/projection.hpp) fed front to back as in fr_ray: bit-identical ray image
 //   (doubles included) and counters; no skipping there.
 // Early termination: a "done" bit per ray of the band; a ray's bit is set at its first hit and
 //   the ray is no longer tested (64-lane chunks that are all done are not loaded); each row keeps
@@ -46,9 +46,9 @@
 #include <immintrin.h>
 #endif
 
-#include "harness/projection.hpp"
-#include "harness/slice_layout.hpp"
-#include "harness/fr_walk.hpp"
+#include "harness/core/projection.hpp"
+#include "harness/core/slice_layout.hpp"
+#include "harness/core/fr_walk.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -603,7 +603,7 @@ void sweep_tile(const Sweep<T>& s, const Tile& tile, Counters& counters) {
   counters.rays_hit += count.hits;
 }
 
-// The other projections (harness/projection.hpp) over the same rays in the same slice order:
+// The other projections (harness/core/projection.hpp) over the same rays in the same slice order:
 // each ray's voxels reach its accumulator front to back (increasing x), as in fr_ray's walk, so
 // every accumulator performs the same operations in the same order and the ray image is
 // bit-identical to fr_ray's (doubles included). The accumulator lives in the ray image (loaded,

@@ -35,8 +35,8 @@
 #include <algorithm>
 #include <limits>
 
-#include "harness/projection.hpp"
-#include "harness/fr_walk.hpp"
+#include "harness/core/projection.hpp"
+#include "harness/core/fr_walk.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -92,7 +92,7 @@ class BlockTest {
 };
 
 // Acc = void: first hit (the minimal depth); otherwise a projection accumulator
-// (harness/projection.hpp) loaded, fed and stored per voxel: the scan feeds each ray's voxels in
+// (harness/core/projection.hpp) loaded, fed and stored per voxel: the scan feeds each ray's voxels in
 // increasing x (slices outermost, or rows (y, z) in increasing order with x innermost; y and z
 // never decrease along a ray), i.e. front to back, as fr_ray does.
 template <class T, bool Verify, class Acc = void>

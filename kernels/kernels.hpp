@@ -1,6 +1,6 @@
 // One declaration per kernel file; kernels/registry.cpp lists them.
 #pragma once
-#include "harness/kernel.hpp"
+#include "harness/core/kernel.hpp"
 
 namespace drc {
 

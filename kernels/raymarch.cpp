@@ -27,8 +27,8 @@
 #include <cmath>
 #include <limits>
 
-#include "harness/fp_div.hpp"
-#include "harness/pixel_verify.hpp"
+#include "harness/core/fp_div.hpp"
+#include "harness/core/ray_trace.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -259,7 +259,7 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
 void trace(const KernelInput& in, const Vec3& origin, const Vec3& direction, RayTrace& tr) {
   tr = RayTrace{};
   // The march steps h in t, so t must be a distance: a direction that is not unit is normalized
-  // first (harness/fp_div.hpp); the frame's u is unit already and used as it is, bit for bit.
+  // first (harness/core/fp_div.hpp); the frame's u is unit already and used as it is, bit for bit.
   const Vec3 unit = unit_or_normalized(direction);
   tr.origin = origin;
   tr.direction = unit;

@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 #include <stdexcept>
 
-#include "harness/kernel.hpp"
+#include "harness/core/kernel.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {

@@ -1,7 +1,7 @@
 // volpack — the peer: Lacroute & Levoy's shear-warp renderer (VolPack 1.0b3, Debian's
 // libvolpack1), linked dynamically, driven through its public API only.
 //
-// Computes: the screen of harness/screen.hpp (same pixels, same parallel rays along the view's
+// Computes: the screen of harness/core/screen.hpp (same pixels, same parallel rays along the view's
 //   unit direction u) of the volume with binary opacity: opacity 1 where value >= threshold, 0
 //   below (voxels of opacity 0 are dropped from VolPack's run-length encoding), early ray
 //   termination at pixel opacity 0.95 (VP_MAX_RAY_OPACITY, the value VolPack's manual suggests).

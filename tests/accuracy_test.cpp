@@ -10,9 +10,9 @@
 
 #include <cmath>
 
-#include "harness/ground_truth.hpp"
-#include "harness/metrics.hpp"
-#include "harness/render.hpp"
+#include "harness/verify/ground_truth.hpp"
+#include "harness/verify/metrics.hpp"
+#include "harness/render/render.hpp"
 
 namespace drc {
 namespace {

@@ -9,11 +9,11 @@
 #include <limits>
 #include <optional>
 
-#include "harness/pixel_verify.hpp"
-#include "harness/render.hpp"
-#include "harness/scene.hpp"
-#include "harness/verify.hpp"
-#include "harness/verify_sweep.hpp"
+#include "harness/verify/pixel_verify.hpp"
+#include "harness/render/render.hpp"
+#include "harness/scenes/scene.hpp"
+#include "harness/verify/verify.hpp"
+#include "harness/verify/verify_sweep.hpp"
 
 namespace drc {
 namespace {

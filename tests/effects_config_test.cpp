@@ -7,11 +7,11 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "harness/config.hpp"
-#include "harness/projection_verify.hpp"
-#include "harness/render.hpp"
-#include "harness/runner.hpp"
-#include "harness/scene.hpp"
+#include "harness/experiment/config.hpp"
+#include "harness/verify/projection_verify.hpp"
+#include "harness/render/render.hpp"
+#include "harness/experiment/runner.hpp"
+#include "harness/scenes/scene.hpp"
 
 namespace drc {
 namespace {

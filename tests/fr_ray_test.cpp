@@ -20,11 +20,11 @@
 #include <string>
 #include <vector>
 
-#include "harness/fr_walk.hpp"
-#include "harness/render.hpp"
-#include "harness/screen.hpp"
-#include "harness/verify.hpp"
-#include "harness/verify_sweep.hpp"
+#include "harness/core/fr_walk.hpp"
+#include "harness/render/render.hpp"
+#include "harness/core/screen.hpp"
+#include "harness/verify/verify.hpp"
+#include "harness/verify/verify_sweep.hpp"
 
 namespace drc {
 namespace {

@@ -23,13 +23,13 @@
 #include <string>
 #include <vector>
 
-#include "harness/config.hpp"
-#include "harness/render.hpp"
-#include "harness/scene.hpp"
-#include "harness/screen.hpp"
-#include "harness/slice_layout.hpp"
-#include "harness/verify.hpp"
-#include "harness/verify_sweep.hpp"
+#include "harness/experiment/config.hpp"
+#include "harness/render/render.hpp"
+#include "harness/scenes/scene.hpp"
+#include "harness/core/screen.hpp"
+#include "harness/core/slice_layout.hpp"
+#include "harness/verify/verify.hpp"
+#include "harness/verify/verify_sweep.hpp"
 
 namespace drc {
 namespace {

@@ -10,9 +10,9 @@
 #include <limits>
 #include <random>
 
-#include "harness/render.hpp"
-#include "harness/screen.hpp"
-#include "harness/verify.hpp"
+#include "harness/render/render.hpp"
+#include "harness/core/screen.hpp"
+#include "harness/verify/verify.hpp"
 
 namespace drc {
 namespace {

@@ -10,10 +10,10 @@
 #include <fmt/format.h>
 #include <set>
 
-#include "harness/render.hpp"
-#include "harness/scene.hpp"
-#include "harness/verify.hpp"
-#include "harness/verify_sweep.hpp"
+#include "harness/render/render.hpp"
+#include "harness/scenes/scene.hpp"
+#include "harness/verify/verify.hpp"
+#include "harness/verify/verify_sweep.hpp"
 
 namespace drc {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "harness/generators.hpp"
-#include "harness/volume_source.hpp"
+#include "harness/scenes/generators.hpp"
+#include "harness/io/volume_source.hpp"
 
 namespace drc {
 namespace {

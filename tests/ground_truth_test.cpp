@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "harness/generators.hpp"
-#include "harness/ground_truth.hpp"
-#include "harness/metrics.hpp"
+#include "harness/scenes/generators.hpp"
+#include "harness/verify/ground_truth.hpp"
+#include "harness/verify/metrics.hpp"
 
 namespace drc {
 namespace {

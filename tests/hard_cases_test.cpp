@@ -28,12 +28,12 @@
 #include <immintrin.h>
 #endif
 
-#include "harness/config.hpp"
-#include "harness/exact_traversal.hpp"
-#include "harness/hard_cases.hpp"
-#include "harness/pixel_verify.hpp"
-#include "harness/render.hpp"
-#include "harness/screen.hpp"
+#include "harness/experiment/config.hpp"
+#include "harness/verify/exact_traversal.hpp"
+#include "harness/verify/hard_cases.hpp"
+#include "harness/verify/pixel_verify.hpp"
+#include "harness/render/render.hpp"
+#include "harness/core/screen.hpp"
 
 namespace drc {
 namespace {

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "harness/config.hpp"
-#include "harness/runner.hpp"
-#include "harness/scene.hpp"
+#include "harness/experiment/config.hpp"
+#include "harness/experiment/runner.hpp"
+#include "harness/scenes/scene.hpp"
 
 namespace drc {
 namespace {

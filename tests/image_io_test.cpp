@@ -17,10 +17,10 @@
 #include <string>
 #include <vector>
 
-#include "harness/image_io.hpp"
-#include "harness/render.hpp"
-#include "harness/scene.hpp"
-#include "harness/screen.hpp"
+#include "harness/io/image_io.hpp"
+#include "harness/render/render.hpp"
+#include "harness/scenes/scene.hpp"
+#include "harness/core/screen.hpp"
 
 namespace drc {
 namespace {

@@ -12,14 +12,14 @@
 #include <sys/wait.h>
 #include <zlib.h>
 
-#include "harness/load_common.hpp"
-#include "harness/load_molecule.hpp"
-#include "harness/load_nifti.hpp"
-#include "harness/load_nrrd.hpp"
-#include "harness/load_pdb.hpp"
-#include "harness/load_raw.hpp"
-#include "harness/load_xyz.hpp"
-#include "harness/volume_source.hpp"
+#include "harness/io/load_common.hpp"
+#include "harness/io/load_molecule.hpp"
+#include "harness/io/load_nifti.hpp"
+#include "harness/io/load_nrrd.hpp"
+#include "harness/io/load_pdb.hpp"
+#include "harness/io/load_raw.hpp"
+#include "harness/io/load_xyz.hpp"
+#include "harness/io/volume_source.hpp"
 
 namespace drc {
 namespace {

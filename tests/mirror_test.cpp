@@ -37,9 +37,9 @@
 #include <utility>
 #include <vector>
 
-#include "harness/render.hpp"
-#include "harness/screen.hpp"
-#include "harness/verify_sweep.hpp"
+#include "harness/render/render.hpp"
+#include "harness/core/screen.hpp"
+#include "harness/verify/verify_sweep.hpp"
 
 namespace drc {
 namespace {

@@ -9,9 +9,9 @@
 #include <numbers>
 #include <optional>
 
-#include "harness/pixel_verify.hpp"
-#include "harness/render.hpp"
-#include "harness/verify.hpp"
+#include "harness/verify/pixel_verify.hpp"
+#include "harness/render/render.hpp"
+#include "harness/verify/verify.hpp"
 
 namespace drc {
 namespace {

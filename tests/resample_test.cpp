@@ -2,9 +2,9 @@
 // ramps), the cell-centred mapping, scenes carried along, and the budget.
 #include <gtest/gtest.h>
 
-#include "harness/generators.hpp"
-#include "harness/resample.hpp"
-#include "harness/volume_source.hpp"
+#include "harness/scenes/generators.hpp"
+#include "harness/io/resample.hpp"
+#include "harness/io/volume_source.hpp"
 
 namespace drc {
 namespace {

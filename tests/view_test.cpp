@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "harness/view.hpp"
+#include "harness/core/view.hpp"
 
 namespace drc {
 namespace {

@@ -9,10 +9,10 @@
 #include <fmt/format.h>
 #include <vector>
 
-#include "harness/render.hpp"
-#include "harness/scene.hpp"
-#include "harness/screen.hpp"
-#include "harness/views.hpp"
+#include "harness/render/render.hpp"
+#include "harness/scenes/scene.hpp"
+#include "harness/core/screen.hpp"
+#include "harness/core/views.hpp"
 
 namespace drc {
 namespace {

@@ -6,7 +6,7 @@
 #include <exception>
 #include <span>
 
-#include "harness/load_common.hpp"
+#include "harness/io/load_common.hpp"
 
 namespace drc::fuzz {
 

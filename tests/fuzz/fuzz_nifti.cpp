@@ -1,6 +1,6 @@
 // libFuzzer target: parse_nifti on arbitrary bytes (gzip-wrapped or not); a .hdr/.img pair gets
 // the input itself as its image file.
-#include "harness/load_nifti.hpp"
+#include "harness/io/load_nifti.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,6 +1,6 @@
 // libFuzzer target: parse_nrrd on arbitrary bytes; a detached header gets the input itself as its
 // data file, so the detached path is fuzzed too.
-#include "harness/load_nrrd.hpp"
+#include "harness/io/load_nrrd.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,5 +1,5 @@
 // libFuzzer target: parse_pdb, then the voxelization of what it accepted on a small grid, bonds on.
-#include "harness/load_pdb.hpp"
+#include "harness/io/load_pdb.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,5 +1,5 @@
 // libFuzzer target: parse_xyz, then the voxelization of what it accepted on a small fixed grid.
-#include "harness/load_xyz.hpp"
+#include "harness/io/load_xyz.hpp"
 #include "tests/fuzz/fuzz_common.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 
-#include "harness/load_raw.hpp"
+#include "harness/io/load_raw.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
 

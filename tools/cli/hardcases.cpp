@@ -7,8 +7,8 @@
 #include <cstdio>
 #include <fmt/format.h>
 
-#include "harness/hard_cases.hpp"
-#include "harness/image_io.hpp"
+#include "harness/verify/hard_cases.hpp"
+#include "harness/io/image_io.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {

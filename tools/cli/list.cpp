@@ -1,9 +1,9 @@
 #include <fmt/format.h>
 
-#include "harness/generators.hpp"
-#include "harness/kernel.hpp"
-#include "harness/scene.hpp"
-#include "harness/views.hpp"
+#include "harness/scenes/generators.hpp"
+#include "harness/core/kernel.hpp"
+#include "harness/scenes/scene.hpp"
+#include "harness/core/views.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {

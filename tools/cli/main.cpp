@@ -4,7 +4,7 @@
 #include <exception>
 #include <fmt/format.h>
 
-#include "harness/config.hpp"
+#include "harness/experiment/config.hpp"
 #include "tools/cli/commands.hpp"
 
 int main(int argc, char** argv) {

@@ -1,10 +1,10 @@
 // drc merge: the results files of `drc run CONFIG --shard I/N` (I = 0..N-1) into the one results
-// file an unsharded run writes (harness/shard.hpp says what is checked).
+// file an unsharded run writes (harness/experiment/shard.hpp says what is checked).
 #include <cstdio>
 #include <string>
 #include <vector>
 
-#include "harness/shard.hpp"
+#include "harness/experiment/shard.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {

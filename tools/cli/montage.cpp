@@ -2,8 +2,8 @@
 #include <cstdio>
 #include <fmt/format.h>
 
-#include "harness/image_io.hpp"
-#include "harness/views.hpp"
+#include "harness/io/image_io.hpp"
+#include "harness/core/views.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
 

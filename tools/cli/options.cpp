@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "harness/views.hpp"
+#include "harness/core/views.hpp"
 
 namespace drc::cli {
 

@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "harness/render.hpp"
-#include "harness/volume_source.hpp"
+#include "harness/render/render.hpp"
+#include "harness/io/volume_source.hpp"
 
 namespace drc::cli {
 

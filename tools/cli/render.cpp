@@ -6,13 +6,13 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "harness/fr_walk.hpp"
-#include "harness/image_io.hpp"
-#include "harness/pixel_verify.hpp"
-#include "harness/projection_verify.hpp"
-#include "harness/record.hpp"
-#include "harness/render.hpp"
-#include "harness/verify.hpp"
+#include "harness/core/fr_walk.hpp"
+#include "harness/io/image_io.hpp"
+#include "harness/verify/pixel_verify.hpp"
+#include "harness/verify/projection_verify.hpp"
+#include "harness/experiment/record.hpp"
+#include "harness/render/render.hpp"
+#include "harness/verify/verify.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
 #ifdef DRC_MPI

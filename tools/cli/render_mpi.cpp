@@ -6,9 +6,9 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "harness/image_io.hpp"
-#include "harness/mpi_render.hpp"
-#include "harness/record.hpp"
+#include "harness/io/image_io.hpp"
+#include "harness/dist/mpi_render.hpp"
+#include "harness/experiment/record.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {
@@ -82,7 +82,7 @@ void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
                  static_cast<unsigned long long>(r.mpi["bytes_passed_to_reduce"].get<std::uint64_t>()));
     if (!r.verified) set_exit_code(1);
   } catch (const std::exception& e) {
-    // Every rank throws alike (harness/mpi_render.hpp): rank 0 reports, the others only exit.
+    // Every rank throws alike (harness/dist/mpi_render.hpp): rank 0 reports, the others only exit.
     if (session.rank() == 0) throw;
     set_exit_code(2);
   }

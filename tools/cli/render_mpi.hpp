@@ -1,5 +1,5 @@
 // drc render under mpirun (built only with -DDRC_MPI=ON): the same options as one process; the
-// sort-last engine is harness/mpi_render.hpp, rank 0 writes the same files.
+// sort-last engine is harness/dist/mpi_render.hpp, rank 0 writes the same files.
 #pragma once
 #include <string>
 

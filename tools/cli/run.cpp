@@ -9,9 +9,9 @@
 #include <nlohmann/json.hpp>
 #include <set>
 
-#include "harness/record.hpp"
-#include "harness/runner.hpp"
-#include "harness/shard.hpp"
+#include "harness/experiment/record.hpp"
+#include "harness/experiment/runner.hpp"
+#include "harness/experiment/shard.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {
@@ -25,7 +25,7 @@ struct RunCommand {
   std::string config;
   bool force = false, explain = false, quiet = false;
   std::string command_line;
-  std::string shard;  // "I/N": only the cases whose sweep index is I mod N (harness/shard.hpp)
+  std::string shard;  // "I/N": only the cases whose sweep index is I mod N (harness/experiment/shard.hpp)
 };
 
 void run(const RunCommand& c) {

@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <fmt/format.h>
 
-#include "harness/verify_sweep.hpp"
+#include "harness/verify/verify_sweep.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {

@@ -1,0 +1,161 @@
+#include "harness/core/view.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <stdexcept>
+
+namespace drc {
+
+namespace {
+
+std::int64_t abs64(std::int64_t v) { return v < 0 ? -v : v; }
+
+}  // namespace
+
+View::View(const Dims& dims, const IVec3& direction) : dims_(dims), d_(direction) {
+  for (int i = 0; i < 3; ++i) {
+    if (dims[i] <= 0) {
+      throw std::invalid_argument(fmt::format("dims must be positive, got {}x{}x{}", dims[0],
+                                              dims[1], dims[2]));
+    }
+  }
+  if (d_[0] == 0 && d_[1] == 0 && d_[2] == 0) {
+    throw std::invalid_argument("the view direction is zero: give at least one non-zero component");
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (d_[i] <= -kMaxSetupMagnitude || d_[i] >= kMaxSetupMagnitude) {
+      throw std::invalid_argument(
+          fmt::format("direction component {} = {} is beyond the 64-bit set-up limit (|d| < 2^62)",
+                      i, d_[i]));
+    }
+  }
+  // Major axis: first index with the largest |d_i| (ties to the lower index).
+  int m = 0;
+  for (int i = 1; i < 3; ++i) {
+    if (abs64(d_[i]) > abs64(d_[m])) m = i;
+  }
+  axis_[0] = m;
+  axis_[1] = m == 0 ? 1 : 0;
+  axis_[2] = m == 2 ? 1 : 2;
+  for (int i = 0; i < 3; ++i) sign_[i] = d_[i] >= 0 ? 1 : -1;
+  for (int i = 0; i < 3; ++i) ext_[i] = dims_[axis_[i]];
+  w_ = abs64(d_[axis_[0]]);
+  a1_ = abs64(d_[axis_[1]]);
+  a2_ = abs64(d_[axis_[2]]);
+  c_ = w_ / 2;
+
+  // Every set-up product is bounded by w * (X + 2Y + 2Z + 4): a*x, |k|*w, (k + Y)*w and the depth
+  // numerator w*x + a1*y + a2*z + c. Refuse what would not fit comfortably in int64.
+  const __int128 bound = static_cast<__int128>(w_) *
+                         (static_cast<__int128>(ext_[0]) + 2 * static_cast<__int128>(ext_[1]) +
+                          2 * static_cast<__int128>(ext_[2]) + 4);
+  if (bound >= static_cast<__int128>(kMaxSetupMagnitude)) {
+    throw std::invalid_argument(fmt::format(
+        "direction ({},{},{}) with dims {}x{}x{} overflows the 64-bit FR set-up: need "
+        "max|d| * (X + 2Y + 2Z + 4) < 2^62; use a smaller --precision or direction",
+        d_[0], d_[1], d_[2], dims_[0], dims_[1], dims_[2]));
+  }
+
+  k1_min_ = F1(0) - (ext_[1] - 1);
+  k1_max_ = F1(ext_[0] - 1);
+  k2_min_ = F2(0) - (ext_[2] - 1);
+  k2_max_ = F2(ext_[0] - 1);
+
+  const double len = std::sqrt(static_cast<double>(d_[0]) * static_cast<double>(d_[0]) +
+                               static_cast<double>(d_[1]) * static_cast<double>(d_[1]) +
+                               static_cast<double>(d_[2]) * static_cast<double>(d_[2]));
+  for (int i = 0; i < 3; ++i) unit_[i] = static_cast<double>(d_[i]) / len;
+}
+
+RaySpan View::ray_span(std::int64_t k1, std::int64_t k2) const {
+  RaySpan s{0, ext_[0] - 1};
+  auto clip = [&](std::int64_t a, std::int64_t k, std::int64_t extent) {
+    if (a == 0) {
+      const std::int64_t y = floor_div(c_, w_) - k;  // F(0) - k, constant along the ray
+      if (y < 0 || y > extent - 1) s = RaySpan{0, -1};
+      return;
+    }
+    const std::int64_t lo = ceil_div(k * w_ - c_, a);
+    const std::int64_t hi = floor_div((k + extent) * w_ - c_ - 1, a);
+    s.entry = std::max(s.entry, lo);
+    s.exit = std::min(s.exit, hi);
+  };
+  clip(a1_, k1, ext_[1]);
+  if (s.empty()) return s;
+  clip(a2_, k2, ext_[2]);
+  if (s.empty()) return RaySpan{0, -1};
+  return s;
+}
+
+IVec3 View::normalize(const IVec3& p) const {
+  IVec3 q{};
+  for (int i = 0; i < 3; ++i) {
+    const int axis = axis_[i];
+    q[i] = sign_[axis] > 0 ? p[axis] : dims_[axis] - 1 - p[axis];
+  }
+  return q;
+}
+
+IVec3 View::denormalize(const IVec3& q) const {
+  IVec3 p{};
+  for (int i = 0; i < 3; ++i) {
+    const int axis = axis_[i];
+    p[axis] = sign_[axis] > 0 ? q[i] : dims_[axis] - 1 - q[i];
+  }
+  return p;
+}
+
+Vec3 View::volume_center() const {
+  return {0.5 * static_cast<double>(dims_[0] - 1), 0.5 * static_cast<double>(dims_[1] - 1),
+          0.5 * static_cast<double>(dims_[2] - 1)};
+}
+
+double View::continuous_depth(const Vec3& p) const {
+  const Vec3 c = volume_center();
+  return (p[0] - c[0]) * unit_[0] + (p[1] - c[1]) * unit_[1] + (p[2] - c[2]) * unit_[2] +
+         bounding_radius();
+}
+
+double View::bounding_radius() const {
+  const auto n0 = static_cast<double>(dims_[0]), n1 = static_cast<double>(dims_[1]),
+             n2 = static_cast<double>(dims_[2]);
+  return 0.5 * std::sqrt(n0 * n0 + n1 * n1 + n2 * n2);
+}
+
+std::string View::describe() const {
+  static constexpr char kAxis[] = {'x', 'y', 'z'};
+  return fmt::format(
+      "dims {}x{}x{} dir ({},{},{}) major {} w={} a1={} a2={} c={} k1 [{}, {}] k2 [{}, {}]",
+      dims_[0], dims_[1], dims_[2], d_[0], d_[1], d_[2], kAxis[axis_[0]], w_, a1_, a2_, c_,
+      k1_min_, k1_max_, k2_min_, k2_max_);
+}
+
+IVec3 quantize_direction(const Vec3& u, std::int64_t precision) {
+  if (precision < 1 || precision > (std::int64_t{1} << 40)) {
+    throw std::invalid_argument(
+        fmt::format("precision S must be in [1, 2^40], got {}", precision));
+  }
+  double m = 0;
+  for (double v : u) {
+    if (!std::isfinite(v)) throw std::invalid_argument("direction has a non-finite component");
+    m = std::max(m, std::fabs(v));
+  }
+  if (m == 0) throw std::invalid_argument("the view direction is zero");
+  IVec3 d{};
+  for (int i = 0; i < 3; ++i) {
+    d[i] = static_cast<std::int64_t>(std::llround(static_cast<double>(precision) * u[i] / m));
+  }
+  return d;
+}
+
+Vec3 direction_from_angles(double azimuth_deg, double elevation_deg) {
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  const double az = azimuth_deg * kDeg;
+  const double el = elevation_deg * kDeg;
+  // Camera position on the unit sphere; rays travel from it toward the centre.
+  const Vec3 eye{std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)};
+  return {-eye[0], -eye[1], -eye[2]};
+}
+
+}  // namespace drc

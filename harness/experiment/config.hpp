@@ -1,0 +1,83 @@
+// Experiment configs: JSON that names a setup (scenes and their parameters) apart from sweep axes
+// (kernels, dims, views, threads, grain, partitioner, precision S, early termination, threshold,
+// raymarch step); every list expands into the cartesian product of cases. Every key that nothing
+// reads is an error naming its JSON path; so is a wrong type or value. Defaults live in
+// config_defaults() and nowhere else; `drc run --explain` prints them.
+#pragma once
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "harness/render/effects.hpp"
+#include "harness/io/json_reader.hpp"
+#include "harness/render/render.hpp"
+#include "harness/core/views.hpp"
+#include "harness/io/volume_source.hpp"
+
+namespace drc {
+
+struct SceneSetup {
+  std::string label;   // unique name used in case ids
+  VolumeSource source; // dims filled per case
+  bool has_fixed_dims = false;  // raw files carry their own dims
+  std::optional<double> threshold;  // overrides /sweep/threshold for this scene (iso-value)
+  /// The projection the scene calls for: its "projection" key, else its kind's default
+  /// (scene_default_projection: mip for clouds, xray for phantoms, first_hit for molecules/files).
+  Projection projection = Projection::first_hit;
+};
+
+struct ViewSpec {
+  std::string label;
+  IVec3 direction{};       // explicit integer direction, or quantized from `unit` with S
+  bool quantize = false;
+  Vec3 unit{};             // float direction for presets and azimuth/elevation views
+};
+
+struct TimingSpec {
+  int repetitions = 5;          // Google Benchmark repetitions, each one timed sample
+  std::int64_t iterations = 1;  // fixed frames per repetition (the sample is their mean)
+  double min_time_s = 0.0;      // > 0: Google Benchmark picks the iterations to reach this time
+  double warmup_s = 0.0;        // Google Benchmark MinWarmUpTime (only with min_time_s)
+};
+
+struct Case {
+  std::size_t scene = 0;  // index into Config::scenes
+  Dims dims{};
+  std::string kernel;
+  ViewSpec view;
+  std::int64_t precision = kDefaultPrecision;
+  int threads = 0;        // 0: all cores
+  std::int64_t grain = 16;
+  Partitioner partitioner = Partitioner::automatic;
+  RenderParams params;
+  ImageEffects effects;
+  int size = 0;           // screen width = height in pixels; 0: one pixel per voxel of the diagonal
+  int supersample = 1;    // per-pixel kernels: s x s rays per pixel, box-filtered
+  std::string id;         // stable key: resume skips cases whose id is in the results file
+  IVec3 direction() const;  // the integer direction actually used
+};
+
+struct Config {
+  std::string experiment;
+  std::string output;      // results file path (relative to the working directory)
+  std::string images_dir;  // where per-case images go; empty: no images
+  std::vector<SceneSetup> scenes;
+  std::vector<Case> cases;
+  TimingSpec timing;
+  bool verify = true;      // run the shared verifier after each timed trial (untimed)
+  bool accuracy = false;   // compare each frame with the analytic truth (harness/verify/ground_truth.hpp)
+  std::uint64_t verify_max_voxels = std::uint64_t{1} << 25;  // skip verification above this
+  nlohmann::json source;   // the config as read, recorded in the results file
+};
+
+/// Parses and validates; throws ConfigError (path + reason) on any problem.
+Config parse_config(const nlohmann::json& j);
+Config load_config(const std::string& path);
+
+/// Every key with its default and meaning, as printed by `drc run --explain`.
+std::string config_defaults();
+
+}  // namespace drc

@@ -1,0 +1,390 @@
+#include "harness/experiment/runner.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include "harness/scenes/generators.hpp"
+#include "harness/verify/ground_truth.hpp"
+#include "harness/io/image_io.hpp"
+#include "harness/verify/metrics.hpp"
+#include "harness/verify/projection_verify.hpp"
+#include "harness/experiment/record.hpp"
+#include "harness/verify/verify.hpp"
+
+namespace drc {
+
+namespace {
+
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+std::string run_command(const std::string& cmd) {
+  std::string out;
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  if (!pipe) return out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, pipe.get()) != nullptr) out += buf;
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+// Collects each repetition's wall-clock seconds per frame; Google Benchmark prints nothing.
+class CollectingReporter : public benchmark::BenchmarkReporter {
+ public:
+  bool ReportContext(const Context&) override { return true; }
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& r : runs) {
+      if (r.run_type != Run::RT_Iteration) continue;
+      if (r.error_occurred) {
+        error = r.error_message;
+        continue;
+      }
+      seconds.push_back(r.real_accumulated_time / static_cast<double>(r.iterations));
+      iterations = r.iterations;
+    }
+  }
+  std::vector<double> seconds;
+  std::int64_t iterations = 0;
+  std::string error;
+};
+
+void ensure_benchmark_initialized() {
+  static bool done = false;
+  if (done) return;
+  done = true;
+  static char name[] = "drc";
+  static char* argv[] = {name, nullptr};
+  int argc = 1;
+  benchmark::Initialize(&argc, argv);
+}
+
+json load_previous(const std::string& path, const std::string& experiment) {
+  std::ifstream in(path);
+  if (!in) return json();
+  try {
+    json j = json::parse(in);
+    if (j.value("schema_version", 0) != kResultsSchemaVersion) return json();
+    if (j.value("experiment", std::string()) != experiment) return json();
+    if (!j.contains("cases") || !j["cases"].is_array()) return json();
+    return j;
+  } catch (const json::exception&) {
+    return json();
+  }
+}
+
+std::string safe_file_name(const std::string& id) {
+  std::string s;
+  for (char c : id) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.') ? c : '_';
+  return s;
+}
+
+// The analytic truth on the base screen: closed-form hits for scenes with primitives, the
+// analytic Marschner-Lobb field for that generator; nothing for other volumes. Cached: the same
+// (scene, dims, view, screen) recurs across kernels.
+std::optional<ScreenImage> truth_for(const SceneSetup& setup, const LoadedVolume& loaded,
+                                     const View& view, const Screen& screen, double threshold) {
+  static std::map<std::string, ScreenImage> cache;
+  const IVec3& d = view.direction();
+  const Dims& n = view.dims();
+  const std::string key = fmt::format("{}|{}|{}x{}x{}|{},{},{}|{}|{}", setup.label, setup.source.seed,
+                                      n[0], n[1], n[2], d[0], d[1], d[2], screen.width, threshold);
+  if (auto it = cache.find(key); it != cache.end()) return it->second;
+  std::optional<ScreenImage> truth;
+  if (loaded.scene) {
+    truth = ground_truth(*loaded.scene, view, screen);
+  } else if (setup.source.scene == "marschner_lobb" && setup.source.params.empty()) {
+    auto f = [&](const Vec3& p) {
+      const Vec3 q = marschner_lobb_coords(n, p);
+      return marschner_lobb(q[0], q[1], q[2]);
+    };
+    truth = ground_truth_field(f, threshold, view, screen, 0.05);
+  }
+  if (truth) {
+    if (cache.size() > 64) cache.clear();
+    cache[key] = *truth;
+  }
+  return truth;
+}
+
+}  // namespace
+
+ScreenImage box_downsample(const ScreenImage& fine, int s) {
+  ScreenImage out;
+  out.reset(fine.width / s, fine.height / s);
+  for (int y = 0; y < out.height; ++y) {
+    for (int x = 0; x < out.width; ++x) {
+      int hits = 0;
+      double depth = 0, value = 0, shade = 0;
+      Vec3 n{0, 0, 0};
+      for (int dy = 0; dy < s; ++dy) {
+        for (int dx = 0; dx < s; ++dx) {
+          const std::size_t i = fine.at(x * s + dx, y * s + dy);
+          shade += fine.shade[i];
+          if (!fine.hit[i]) continue;
+          ++hits;
+          depth += fine.depth[i];
+          value += fine.value[i];
+          for (int a = 0; a < 3; ++a) n[a] += fine.normal[3 * i + a];
+        }
+      }
+      const std::size_t o = out.at(x, y);
+      out.shade[o] = static_cast<float>(shade / (s * s));
+      if (2 * hits < s * s) continue;
+      out.hit[o] = 1;
+      out.depth[o] = static_cast<float>(depth / hits);
+      out.value[o] = static_cast<float>(value / hits);
+      const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+      for (int a = 0; a < 3; ++a) out.normal[3 * o + a] = len > 0 ? static_cast<float>(n[a] / len) : 0.0f;
+    }
+  }
+  return out;
+}
+
+json results_context(const std::string& command_line) {
+  json ctx = machine_context();
+  const std::string src = DRC_SOURCE_DIR;
+  const std::string commit = run_command("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
+  ctx["git_commit"] = commit.empty() ? "unknown" : commit;
+  ctx["git_dirty"] = !run_command("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null").empty();
+  ctx["command_line"] = command_line;
+  ctx["timing"] = "Google Benchmark, UseRealTime, one sample per repetition";
+  return ctx;
+}
+
+void check_output_writable(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path p(path);
+  if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
+  if (fs::is_directory(p, ec)) throw ConfigError("/output", fmt::format("'{}' is a directory", path));
+  const std::string probe = path + ".tmp";
+  {
+    std::ofstream out(probe);
+    if (!out) throw ConfigError("/output", fmt::format("cannot write results file '{}'", path));
+  }
+  fs::remove(probe, ec);
+}
+
+RunSummary run_experiment(const Config& config, const RunOptions& options) {
+  ensure_benchmark_initialized();
+  check_output_writable(config.output);
+  if (!config.images_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(config.images_dir, ec);
+    if (ec) throw ConfigError("/images", fmt::format("cannot create '{}'", config.images_dir));
+  }
+  RunSummary summary;
+  summary.total = config.cases.size();
+
+  json doc = options.force ? json() : load_previous(config.output, config.experiment);
+  std::map<std::string, json> done;
+  if (doc.is_object()) {
+    for (const json& rec : doc["cases"]) done[rec.value("id", std::string())] = rec;
+  }
+  json results = {{"schema_version", kResultsSchemaVersion},
+                  {"experiment", config.experiment},
+                  {"context", results_context(options.command_line)},
+                  {"config", config.source},
+                  {"cases", json::array()}};
+  if (!options.shard.is_null()) results["context"]["shard"] = options.shard;
+  auto write_results = [&](const std::vector<json>& records) {
+    results["cases"] = records;
+    write_text_atomic(config.output, results.dump(1) + "\n");
+  };
+
+  std::vector<json> records;
+  // Keep the order of the config; cases already present are carried over.
+  std::optional<std::pair<std::size_t, Dims>> loaded_key;
+  LoadedVolume loaded;
+  double load_s = 0;
+  const auto t_start = Clock::now();
+  std::size_t to_run = 0;
+  for (const Case& c : config.cases) to_run += done.count(c.id) ? 0 : 1;
+  std::size_t ran = 0;
+
+  for (std::size_t ci = 0; ci < config.cases.size(); ++ci) {
+    const Case& c = config.cases[ci];
+    if (auto it = done.find(c.id); it != done.end()) {
+      records.push_back(it->second);
+      ++summary.skipped;
+      continue;
+    }
+    if (options.stop != nullptr && options.stop->load()) {
+      summary.interrupted = true;  // keep going only to carry over finished cases
+      continue;
+    }
+    const SceneSetup& scene = config.scenes[c.scene];
+    if (!loaded_key || loaded_key->first != c.scene || loaded_key->second != c.dims) {
+      VolumeSource src = scene.source;
+      if (!scene.has_fixed_dims) src.dims = c.dims;
+      const auto t0 = Clock::now();
+      loaded = load_volume(src);
+      load_s = seconds_since(t0);
+      loaded_key = {c.scene, c.dims};
+    }
+    const Volume& volume = loaded.volume;
+    const KernelInfo& kernel = find_kernel(c.kernel);
+    const IVec3 dir = c.direction();
+    const View view(volume.dims(), dir);
+    const Screen base_screen = make_screen(view, c.size);
+    const Screen screen = c.supersample > 1 ? make_screen(view, base_screen.width * c.supersample) : base_screen;
+    const ThreadLimit limit(c.threads);
+    ParallelOptions parallel;
+    parallel.grain = c.grain;
+    parallel.partitioner = c.partitioner;
+
+    RenderParams params = c.params;
+    complete_params(params, volume);  // composite's default transfer function needs the volume
+    check_kernel_projection(kernel, params);
+    auto t0 = Clock::now();
+    const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, params);
+    const double prepare_s = seconds_since(t0);
+    const KernelInput in{volume, view, screen, params, prepared.get()};
+
+    // One frame: cast, the chosen image stages, and the box filter of supersampled pixels.
+    Frame frame;
+    ScreenImage shown;
+    StageTimes stages;
+    auto one_frame = [&]() {
+      prepare_frame(kernel, in, frame);  // the buffers of the case's projection
+      FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
+      cast(kernel, in, parallel, buffers, frame.counters);
+      finish_screen(kernel, in, frame, c.effects, &stages);
+      if (c.supersample > 1) shown = box_downsample(frame.screen, c.supersample);
+    };
+    t0 = Clock::now();
+    one_frame();
+    const double first_frame_s = seconds_since(t0);
+
+    // The timed trial: Google Benchmark owns the loop.
+    CollectingReporter reporter;
+    benchmark::internal::Benchmark* bench = benchmark::RegisterBenchmark(c.id.c_str(), [&](benchmark::State& state) {
+      for (auto _ : state) {
+        one_frame();
+        benchmark::DoNotOptimize(frame.counters);
+      }
+    });
+    bench->UseRealTime()->Repetitions(config.timing.repetitions)->Unit(benchmark::kMillisecond);
+    if (config.timing.min_time_s > 0) {
+      bench->MinTime(config.timing.min_time_s)->MinWarmUpTime(config.timing.warmup_s);
+    } else {
+      bench->Iterations(config.timing.iterations);
+    }
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    benchmark::ClearRegisteredBenchmarks();
+    if (!reporter.error.empty() || reporter.seconds.empty()) {
+      throw std::runtime_error(fmt::format("case {}: benchmark failed: {}", c.id, reporter.error));
+    }
+    TimeSummary times{reporter.seconds};
+
+    json rec;
+    rec["id"] = c.id;
+    rec["scene"] = scene.label;
+    VolumeSource described = scene.source;
+    if (!scene.has_fixed_dims) described.dims = c.dims;
+    rec["source"] = described.describe();
+    rec["dims"] = volume.dims();
+    rec["kernel"] = kernel.name;
+    rec["view"] = {{"label", c.view.label}, {"direction", dir}};
+    if (c.view.quantize) rec["precision"] = c.precision;
+    rec["threads"] = c.threads;
+    rec["threads_used"] = active_threads();
+    rec["grain"] = c.grain;
+    rec["partitioner"] = partitioner_name(c.partitioner);
+    rec["threshold"] = c.params.threshold;
+    rec["early_termination"] = c.params.early_termination;
+    rec["skip"] = skip_name(c.params);
+    if (kernel.name == "raymarch") {
+      rec["step"] = c.params.step;
+      rec["refine"] = c.params.refine;
+    }
+    rec["volume"] = {{"dtype", dtype_name(volume.dtype())}, {"load_s", load_s}};
+    rec["prepare_s"] = prepare_s;
+    rec["first_frame_s"] = first_frame_s;
+    rec["time"] = time_json(times);
+    rec["time"]["iterations"] = reporter.iterations;
+    const json counts = counters_json(frame.counters);
+    rec["rays"] = counts["rays"];
+    rec["visits"] = counts["visits"];
+    rec["screen"] = {{"width", base_screen.width}, {"height", base_screen.height},
+                     {"pitch", base_screen.pitch}, {"supersample", c.supersample}};
+    // What the frame simulated: the projection and only the stages that ran (each timed apart,
+    // as of the last timed frame); a stage that was not requested has no entry.
+    rec["effects"] = effects_json(params, c.effects, stages);
+    if (kernel.computes_normals && params.projection == Projection::first_hit) rec["effects"]["normals"] = "kernel";
+    rec["stages_s"] = stages_json(stages);
+    const ScreenImage& final_image = c.supersample > 1 ? shown : frame.screen;
+    if (config.accuracy) {
+      const std::optional<ScreenImage> truth = truth_for(scene, loaded, view, base_screen, c.params.threshold);
+      if (truth) {
+        const AccuracyMetrics m = compare_to_truth(final_image, *truth);
+        rec["accuracy"] = metrics_json(m);
+        if (!config.images_dir.empty()) {
+          const std::string png = (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + "_diff.png")).string();
+          write_png(png, Image8{truth->width, truth->height, 3, difference_rgb(final_image, *truth)});
+          rec["images"]["difference"] = png;
+        }
+      } else {
+        rec["accuracy"] = {{"skipped", "no analytic truth for this scene"}};
+      }
+    }
+
+    json verdict = {{"ran", false}};
+    if (config.verify && volume.voxel_count() <= config.verify_max_voxels) {
+      t0 = Clock::now();
+      VisitCounts visits(volume.voxel_count());
+      const Frame checked = render_frame(kernel, in, parallel, &visits);
+      const bool rays = kernel.space == IndexSpace::rays;
+      const bool surface = params.projection == Projection::first_hit;
+      VisitReport report = rays && surface ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
+                                           : visit_histogram(visits);
+      std::string checks = rays ? "ray image == full-scan reference; visit set exact; counters of the verify pass == timed pass"
+                                : "visit histogram (holes and repeats measured, not asserted)";
+      if (rays && !surface) {
+        const std::string bad = verify_projection(kernel, in, parallel, checked.rays, visits, report);
+        if (!bad.empty() && report.first_bad.empty()) report.first_bad = bad;
+        checks = projection_checks(params);
+      }
+      add_verification(rec["visits"], report, params.early_termination);
+      const bool same_counters = checked.counters == frame.counters;
+      const bool ok = report.first_bad.empty() && (!rays || !surface || report.ok()) && same_counters;
+      verdict = {{"ran", true}, {"ok", ok}, {"time_s", seconds_since(t0)}, {"checks", checks}};
+      if (!report.first_bad.empty()) verdict["message"] = report.first_bad;
+      if (!same_counters) verdict["message"] = "counters of the verification pass differ from the timed pass";
+      if (!ok) ++summary.verify_failures;
+    }
+    rec["verify"] = verdict;
+    if (!config.images_dir.empty()) {
+      const std::string png = (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();
+      write_png(png, projection_image(final_image));
+      rec["images"]["shade"] = png;
+    }
+    records.push_back(rec);
+    ++summary.ran;
+    ++ran;
+    write_results(records);
+    if (!options.quiet) {
+      const double el = seconds_since(t_start);
+      std::fprintf(stderr, "[%zu/%zu] %s  median %.3f ms  (%.0f s elapsed, ~%.0f s left)\n", ci + 1,
+                   config.cases.size(), c.id.c_str(), 1e3 * times.median(), el,
+                   el / static_cast<double>(ran) * static_cast<double>(to_run - ran));
+    }
+  }
+  write_results(records);
+  return summary;
+}
+
+}  // namespace drc

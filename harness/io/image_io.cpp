@@ -1,0 +1,185 @@
+#include "harness/io/image_io.hpp"
+
+#include <png.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+
+namespace drc {
+
+namespace {
+
+struct FileCloser {
+  void operator()(std::FILE* f) const {
+    if (f) std::fclose(f);
+  }
+};
+
+std::string temp_path(const std::string& path) { return path + ".tmp"; }
+
+void commit(const std::string& tmp, const std::string& path) {
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error(fmt::format("cannot write '{}'", path));
+  }
+}
+
+}  // namespace
+
+void write_png(const std::string& path, const Image8& image) {
+  const std::string tmp = temp_path(path);
+  std::unique_ptr<std::FILE, FileCloser> f(std::fopen(tmp.c_str(), "wb"));
+  if (!f) throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  if (!png || !info) {
+    png_destroy_write_struct(&png, &info);
+    throw std::runtime_error("libpng: out of memory");
+  }
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    f.reset();
+    std::filesystem::remove(tmp);
+    throw std::runtime_error(fmt::format("libpng failed writing '{}'", path));
+  }
+  png_init_io(png, f.get());
+  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
+               static_cast<png_uint_32>(image.height), 8,
+               image.channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  const std::size_t stride = static_cast<std::size_t>(image.width) * image.channels;
+  for (int y = 0; y < image.height; ++y) {
+    png_write_row(png, const_cast<png_bytep>(image.pixels.data() + y * stride));
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  f.reset();
+  commit(tmp, path);
+}
+
+Image8 read_png(const std::string& path) {
+  png_image img;
+  std::memset(&img, 0, sizeof img);
+  img.version = PNG_IMAGE_VERSION;
+  if (!png_image_begin_read_from_file(&img, path.c_str())) {
+    throw std::runtime_error(fmt::format("cannot read PNG '{}'", path));
+  }
+  Image8 out;
+  const bool rgb = (img.format & PNG_FORMAT_FLAG_COLOR) != 0;
+  img.format = rgb ? PNG_FORMAT_RGB : PNG_FORMAT_GRAY;
+  out.width = static_cast<int>(img.width);
+  out.height = static_cast<int>(img.height);
+  out.channels = rgb ? 3 : 1;
+  out.pixels.resize(PNG_IMAGE_SIZE(img));
+  if (!png_image_finish_read(&img, nullptr, out.pixels.data(), 0, nullptr)) {
+    png_image_free(&img);
+    throw std::runtime_error(fmt::format("cannot decode PNG '{}'", path));
+  }
+  return out;
+}
+
+void write_pfm(const std::string& path, int width, int height, const std::vector<float>& values) {
+  if (values.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
+    throw std::invalid_argument("write_pfm: size mismatch");
+  }
+  const std::string tmp = temp_path(path);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", path));
+    out << "Pf\n" << width << ' ' << height << "\n-1.0\n";  // negative scale: little-endian
+    for (int y = height - 1; y >= 0; --y) {  // PFM stores the bottom row first
+      out.write(reinterpret_cast<const char*>(values.data() + static_cast<std::size_t>(y) * width),
+                static_cast<std::streamsize>(sizeof(float) * width));
+    }
+    if (!out) throw std::runtime_error(fmt::format("write to '{}' failed", path));
+  }
+  commit(tmp, path);
+}
+
+std::vector<float> read_pfm(const std::string& path, int& width, int& height) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("cannot read '{}'", path));
+  std::string magic;
+  double scale = 0;
+  in >> magic >> width >> height >> scale;
+  in.get();
+  if (magic != "Pf" || width <= 0 || height <= 0 || scale >= 0) {
+    throw std::runtime_error(fmt::format("'{}' is not a little-endian one-channel PFM", path));
+  }
+  std::vector<float> v(static_cast<std::size_t>(width) * height);
+  for (int y = height - 1; y >= 0; --y) {
+    in.read(reinterpret_cast<char*>(v.data() + static_cast<std::size_t>(y) * width),
+            static_cast<std::streamsize>(sizeof(float) * width));
+  }
+  if (!in) throw std::runtime_error(fmt::format("'{}' is truncated", path));
+  return v;
+}
+
+Image8 shade_image(const ScreenImage& s) {
+  Image8 img{s.width, s.height, 1, std::vector<std::uint8_t>(s.shade.size())};
+  for (std::size_t i = 0; i < s.shade.size(); ++i) {
+    img.pixels[i] =
+        static_cast<std::uint8_t>(std::lround(255.0 * std::clamp(s.shade[i], 0.0f, 1.0f)));
+  }
+  return img;
+}
+
+Image8 projection_image(const ScreenImage& s) {
+  if (s.rgb.empty()) return shade_image(s);
+  Image8 img{s.width, s.height, 3, std::vector<std::uint8_t>(s.rgb.size())};
+  for (std::size_t i = 0; i < s.rgb.size(); ++i) {
+    img.pixels[i] = static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(s.rgb[i], 0.0f, 1.0f)));
+  }
+  return img;
+}
+
+Image8 montage(const std::vector<Image8>& images, int columns, int gap) {
+  if (images.empty() || columns < 1) throw std::invalid_argument("montage: no images");
+  int cw = 0, ch = 0;
+  const int channels = images[0].channels;
+  for (const Image8& im : images) {
+    cw = std::max(cw, im.width);
+    ch = std::max(ch, im.height);
+    if (im.channels != channels) throw std::invalid_argument("montage: mixed channel counts");
+  }
+  const int rows = (static_cast<int>(images.size()) + columns - 1) / columns;
+  Image8 out;
+  out.channels = channels;
+  out.width = columns * cw + (columns + 1) * gap;
+  out.height = rows * ch + (rows + 1) * gap;
+  out.pixels.assign(static_cast<std::size_t>(out.width) * out.height * channels, 40);
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    const Image8& im = images[k];
+    const int ox = gap + static_cast<int>(k % columns) * (cw + gap);
+    const int oy = gap + static_cast<int>(k / columns) * (ch + gap);
+    for (int y = 0; y < im.height; ++y) {
+      std::memcpy(&out.pixels[(static_cast<std::size_t>(oy + y) * out.width + ox) * channels],
+                  &im.pixels[static_cast<std::size_t>(y) * im.width * channels],
+                  static_cast<std::size_t>(im.width) * channels);
+    }
+  }
+  return out;
+}
+
+void write_text_atomic(const std::string& path, const std::string& contents) {
+  const std::string tmp = temp_path(path);
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", path));
+    out << contents;
+    if (!out) throw std::runtime_error(fmt::format("write to '{}' failed", path));
+  }
+  commit(tmp, path);
+}
+
+}  // namespace drc

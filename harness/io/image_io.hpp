@@ -1,0 +1,35 @@
+// Image files: 8-bit PNG through libpng, one-channel PFM (rows stored bottom to top, as the format
+// defines it), and montages. Every writer goes to a temporary file renamed into place.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "harness/core/frame.hpp"
+
+namespace drc {
+
+struct Image8 {
+  int width = 0, height = 0, channels = 1;  // 1 = grey, 3 = RGB
+  std::vector<std::uint8_t> pixels;         // row 0 at the top
+};
+
+void write_png(const std::string& path, const Image8& image);
+Image8 read_png(const std::string& path);  // grey or RGB 8-bit; for tests and tools
+
+/// values row 0 at the top, `width * height` of them.
+void write_pfm(const std::string& path, int width, int height, const std::vector<float>& values);
+std::vector<float> read_pfm(const std::string& path, int& width, int& height);
+
+/// Shade of a screen image as grey, background black.
+Image8 shade_image(const ScreenImage& s);
+/// The projection's image: the composited colour (RGB) for composite, else the grey shade.
+Image8 projection_image(const ScreenImage& s);
+
+/// Tiles images (same channel count) in a grid of `columns`, with a border of `gap` pixels.
+Image8 montage(const std::vector<Image8>& images, int columns, int gap = 4);
+
+/// Writes `contents` to `path` through a temporary file and a rename.
+void write_text_atomic(const std::string& path, const std::string& contents);
+
+}  // namespace drc
