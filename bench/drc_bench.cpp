@@ -23,10 +23,10 @@
 // statistic when run with --benchmark_repetitions: on a shared machine the minimum is the least
 // disturbed estimate. Filter with --benchmark_filter=loop/ (or frame/, stream/, prepare/).
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cstdint>
-#include <fmt/format.h>
 #include <map>
 #include <memory>
 #include <string>
@@ -34,9 +34,9 @@
 #include <utility>
 #include <vector>
 
+#include "harness/core/screen.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
-#include "harness/core/screen.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -108,9 +108,8 @@ std::vector<DirectionClass> frame_views() {
 }
 
 void add_statistics(benchmark::internal::Benchmark* b) {
-  b->ComputeStatistics("min", [](const std::vector<double>& v) {
-    return *std::min_element(v.begin(), v.end());
-  });
+  b->ComputeStatistics(
+      "min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
 }
 
 void report(benchmark::State& state, const Counters& counters, const Volume& volume) {
@@ -131,8 +130,8 @@ void loop_benchmark(benchmark::State& state, const std::string& kernel_name,
   RenderParams params;
   params.threshold = 1;
   params.early_termination = early;
-  const std::string key = fmt::format("{}/{}/{}/{},{},{}/{}", kernel_name, scene, n, d[0], d[1],
-                                      d[2], early);
+  const std::string key =
+      fmt::format("{}/{}/{}/{},{},{}/{}", kernel_name, scene, n, d[0], d[1], d[2], early);
   const KernelInput in{volume, view, screen, params,
                        prepared_for(kernel, volume, view, params, key)};
   Frame frame;
@@ -162,8 +161,7 @@ void frame_benchmark(benchmark::State& state, const std::string& kernel_name,
   params.threshold = 1;
   params.skip_bbox = skip_bbox;
   params.skip_bricks = skip_bricks;
-  const std::string key =
-      fmt::format("{}/{}/{}/{},{},{}", kernel_name, scene, n, d[0], d[1], d[2]);
+  const std::string key = fmt::format("{}/{}/{}/{},{},{}", kernel_name, scene, n, d[0], d[1], d[2]);
   const KernelInput in{volume, view, screen, params,
                        prepared_for(kernel, volume, view, params, key)};
   Frame frame;
@@ -182,8 +180,7 @@ void frame_benchmark(benchmark::State& state, const std::string& kernel_name,
   state.counters["threads"] = active_threads();
 }
 
-void prepare_benchmark(benchmark::State& state, const std::string& scene, std::int64_t n,
-                       IVec3 d) {
+void prepare_benchmark(benchmark::State& state, const std::string& scene, std::int64_t n, IVec3 d) {
   const KernelInfo& kernel = find_kernel("fr_slice");
   const Volume& volume = scene_volume(scene, n);
   const View view(volume.dims(), d);
@@ -220,12 +217,9 @@ void register_all() {
         for (const char* kernel : {"fr_ray", "fr_slice"}) {
           const std::string name = fmt::format("loop/{}/c60/{}/{}/{}", kernel, n, c.name,
                                                early ? "first-hit" : "visit-all");
-          add_statistics(benchmark::RegisterBenchmark(
-                             name.c_str(),
-                             [=](benchmark::State& s) {
-                               loop_benchmark(s, kernel, "c60", n, c.d, early);
-                             })
-                             ->Unit(benchmark::kMillisecond));
+          add_statistics(benchmark::RegisterBenchmark(name.c_str(), [=](benchmark::State& s) {
+                           loop_benchmark(s, kernel, "c60", n, c.d, early);
+                         })->Unit(benchmark::kMillisecond));
         }
       }
     }
@@ -240,13 +234,12 @@ void register_all() {
         for (const auto& [kernel, grain] : runs) {
           const std::string name =
               fmt::format("frame/{}/{}/{}/{}/grain{}", scene, n, v.name, kernel, grain);
-          add_statistics(benchmark::RegisterBenchmark(
-                             name.c_str(),
-                             [=](benchmark::State& s) {
-                               frame_benchmark(s, kernel, scene, n, v.d, grain);
-                             })
-                             ->Unit(benchmark::kMillisecond)
-                             ->UseRealTime());
+          add_statistics(
+              benchmark::RegisterBenchmark(
+                  name.c_str(),
+                  [=](benchmark::State& s) { frame_benchmark(s, kernel, scene, n, v.d, grain); })
+                  ->Unit(benchmark::kMillisecond)
+                  ->UseRealTime());
         }
       }
     }
@@ -257,15 +250,17 @@ void register_all() {
   for (const char* scene : {"c60", "molecule", "spheres"}) {
     for (std::int64_t n : {256, 512}) {
       for (const DirectionClass& v : frame_views()) {
-        const std::tuple<const char*, bool, bool> modes[] = {
-            {"off", false, false}, {"bbox", true, false}, {"bricks", false, true}, {"both", true, true}};
+        const std::tuple<const char*, bool, bool> modes[] = {{"off", false, false},
+                                                             {"bbox", true, false},
+                                                             {"bricks", false, true},
+                                                             {"both", true, true}};
         for (const auto& [mode, bbox, bricks] : modes) {
           const std::string name = fmt::format("skip/{}/{}/{}/{}", scene, n, v.name, mode);
-          add_statistics(benchmark::RegisterBenchmark(
-                             name.c_str(),
-                             [=](benchmark::State& s) {
-                               frame_benchmark(s, "fr_slice", scene, n, v.d, 16, bbox, bricks);
-                             })
+          add_statistics(benchmark::RegisterBenchmark(name.c_str(),
+                                                      [=](benchmark::State& s) {
+                                                        frame_benchmark(s, "fr_slice", scene, n,
+                                                                        v.d, 16, bbox, bricks);
+                                                      })
                              ->Unit(benchmark::kMillisecond)
                              ->UseRealTime());
         }
@@ -275,20 +270,21 @@ void register_all() {
   for (std::int64_t n : {128, 256, 512}) {
     for (int m = 0; m < 3; ++m) {
       const std::string name = fmt::format("prepare/fr_slice/c60/{}/{}", n, "xyz"[m]);
-      add_statistics(benchmark::RegisterBenchmark(
-                         name.c_str(),
-                         [=](benchmark::State& s) {
-                           prepare_benchmark(s, "c60", n, place(m, -1000, 600, 300));
-                         })
+      add_statistics(benchmark::RegisterBenchmark(name.c_str(),
+                                                  [=](benchmark::State& s) {
+                                                    prepare_benchmark(s, "c60", n,
+                                                                      place(m, -1000, 600, 300));
+                                                  })
                          ->Unit(benchmark::kMillisecond)
                          ->UseRealTime());
     }
   }
   for (std::int64_t n : {128, 256, 512}) {
-    add_statistics(benchmark::RegisterBenchmark(fmt::format("stream/{}", n).c_str(),
-                                                [=](benchmark::State& s) { stream_benchmark(s, n); })
-                       ->Unit(benchmark::kMillisecond)
-                       ->UseRealTime());  // wall clock, as drc run times every frame
+    add_statistics(
+        benchmark::RegisterBenchmark(fmt::format("stream/{}", n).c_str(),
+                                     [=](benchmark::State& s) { stream_benchmark(s, n); })
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime());  // wall clock, as drc run times every frame
   }
 }
 

@@ -3,20 +3,21 @@
 // is a figure: first_hit with normals + Lambert, with normals but no shading, and with neither
 // (the warp only), and the other projections with their default stages. Registered at static
 // initialization next to bench/drc_bench.cpp's benchmarks; filter with
-//   build/bench/drc_bench --benchmark_filter='^effects/' --benchmark_enable_random_interleaving=true
+//   build/bench/drc_bench --benchmark_filter='^effects/'
+//   --benchmark_enable_random_interleaving=true
 // tools/effects_bench.sh runs it into results/effects_bench.{json,md}.
 #include <benchmark/benchmark.h>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <map>
-#include <vector>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "harness/core/screen.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
-#include "harness/core/screen.hpp"
 
 namespace drc {
 namespace {
@@ -28,8 +29,12 @@ struct StageSet {
 };
 
 const StageSet kStageSets[] = {
-    {"first_hit/normals+lambert", Projection::first_hit, {NormalMode::zbuffer_forward, Warp::nearest, Shading::lambert}},
-    {"first_hit/normals", Projection::first_hit, {NormalMode::zbuffer_forward, Warp::nearest, Shading::none}},
+    {"first_hit/normals+lambert",
+     Projection::first_hit,
+     {NormalMode::zbuffer_forward, Warp::nearest, Shading::lambert}},
+    {"first_hit/normals",
+     Projection::first_hit,
+     {NormalMode::zbuffer_forward, Warp::nearest, Shading::none}},
     {"first_hit/none", Projection::first_hit, {NormalMode::none, Warp::nearest, Shading::none}},
     {"mip/grey", Projection::mip, default_effects(Projection::mip)},
     {"xray/grey", Projection::xray, default_effects(Projection::xray)},
@@ -70,7 +75,8 @@ void effects_frame(benchmark::State& state, const std::string& scene, std::int64
     benchmark::DoNotOptimize(frame.screen.shade.data());
     benchmark::ClobberMemory();
   }
-  // The spy of harness/render/render.hpp: how often each stage ran per frame (0 for those not asked for).
+  // The spy of harness/render/render.hpp: how often each stage ran per frame (0 for those not asked
+  // for).
   const StageInvocations after = stage_invocations();
   const auto frames = static_cast<double>(state.iterations());
   state.counters["normals_runs"] = static_cast<double>(after.normals - before.normals) / frames;
@@ -83,15 +89,18 @@ const bool registered = [] {
     for (std::int64_t n : {128, 256}) {
       for (const StageSet& set : kStageSets) {
         for (bool stages_only : {false, true}) {
-          benchmark::RegisterBenchmark(fmt::format("effects/{}/{}/fr_ray/{}/{}", scene, n,
-                                                   stages_only ? "stages" : "frame", set.name).c_str(),
-                                       [=](benchmark::State& s) { effects_frame(s, scene, n, set, stages_only); })
+          benchmark::RegisterBenchmark(
+              fmt::format("effects/{}/{}/fr_ray/{}/{}", scene, n, stages_only ? "stages" : "frame",
+                          set.name)
+                  .c_str(),
+              [=](benchmark::State& s) { effects_frame(s, scene, n, set, stages_only); })
               ->Unit(benchmark::kMillisecond)
               ->UseRealTime()
               ->Repetitions(9)
-              ->ComputeStatistics("min", [](const std::vector<double>& v) {
-                return *std::min_element(v.begin(), v.end());
-              })
+              ->ComputeStatistics("min",
+                                  [](const std::vector<double>& v) {
+                                    return *std::min_element(v.begin(), v.end());
+                                  })
               ->ReportAggregatesOnly(true);
         }
       }

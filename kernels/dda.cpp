@@ -96,7 +96,8 @@ DdaResult<T> dda_walk(const Dims& dims, const V* voxels, const ThresholdTest<V>&
       return overflow_free_div(static_cast<T>(pi) - boundary_offset[i] - o[i], u[i]);
     };
     // Rounding of x may put p one voxel off: make next boundary > t_enter >= previous boundary.
-    while (next_t(p[i]) <= t_enter && p[i] + step[i] >= 0 && p[i] + step[i] <= last) p[i] += step[i];
+    while (next_t(p[i]) <= t_enter && p[i] + step[i] >= 0 && p[i] + step[i] <= last)
+      p[i] += step[i];
     while (p[i] - step[i] >= 0 && p[i] - step[i] <= last && prev_t(p[i]) > t_enter) p[i] -= step[i];
     t_next[i] = next_t(p[i]);
   }
@@ -159,12 +160,13 @@ void cast_tile(const KernelInput& in, const Tile& tile, const V* voxels, FrameBu
       ++counters.rays_rectangle;
       T o[3];
       to_scalar(screen.pixel_center(static_cast<double>(x), static_cast<double>(y)), o);
-      const DdaResult<T> r = dda_walk(dims, voxels, is_object, early, o, u,
-                                      [&](const std::int64_t*, [[maybe_unused]] std::int64_t index, T, int) {
-                                        if constexpr (Verify) {
-                                          visits->add(static_cast<std::size_t>(index));
-                                        }
-                                      });
+      const DdaResult<T> r =
+          dda_walk(dims, voxels, is_object, early, o, u,
+                   [&](const std::int64_t*, [[maybe_unused]] std::int64_t index, T, int) {
+                     if constexpr (Verify) {
+                       visits->add(static_cast<std::size_t>(index));
+                     }
+                   });
       counters.rays_crossing += r.crossed ? 1 : 0;
       counters.visits_total += static_cast<std::uint64_t>(r.steps);
       if (!r.hit) continue;
@@ -193,8 +195,8 @@ template <class T>
 void trace(const KernelInput& in, const Vec3& origin, const Vec3& direction, RayTrace& tr) {
   T o[3], u[3];
   to_scalar(origin, o);
-  // Any finite non-zero direction: normalized first unless unit already (harness/core/fp_div.hpp), so
-  // t is a distance and a direction beyond the float range or all denormal is still a ray.
+  // Any finite non-zero direction: normalized first unless unit already (harness/core/fp_div.hpp),
+  // so t is a distance and a direction beyond the float range or all denormal is still a ray.
   to_scalar(unit_or_normalized(direction), u);
   tr = RayTrace{};
   for (int i = 0; i < 3; ++i) {
@@ -210,13 +212,12 @@ void trace(const KernelInput& in, const Vec3& origin, const Vec3& direction, Ray
   with_voxels(in.volume, [&](const auto* voxels) {
     using V = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
     const ThresholdTest<V> is_object(in.params.threshold);
-    const DdaResult<T> r =
-        dda_walk(dims, voxels, is_object, in.params.early_termination, o, u,
-                 [&tr](const std::int64_t* p, std::int64_t, T t, int axis) {
-                   tr.voxels.push_back({p[0], p[1], p[2]});
-                   tr.t.push_back(static_cast<double>(t));
-                   tr.step_axis.push_back(axis);
-                 });
+    const DdaResult<T> r = dda_walk(dims, voxels, is_object, in.params.early_termination, o, u,
+                                    [&tr](const std::int64_t* p, std::int64_t, T t, int axis) {
+                                      tr.voxels.push_back({p[0], p[1], p[2]});
+                                      tr.t.push_back(static_cast<double>(t));
+                                      tr.step_axis.push_back(axis);
+                                    });
     tr.crossed = r.crossed;
     tr.t_enter = static_cast<double>(r.t_enter);
     tr.t_exit = static_cast<double>(r.t_exit);

@@ -6,7 +6,8 @@
 //   k1 in [F1(x)-Y+1, F1(x)] and, in every row, the contiguous run k2 in [F2(x)-Z+1, F2(x)]; each
 //   run is tested 64 rays at a time (one SIMD compare -> a 64-bit object mask). Per ray it keeps
 //   the first hit: discrete depth (§3, from per-view tables, no division), hit_x = x, value.
-// Layout: the `prepare` hook builds a SliceLayout (harness/core/slice_layout.hpp), the volume copied
+// Layout: the `prepare` hook builds a SliceLayout (harness/core/slice_layout.hpp), the volume
+// copied
 //   into the view's normalized frame with y and z reversed, so every run of a slice is
 //   contiguous in memory whatever the major axis and signs. Without a prepared layout (a bare
 //   cast()) the same sweep reads the original volume in place, with a stride, scalar.
@@ -21,8 +22,8 @@
 //   instantiation walks every slice and marks each skipped voxel (VisitCounts::skip) so the
 //   verifier checks tested + skipped coverage voxel by voxel, and tests demand both counts agree.
 // Projections mip, xray, composite (project_tile): the same rays and slice order, each ray's
-//   accumulator (harness/core/projection.hpp) fed front to back as in fr_ray: bit-identical ray image
-//   (doubles included) and counters; no skipping there.
+//   accumulator (harness/core/projection.hpp) fed front to back as in fr_ray: bit-identical ray
+//   image (doubles included) and counters; no skipping there.
 // Early termination: a "done" bit per ray of the band; a ray's bit is set at its first hit and
 //   the ray is no longer tested (64-lane chunks that are all done are not loaded); each row keeps
 //   the span [lo, hi) of k2 outside which every ray is done, and the band the rows still active.
@@ -36,9 +37,10 @@
 // Cost: per 64 voxels one vector load + compare, a few scalar bit operations, a popcount; per row
 //   of a slice O(1) set-up; per hit O(1). The timed path never touches the visit counts: --verify
 //   runs a separate instantiation.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <bit>
-#include <fmt/format.h>
 #include <limits>
 #include <stdexcept>
 #include <vector>
@@ -46,9 +48,9 @@
 #include <immintrin.h>
 #endif
 
+#include "harness/core/fr_walk.hpp"
 #include "harness/core/projection.hpp"
 #include "harness/core/slice_layout.hpp"
-#include "harness/core/fr_walk.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -168,7 +170,8 @@ inline bool bit_set(const std::uint64_t* row, std::int64_t b) {
 /// the copy are never dereferenced, so they are formed as integers).
 template <class T>
 inline void prefetch_run(const T* voxels, std::int64_t index, std::int64_t n) {
-  const auto begin = reinterpret_cast<std::uintptr_t>(voxels) + static_cast<std::uintptr_t>(index) * sizeof(T);
+  const auto begin =
+      reinterpret_cast<std::uintptr_t>(voxels) + static_cast<std::uintptr_t>(index) * sizeof(T);
   const std::uintptr_t end = begin + static_cast<std::uintptr_t>(n) * sizeof(T);
   for (std::uintptr_t a = begin & ~std::uintptr_t{63}; a < end; a += 64) {
     __builtin_prefetch(reinterpret_cast<const void*>(a));
@@ -187,8 +190,8 @@ Addressing original_addressing(const View& view) {
   const auto& ax = view.axes();
   const auto& sg = view.signs();
   const IVec3 o = view.denormalize({0, 0, 0});
-  return {o[0] + n[0] * (o[1] + n[1] * o[2]), sg[ax[0]] * stride[ax[0]],
-          sg[ax[1]] * stride[ax[1]], sg[ax[2]] * stride[ax[2]]};
+  return {o[0] + n[0] * (o[1] + n[1] * o[2]), sg[ax[0]] * stride[ax[0]], sg[ax[1]] * stride[ax[1]],
+          sg[ax[2]] * stride[ax[2]]};
 }
 
 /// The SliceLayout copy: (x, y, z) at x*Y*Z + (Y-1-y)*Z + (Z-1-z).
@@ -250,9 +253,9 @@ OccupiedBox occupied_box(const SliceLayout& layout, const LaneTest<T>& test) {
 template <class T>
 struct Sweep {
   const View& view;
-  const T* voxels;     // what the sweep reads: the SliceLayout copy or the original volume
-  Addressing read;     // addressing of `voxels`
-  Addressing original; // addressing of the original volume (visit counts)
+  const T* voxels;      // what the sweep reads: the SliceLayout copy or the original volume
+  Addressing read;      // addressing of `voxels`
+  Addressing original;  // addressing of the original volume (visit counts)
   const DepthTables& depth;
   LaneTest<T> test;
   RayImage& image;
@@ -266,7 +269,7 @@ struct Sweep {
 
 /// Per-thread scratch, reused across tiles.
 struct Scratch {
-  std::vector<std::uint64_t> done;           // one bit per ray of the band, row by row
+  std::vector<std::uint64_t> done;             // one bit per ray of the band, row by row
   std::vector<std::int64_t> span_lo, span_hi;  // per row: k2 outside [lo, hi) are all done
 };
 
@@ -342,8 +345,8 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
           s.original.origin + x * s.original.sx + F1 * s.original.sy + F2 * s.original.sz;
       // The same rows one slice further: prefetched while this slice is tested, since a tile
       // narrower than the slice reads it as short runs the hardware prefetchers do not follow.
-      const std::int64_t next_delta = s.read.sx + (r1 + a1 >= w ? s.read.sy : 0) +
-                                      (r2 + a2 >= w ? s.read.sz : 0);
+      const std::int64_t next_delta =
+          s.read.sx + (r1 + a1 >= w ? s.read.sy : 0) + (r2 + a2 >= w ? s.read.sz : 0);
       // Rays k2 in [lo, hi) of row i (k1), not yet done, proven empty without a test.
       const auto skip_range = [&](std::int64_t i, std::int64_t k1, std::int64_t lo,
                                   std::int64_t hi) {
@@ -480,8 +483,9 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
             row_hit = test_range(i, k1, a, b);
           } else {
             // Runs of occupied bricks along zr of this row's brick row; the gaps are skipped.
-            const T* grid = s.bricks + (brick_x * s.bricks_y + (k1 + yr_off) / SliceLayout::kBrickY) *
-                                           s.bricks_z;
+            const T* grid =
+                s.bricks +
+                (brick_x * s.bricks_y + (k1 + yr_off) / SliceLayout::kBrickY) * s.bricks_z;
             const std::int64_t zr_a = a + zr_off, zr_b = b + zr_off;
             const std::int64_t g_last = (zr_b - 1) / SliceLayout::kBrickZ;
             std::int64_t cursor = a;  // k2 below it are tested or skipped
@@ -492,10 +496,8 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
                 const int p = std::countr_zero(bits);
                 const int q = std::countr_one(bits >> p);  // q <= 64 - p
                 bits = q + p >= 64 ? 0 : bits & ~(((std::uint64_t{1} << q) - 1) << p);
-                const std::int64_t run_a =
-                    std::max(a, (g + p) * SliceLayout::kBrickZ - zr_off);
-                const std::int64_t run_b =
-                    std::min(b, (g + p + q) * SliceLayout::kBrickZ - zr_off);
+                const std::int64_t run_a = std::max(a, (g + p) * SliceLayout::kBrickZ - zr_off);
+                const std::int64_t run_b = std::min(b, (g + p + q) * SliceLayout::kBrickZ - zr_off);
                 skip_range(i, k1, cursor, run_a);
                 if (test_range(i, k1, run_a, run_b)) row_hit = true;
                 cursor = run_b;
@@ -582,7 +584,8 @@ void sweep_tile(const Sweep<T>& s, const Tile& tile, Counters& counters) {
   thread_local Scratch scratch;
   counters.rays_rectangle += static_cast<std::uint64_t>((tile.r1 - tile.r0) * (tile.c1 - tile.c0));
   for (std::int64_t k1 = tile.r0; k1 < tile.r1; ++k1) {
-    counters.rays_crossing += static_cast<std::uint64_t>(crossing_in_row(s.view, k1, tile.c0, tile.c1));
+    counters.rays_crossing +=
+        static_cast<std::uint64_t>(crossing_in_row(s.view, k1, tile.c0, tile.c1));
   }
   const std::int64_t words = (tile.c1 - tile.c0 + kLanes - 1) / kLanes + 1;
   const std::int64_t band = std::max<std::int64_t>(1, kBandWords / words);
@@ -694,11 +697,15 @@ void dispatch_projection(const Sweep<T>& s, const RenderParams& params, const Ti
 template <class T, bool Contiguous, bool Skip>
 void dispatch(const Sweep<T>& s, bool early, const Tile& tile, Counters& counters) {
   if (s.visits != nullptr) {
-    if (early) sweep_tile<T, Contiguous, true, true, Skip>(s, tile, counters);
-    else sweep_tile<T, Contiguous, false, true, Skip>(s, tile, counters);
+    if (early)
+      sweep_tile<T, Contiguous, true, true, Skip>(s, tile, counters);
+    else
+      sweep_tile<T, Contiguous, false, true, Skip>(s, tile, counters);
   } else {
-    if (early) sweep_tile<T, Contiguous, true, false, Skip>(s, tile, counters);
-    else sweep_tile<T, Contiguous, false, false, Skip>(s, tile, counters);
+    if (early)
+      sweep_tile<T, Contiguous, true, false, Skip>(s, tile, counters);
+    else
+      sweep_tile<T, Contiguous, false, false, Skip>(s, tile, counters);
   }
 }
 
@@ -725,8 +732,9 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
     const bool surface = in.params.projection == Projection::first_hit;
     if (layout != nullptr) {
       const bool prefetch = in.volume.byte_size() >= kPrefetchBytes;
-      Sweep<T> s{view, layout->data<T>(), layout_addressing(view), original, *tables,
-                 test, *out.rays,         out.visits,              prefetch};
+      Sweep<T> s{view,      layout->data<T>(), layout_addressing(view),
+                 original,  *tables,           test,
+                 *out.rays, out.visits,        prefetch};
       if (!surface) {
         dispatch_projection<T, true>(s, in.params, tile, counters);
         return;
@@ -765,15 +773,16 @@ std::shared_ptr<const void> prepare(const Volume& volume, const View& view, cons
 }  // namespace
 
 KernelInfo fr_slice_kernel() {
-  KernelInfo k{"fr_slice",
-          "the FR rays slice by slice: integer shifts of contiguous slices, 64-lane SIMD tests",
-          "fr-lines.md s4 (shear-warp order, Lacroute-Levoy 1994); Salam-Nehlig-Andres 1999",
-          /*integer_only=*/true,
-          /*exactly_once=*/true,
-          IndexSpace::rays,
-          /*computes_normals=*/false,
-          &run,
-          &prepare};
+  KernelInfo k{
+      "fr_slice",
+      "the FR rays slice by slice: integer shifts of contiguous slices, 64-lane SIMD tests",
+      "fr-lines.md s4 (shear-warp order, Lacroute-Levoy 1994); Salam-Nehlig-Andres 1999",
+      /*integer_only=*/true,
+      /*exactly_once=*/true,
+      IndexSpace::rays,
+      /*computes_normals=*/false,
+      &run,
+      &prepare};
   k.projections = kAllProjections;  // mip, xray, composite over the same rays (project_tile)
   return k;
 }

@@ -35,8 +35,8 @@
 #include <algorithm>
 #include <limits>
 
-#include "harness/core/projection.hpp"
 #include "harness/core/fr_walk.hpp"
+#include "harness/core/projection.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -92,15 +92,20 @@ class BlockTest {
 };
 
 // Acc = void: first hit (the minimal depth); otherwise a projection accumulator
-// (harness/core/projection.hpp) loaded, fed and stored per voxel: the scan feeds each ray's voxels in
-// increasing x (slices outermost, or rows (y, z) in increasing order with x innermost; y and z
+// (harness/core/projection.hpp) loaded, fed and stored per voxel: the scan feeds each ray's voxels
+// in increasing x (slices outermost, or rows (y, z) in increasing order with x innermost; y and z
 // never decrease along a ray), i.e. front to back, as fr_ray does.
 template <class T, bool Verify, class Acc = void>
 class TileScan {
  public:
   TileScan(const KernelInput& in, const Tile& tile, const T* voxels, FrameBuffers& out)
-      : view_(in.view), tile_(tile), voxels_(voxels), is_object_(in.params.threshold),
-        image_(*out.rays), visits_(out.visits), setup_(in.view, in.params) {
+      : view_(in.view),
+        tile_(tile),
+        voxels_(voxels),
+        is_object_(in.params.threshold),
+        image_(*out.rays),
+        visits_(out.visits),
+        setup_(in.view, in.params) {
     const Dims& n = view_.dims();
     const std::int64_t stride[3] = {1, n[0], n[0] * n[1]};
     const auto& ax = view_.axes();
@@ -328,9 +333,11 @@ void scan_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBu
     std::uint64_t hits = 0;
     const std::size_t row = image.at(k1, tile.c0);
     if (image.sum.empty() && image.accum.empty() && image.rgba.empty()) {
-      for (std::int64_t i = 0; i < cols; ++i) hits += image.depth[row + static_cast<std::size_t>(i)] >= 0 ? 1 : 0;
+      for (std::int64_t i = 0; i < cols; ++i)
+        hits += image.depth[row + static_cast<std::size_t>(i)] >= 0 ? 1 : 0;
     } else {
-      for (std::int64_t i = 0; i < cols; ++i) hits += projected_hit(image, row + static_cast<std::size_t>(i)) ? 1 : 0;
+      for (std::int64_t i = 0; i < cols; ++i)
+        hits += projected_hit(image, row + static_cast<std::size_t>(i)) ? 1 : 0;
     }
     counters.rays_hit += hits;
   }
@@ -370,7 +377,7 @@ KernelInfo full_scan_kernel() {
                /*computes_normals=*/false,
                &run};
   k.honours_early_termination = false;  // it always scans everything
-  k.projections = kAllProjections;       // composite ignores voxels past the opacity threshold
+  k.projections = kAllProjections;      // composite ignores voxels past the opacity threshold
   return k;
 }
 

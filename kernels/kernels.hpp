@@ -11,7 +11,7 @@ KernelInfo dda_f64_kernel();    // kernels/dda.cpp (double)
 KernelInfo raymarch_kernel();   // kernels/raymarch.cpp
 KernelInfo fr_slice_kernel();   // kernels/fr_slice.cpp
 #ifdef DRC_HAVE_VOLPACK
-KernelInfo volpack_kernel();    // kernels/volpack.cpp (the peer; built when libvolpack is found)
+KernelInfo volpack_kernel();  // kernels/volpack.cpp (the peer; built when libvolpack is found)
 #endif
 
 }  // namespace drc

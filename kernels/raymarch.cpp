@@ -85,7 +85,8 @@ struct TrilinearField {
     const double c01 = lerp(v001, v101, fx), c11 = lerp(v011, v111, fx);
     const double c0 = lerp(c00, c10, fy), c1 = lerp(c01, c11, fy);
     if (gradient != nullptr) {
-      const double gx = lerp(lerp(v100 - v000, v110 - v010, fy), lerp(v101 - v001, v111 - v011, fy), fz);
+      const double gx =
+          lerp(lerp(v100 - v000, v110 - v010, fy), lerp(v101 - v001, v111 - v011, fy), fz);
       const double gy = lerp(c10 - c00, c11 - c01, fz);
       const double gz = c1 - c0;
       gradient[0] = c.interior[0] ? gx : 0.0;
@@ -110,7 +111,7 @@ struct MarchResult {
   double t_enter = 0, t_exit = 0;
   double depth = -1, value = 0;
   double normal[3] = {0, 0, 0};
-  std::int64_t samples = 0;     // march samples
+  std::int64_t samples = 0;      // march samples
   std::int64_t evaluations = 0;  // march + bisection samples (visits)
   std::int64_t bound = 0;
 };

@@ -1,6 +1,7 @@
 // The one table that maps kernel names to their entry points and metadata. Each kernel lives in
 // its own file in kernels/ and exports one KernelInfo; add a line here to register it.
 #include <fmt/format.h>
+
 #include <stdexcept>
 
 #include "harness/core/kernel.hpp"
@@ -10,12 +11,8 @@ namespace drc {
 
 const std::vector<KernelInfo>& kernel_table() {
   static const std::vector<KernelInfo> table = {
-      fr_ray_kernel(),
-      full_scan_kernel(),
-      dda_kernel(),
-      dda_f64_kernel(),
-      raymarch_kernel(),
-      fr_slice_kernel(),
+      fr_ray_kernel(),  full_scan_kernel(), dda_kernel(),
+      dda_f64_kernel(), raymarch_kernel(),  fr_slice_kernel(),
 #ifdef DRC_HAVE_VOLPACK
       volpack_kernel(),
 #endif
@@ -29,7 +26,8 @@ const KernelInfo& find_kernel(const std::string& name) {
   }
   std::string known;
   for (const KernelInfo& k : kernel_table()) known += (known.empty() ? "" : ", ") + k.name;
-  throw std::invalid_argument(fmt::format("unknown kernel '{}': known kernels are {}", name, known));
+  throw std::invalid_argument(
+      fmt::format("unknown kernel '{}': known kernels are {}", name, known));
 }
 
 }  // namespace drc

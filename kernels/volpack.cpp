@@ -14,8 +14,8 @@
 //   i at (i - n/2) / max n) through model, view and projection matrices and a viewport to image
 //   coordinates; pixel (x, y) of its image is image point (x, y) (checked with a voxel block,
 //   tests/volpack_test.cpp). The model matrix is set to the affine map that sends voxel centre p
-//   (original frame) to ((p - o) . e1 / pitch, (p - o) . e2 / pitch) and clip depth (p - c) . u / r,
-//   so its pixel (x, y) is the ray of drc's pixel (x, y); view and projection are identities.
+//   (original frame) to ((p - o) . e1 / pitch, (p - o) . e2 / pitch) and clip depth (p - c) . u /
+//   r, so its pixel (x, y) is the ray of drc's pixel (x, y); view and projection are identities.
 // Source: P. Lacroute, M. Levoy, "Fast Volume Rendering Using a Shear-Warp Factorization of the
 //   Viewing Transformation", SIGGRAPH 1994; VolPack's manual pages (vpClassifyScanline,
 //   vpSetLookupShader, vpSetDepthCueing, vpRenderClassifiedVolume).
@@ -32,17 +32,17 @@
 //   volumes whose classified copies would not fit in half the memory available now.
 // Floating point: VolPack's own floating-point exception flags are its business: they are held
 //   (feholdexcept) around each VolPack call and the caller's environment restored after.
+#include <fmt/format.h>
+#include <unistd.h>
 #include <volpack.h>
 
 #include <algorithm>
 #include <array>
 #include <cfenv>
 #include <cmath>
-#include <fmt/format.h>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
-#include <unistd.h>
 #include <vector>
 
 #include "kernels/kernels.hpp"
@@ -79,11 +79,11 @@ void check_vp(vpContext* vpc, vpResult r, const char* what) {
 // context (matrices, image), so frames take the lock; the harness renders one frame at a time.
 struct Prepared {
   vpContext* vpc = nullptr;
-  std::array<float, 2> opacity{0.0f, 1.0f};   // classifier table, indexed by the occupancy field
-  std::array<float, 2> color{0.0f, 255.0f};   // lookup shader table, same field
-  std::vector<float> depth_code;              // (A, L) -> D = -ln(L / A) / density, A >= kHitAlpha
+  std::array<float, 2> opacity{0.0f, 1.0f};  // classifier table, indexed by the occupancy field
+  std::array<float, 2> color{0.0f, 255.0f};  // lookup shader table, same field
+  std::vector<float> depth_code;             // (A, L) -> D = -ln(L / A) / density, A >= kHitAlpha
   std::mutex lock;
-  std::vector<unsigned char> image;           // VP_LUMINANCEA, 2 bytes per pixel
+  std::vector<unsigned char> image;  // VP_LUMINANCEA, 2 bytes per pixel
   int width = 0, height = 0;
 
   Prepared() = default;
@@ -113,13 +113,15 @@ double available_memory_bytes() {
 }
 
 template <class T>
-std::uint64_t count_objects(const T* voxels, std::uint64_t count, const ThresholdTest<T>& is_object) {
+std::uint64_t count_objects(const T* voxels, std::uint64_t count,
+                            const ThresholdTest<T>& is_object) {
   std::uint64_t c = 0;
   for (std::uint64_t i = 0; i < count; ++i) c += is_object(voxels[i]) ? 1 : 0;
   return c;
 }
 
-std::shared_ptr<const void> prepare(const Volume& volume, const View& view, const RenderParams& params) {
+std::shared_ptr<const void> prepare(const Volume& volume, const View& view,
+                                    const RenderParams& params) {
   (void)view;
   const Dims& n = volume.dims();
   for (int a = 0; a < 3; ++a) {
@@ -153,11 +155,14 @@ std::shared_ptr<const void> prepare(const Volume& volume, const View& view, cons
   vpContext* vpc = p->vpc;
   // One 2-byte voxel field, 0 or 1: the lookup shader needs a 2-byte colour index, and the same
   // field indexes the opacity table.
-  check_vp(vpc, vpSetVolumeSize(vpc, static_cast<int>(n[0]), static_cast<int>(n[1]), static_cast<int>(n[2])),
-           "vpSetVolumeSize");
+  check_vp(
+      vpc,
+      vpSetVolumeSize(vpc, static_cast<int>(n[0]), static_cast<int>(n[1]), static_cast<int>(n[2])),
+      "vpSetVolumeSize");
   check_vp(vpc, vpSetVoxelSize(vpc, 2, 1, 1, 1), "vpSetVoxelSize");
   check_vp(vpc, vpSetVoxelField(vpc, 0, 2, 0, 1), "vpSetVoxelField");
-  check_vp(vpc, vpSetClassifierTable(vpc, 0, 0, p->opacity.data(), sizeof(float) * 2), "vpSetClassifierTable");
+  check_vp(vpc, vpSetClassifierTable(vpc, 0, 0, p->opacity.data(), sizeof(float) * 2),
+           "vpSetClassifierTable");
   check_vp(vpc, vpSetd(vpc, VP_MIN_VOXEL_OPACITY, 0.5), "vpSetd(VP_MIN_VOXEL_OPACITY)");
   check_vp(vpc, vpSetLookupShader(vpc, 1, 1, 0, p->color.data(), sizeof(float) * 2, 0, nullptr, 0),
            "vpSetLookupShader");
@@ -176,7 +181,8 @@ std::shared_ptr<const void> prepare(const Volume& volume, const View& view, cons
     for (std::int64_t z = 0; z < n[2]; ++z) {
       for (std::int64_t y = 0; y < n[1]; ++y) {
         const T* row = v + volume.index(0, y, z);
-        for (std::int64_t x = 0; x < n[0]; ++x) scanline[static_cast<std::size_t>(x)] = is_object(row[x]) ? 1 : 0;
+        for (std::int64_t x = 0; x < n[0]; ++x)
+          scanline[static_cast<std::size_t>(x)] = is_object(row[x]) ? 1 : 0;
         check_vp(vpc, vpClassifyScanline(vpc, scanline.data()), "vpClassifyScanline");
       }
     }
@@ -187,7 +193,8 @@ std::shared_ptr<const void> prepare(const Volume& volume, const View& view, cons
   for (int a = kHitAlpha; a < 256; ++a) {
     for (int l = 0; l < 256; ++l) {
       const double t = std::min(1.0, std::max(static_cast<double>(l) / a, 1e-3));
-      p->depth_code[static_cast<std::size_t>(a * 256 + l)] = static_cast<float>(-std::log(t) / kFogDensity);
+      p->depth_code[static_cast<std::size_t>(a * 256 + l)] =
+          static_cast<float>(-std::log(t) / kFogDensity);
     }
   }
   return p;
@@ -235,12 +242,14 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
       p.image.assign(static_cast<std::size_t>(s.width) * static_cast<std::size_t>(s.height) * 2, 0);
       p.width = s.width;
       p.height = s.height;
-      check_vp(p.vpc, vpSetImage(p.vpc, p.image.data(), s.width, s.height, 2 * s.width, VP_LUMINANCEA),
+      check_vp(p.vpc,
+               vpSetImage(p.vpc, p.image.data(), s.width, s.height, 2 * s.width, VP_LUMINANCEA),
                "vpSetImage");
     }
     set_view(p.vpc, in.view, s);
     // Visit-all mode: no early ray termination (a pixel's opacity never exceeds 1).
-    check_vp(p.vpc, vpSetd(p.vpc, VP_MAX_RAY_OPACITY, in.params.early_termination ? kMaxRayOpacity : 1.0),
+    check_vp(p.vpc,
+             vpSetd(p.vpc, VP_MAX_RAY_OPACITY, in.params.early_termination ? kMaxRayOpacity : 1.0),
              "vpSetd(VP_MAX_RAY_OPACITY)");
     check_vp(p.vpc, vpRenderClassifiedVolume(p.vpc), "vpRenderClassifiedVolume");
   }
@@ -250,7 +259,8 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
   for (std::int64_t y = tile.r0; y < tile.r1; ++y) {
     for (std::int64_t x = tile.c0; x < tile.c1; ++x) {
       ++counters.rays_rectangle;
-      const std::size_t src = 2 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(s.width) + static_cast<std::size_t>(x));
+      const std::size_t src = 2 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(s.width) +
+                                   static_cast<std::size_t>(x));
       const int lum = p.image[src], alpha = p.image[src + 1];
       counters.rays_crossing += alpha > 0 ? 1 : 0;
       if (alpha < kHitAlpha) continue;
@@ -266,14 +276,15 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
 }  // namespace
 
 KernelInfo volpack_kernel() {
-  KernelInfo k{"volpack",
-               "the peer: VolPack's shear-warp (Lacroute-Levoy 1994), binary opacity, early ray termination",
-               "Lacroute-Levoy SIGGRAPH 1994; libvolpack (dynamically linked)",
-               /*integer_only=*/false,
-               /*exactly_once=*/false,
-               IndexSpace::pixels,
-               /*computes_normals=*/false,
-               &run};
+  KernelInfo k{
+      "volpack",
+      "the peer: VolPack's shear-warp (Lacroute-Levoy 1994), binary opacity, early ray termination",
+      "Lacroute-Levoy SIGGRAPH 1994; libvolpack (dynamically linked)",
+      /*integer_only=*/false,
+      /*exactly_once=*/false,
+      IndexSpace::pixels,
+      /*computes_normals=*/false,
+      &run};
   k.prepare = &prepare;
   k.whole_frame = true;
   k.min_dim = 2;

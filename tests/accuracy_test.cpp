@@ -10,9 +10,9 @@
 
 #include <cmath>
 
+#include "harness/render/render.hpp"
 #include "harness/verify/ground_truth.hpp"
 #include "harness/verify/metrics.hpp"
-#include "harness/render/render.hpp"
 
 namespace drc {
 namespace {

@@ -2,24 +2,28 @@
 // pixel invariants over many views, the holes and repeats of parallel pixel rays, and explicit
 // hard rays (axis-aligned, +0/-0, denormal, through voxel corners, grazing the box) replayed
 // through the kernels' own per-ray code (KernelInfo::trace).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fmt/format.h>
 #include <limits>
 #include <optional>
 
-#include "harness/verify/pixel_verify.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
+#include "harness/verify/pixel_verify.hpp"
 #include "harness/verify/verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
 
 namespace drc {
 namespace {
 
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+Vec3 sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
 
 // First intersection t >= 0 of the ray o + t u (|u| = 1) with the sphere, and the distance from
 // the centre to the ray's line.
@@ -87,8 +91,8 @@ TEST(Dda, AgreesWithTheAnalyticSphere) {
           double linf = 0;
           int face = 0;
           for (int a = 0; a < 3; ++a) {
-            const double off = trace.origin[a] + trace.depth * trace.direction[a] -
-                               static_cast<double>(p[a]);
+            const double off =
+                trace.origin[a] + trace.depth * trace.direction[a] - static_cast<double>(p[a]);
             linf = std::max(linf, std::fabs(off));
             if (std::fabs(std::fabs(off) - 0.5) < 1e-3 && off * trace.direction[a] < 0) face = 1;
           }
@@ -135,14 +139,15 @@ TEST(Dda, PixelRaysLeaveHolesAndRepeats) {
 
 TEST(Dda, InvariantsHoldOverManyViewsAndShapes) {
   const std::vector<Dims> shapes = {{7, 5, 3}, {1, 1, 1}, {1, 6, 1}, {4, 4, 4}, {9, 2, 15}};
-  const std::vector<IVec3> dirs = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},  {0, -1, 0}, {0, 0, 1},
-                                   {0, 0, -1}, {1, 1, 0},  {0, -1, 1}, {1, 1, 1},  {-1, 1, -1},
+  const std::vector<IVec3> dirs = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},  {0, -1, 0},  {0, 0, 1},
+                                   {0, 0, -1}, {1, 1, 0},  {0, -1, 1}, {1, 1, 1},   {-1, 1, -1},
                                    {2, 1, 0},  {3, -3, 1}, {1, 2, 3},  {-5, -7, 11}};
   std::size_t views = 0;
   for (const char* name : kDdaKernels) {
     const KernelInfo& kernel = find_kernel(name);
     for (const Dims& dims : shapes) {
-      const Volume volume = random_volume(dims, 0.15, static_cast<std::uint64_t>(dims[0] * 131 + dims[2]));
+      const Volume volume =
+          random_volume(dims, 0.15, static_cast<std::uint64_t>(dims[0] * 131 + dims[2]));
       for (const IVec3& d : dirs) {
         const View view(dims, d);
         for (int width : {0, 5, 16}) {
@@ -189,8 +194,9 @@ TEST(Dda, AxisAlignedRaysVisitOneFullColumn) {
             ++crossing;
             ASSERT_EQ(static_cast<std::int64_t>(tr.voxels.size()), dims[axis]) << view.describe();
             for (std::size_t s = 0; s < tr.voxels.size(); ++s) {
-              const std::int64_t expected =
-                  sign > 0 ? static_cast<std::int64_t>(s) : dims[axis] - 1 - static_cast<std::int64_t>(s);
+              const std::int64_t expected = sign > 0
+                                                ? static_cast<std::int64_t>(s)
+                                                : dims[axis] - 1 - static_cast<std::int64_t>(s);
               ASSERT_EQ(tr.voxels[s][axis], expected);
               for (int b = 0; b < 3; ++b) {
                 if (b != axis) {
@@ -259,8 +265,8 @@ TEST_P(DdaHardRays, ZeroAndNegativeZeroComponents) {
   ASSERT_EQ(tr.voxels.size(), 6u);
   EXPECT_EQ(tr.voxels.front(), (IVec3{0, 0, 3}));
   // Just outside a face: a miss.
-  const double below = is_float() ? static_cast<double>(std::nextafter(-0.5f, -1.0f))
-                                  : std::nextafter(-0.5, -1.0);
+  const double below =
+      is_float() ? static_cast<double>(std::nextafter(-0.5f, -1.0f)) : std::nextafter(-0.5, -1.0);
   tr = trace({-2, below, 1}, {1, nz, 0});
   ASSERT_EQ(sound(tr), "");
   EXPECT_FALSE(tr.crossed);

@@ -8,10 +8,10 @@
 #include <set>
 
 #include "harness/experiment/config.hpp"
-#include "harness/verify/projection_verify.hpp"
-#include "harness/render/render.hpp"
 #include "harness/experiment/runner.hpp"
+#include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
+#include "harness/verify/projection_verify.hpp"
 
 namespace drc {
 namespace {
@@ -25,7 +25,8 @@ Config config(const std::string& sweep_extra, const std::string& scenes = R"(["c
                                   R"(, "dims": 8, "views": [[1,2,3]])" + sweep_extra + "}}"));
 }
 
-std::string config_error_path(const std::string& sweep_extra, const std::string& scenes = R"(["c60"])",
+std::string config_error_path(const std::string& sweep_extra,
+                              const std::string& scenes = R"(["c60"])",
                               const std::string& kernels = R"(["fr_ray"])") {
   try {
     config(sweep_extra, scenes, kernels);
@@ -62,7 +63,8 @@ TEST(EffectsConfig, ScenesDeclareTheirProjection) {
 }
 
 TEST(EffectsConfig, ParametersOnlyMultiplyTheProjectionsThatUseThem) {
-  const Config cfg = config(R"(, "projection": ["first_hit", "xray", "composite"], "attenuation": [0, 0.01],
+  const Config cfg =
+      config(R"(, "projection": ["first_hit", "xray", "composite"], "attenuation": [0, 0.01],
                                "opacity_threshold": [0.9, 2], "transfer_function": "0:0:0:0:0;255:1:1:1:0.5")");
   ASSERT_EQ(cfg.cases.size(), 5u);  // 1 first_hit + 2 xray + 2 composite
   int xray = 0, composite = 0;
@@ -78,22 +80,28 @@ TEST(EffectsConfig, ParametersOnlyMultiplyTheProjectionsThatUseThem) {
 }
 
 TEST(EffectsConfig, RefusalsNameTheirPathBeforeAnyWork) {
-  EXPECT_NE(config_error_path(R"(, "projection": "maximum")").find("/sweep/projection |"), std::string::npos);
+  EXPECT_NE(config_error_path(R"(, "projection": "maximum")").find("/sweep/projection |"),
+            std::string::npos);
   // dda serves first_hit only: the request is refused naming kernel and projection.
   const std::string dda = config_error_path(R"(, "projection": "mip")", R"(["c60"])", R"(["dda"])");
   EXPECT_NE(dda.find("/sweep/projection |"), std::string::npos) << dda;
   EXPECT_NE(dda.find("dda"), std::string::npos) << dda;
   EXPECT_NE(dda.find("mip"), std::string::npos) << dda;
   // A scene's default projection that the kernel cannot serve is blamed on the kernels.
-  EXPECT_NE(config_error_path("", R"(["cloud"])", R"(["dda"])").find("/sweep/kernels |"), std::string::npos);
-  // Normals asked for a projection without a surface.
-  EXPECT_NE(config_error_path(R"(, "projection": "mip", "normals": "forward")").find("/sweep/normals |"),
+  EXPECT_NE(config_error_path("", R"(["cloud"])", R"(["dda"])").find("/sweep/kernels |"),
             std::string::npos);
-  EXPECT_NE(config_error_path(R"(, "projection": "composite", "transfer_function": "1:0:0:0:0;0:1:1:1:1")")
+  // Normals asked for a projection without a surface.
+  EXPECT_NE(
+      config_error_path(R"(, "projection": "mip", "normals": "forward")").find("/sweep/normals |"),
+      std::string::npos);
+  EXPECT_NE(config_error_path(
+                R"(, "projection": "composite", "transfer_function": "1:0:0:0:0;0:1:1:1:1")")
                 .find("/sweep/transfer_function |"),
             std::string::npos);
-  EXPECT_NE(config_error_path(R"(, "attenuation": -1)").find("/sweep/attenuation"), std::string::npos);
-  EXPECT_NE(config_error_path("", R"([{"name": "c60", "projection": "glow"}])").find("/setup/scenes/0/projection |"),
+  EXPECT_NE(config_error_path(R"(, "attenuation": -1)").find("/sweep/attenuation"),
+            std::string::npos);
+  EXPECT_NE(config_error_path("", R"([{"name": "c60", "projection": "glow"}])")
+                .find("/setup/scenes/0/projection |"),
             std::string::npos);
 }
 
@@ -154,7 +162,8 @@ TEST(EffectsConfig, ProjectionVerifierCatchesABrokenImage) {
     VisitCounts visits(volume.voxel_count());
     Frame frame = render_frame(kernel, in, {}, &visits);
     VisitReport report;
-    EXPECT_EQ(verify_projection(kernel, in, {}, frame.rays, visits, report), "") << projection_name(p);
+    EXPECT_EQ(verify_projection(kernel, in, {}, frame.rays, visits, report), "")
+        << projection_name(p);
     // One ray's result changed: the verifier must name it.
     if (p == Projection::mip) {
       std::size_t ray = 0;
@@ -172,7 +181,8 @@ TEST(EffectsConfig, ProjectionVerifierCatchesABrokenImage) {
       ASSERT_LT(4 * ray, frame.rays.rgba.size());
       frame.rays.rgba[4 * ray + 3] *= 0.5;
     }
-    EXPECT_NE(verify_projection(kernel, in, {}, frame.rays, visits, report), "") << projection_name(p);
+    EXPECT_NE(verify_projection(kernel, in, {}, frame.rays, visits, report), "")
+        << projection_name(p);
   }
 }
 

@@ -2,20 +2,21 @@
 // refusal of requests a kernel cannot serve, and the stages built only when asked.
 //
 // - xray: the FR rays tile the volume, so the sum over the ray image equals the sum over the
-//   volume exactly, in int64 (fr_ray, fr_slice and full_scan, every sign/axis class). A per-pixel DDA
-//   X-ray would sum each voxel as many times as it visits it: that mass is reported, not asserted.
+//   volume exactly, in int64 (fr_ray, fr_slice and full_scan, every sign/axis class). A per-pixel
+//   DDA X-ray would sum each voxel as many times as it visits it: that mass is reported, not
+//   asserted.
 // - mip: the ray image of each FR ray-order kernel (fr_ray, fr_slice) equals full_scan's bit for
 //   bit (maximum and first occurrence). The FrProjections tests are parameterised over them.
 // - composite: early termination at opacity threshold T changes a ray's colour by at most its
 //   remaining transmittance 1 - A_stop <= 1 - T per channel (colours in [0, 1]).
 // - stages: the StageInvocations spy shows that a stage not requested never runs.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
-#include <fmt/format.h>
 #include <numeric>
 #include <set>
 
@@ -62,7 +63,10 @@ std::int64_t volume_sum(const Volume& v) {
 }
 
 // Keeps the sweep small enough for ASan: dims capped at 40 per axis.
-Dims capped(const Dims& d) { return {std::min<std::int64_t>(d[0], 40), std::min<std::int64_t>(d[1], 40), std::min<std::int64_t>(d[2], 40)}; }
+Dims capped(const Dims& d) {
+  return {std::min<std::int64_t>(d[0], 40), std::min<std::int64_t>(d[1], 40),
+          std::min<std::int64_t>(d[2], 40)};
+}
 
 TEST(Effects, XrayConservesMassExactlyOnFrKernels) {
   const std::vector<VerifyCase> cases = verify_cases(240, 7007);
@@ -78,11 +82,12 @@ TEST(Effects, XrayConservesMassExactlyOnFrKernels) {
       Counters counters;
       const RayImage rays = cast_rays(kernel, volume, view, params, &counters);
       ASSERT_FALSE(rays.sum.empty()) << "integer voxels, no attenuation: exact int64 sums";
-      const std::int64_t image_sum = std::accumulate(rays.sum.begin(), rays.sum.end(), std::int64_t{0});
+      const std::int64_t image_sum =
+          std::accumulate(rays.sum.begin(), rays.sum.end(), std::int64_t{0});
       ASSERT_EQ(image_sum, volume_sum(volume))
-          << name << " dir (" << vc.direction[0] << "," << vc.direction[1] << ","
-          << vc.direction[2] << ") dims " << volume.dims()[0] << "x" << volume.dims()[1] << "x"
-          << volume.dims()[2] << " seed " << vc.seed;
+          << name << " dir (" << vc.direction[0] << "," << vc.direction[1] << "," << vc.direction[2]
+          << ") dims " << volume.dims()[0] << "x" << volume.dims()[1] << "x" << volume.dims()[2]
+          << " seed " << vc.seed;
       ASSERT_EQ(counters.visits_total, volume.voxel_count()) << name;
     }
   }
@@ -111,12 +116,13 @@ TEST(Effects, DdaXrayMassDiscrepancyIsReported) {
       repeats += visits[i] >= 2 ? 1 : 0;
     }
     const std::int64_t mass = volume_sum(volume);
-    std::printf("[dda xray] dir (%ld,%ld,%ld): volume mass %ld, dda mass %ld (%+.2f%%), "
-                "voxels never visited %ld, visited 2+ times %ld\n",
-                static_cast<long>(d[0]), static_cast<long>(d[1]), static_cast<long>(d[2]),
-                static_cast<long>(mass), static_cast<long>(dda_mass),
-                100.0 * static_cast<double>(dda_mass - mass) / static_cast<double>(mass),
-                static_cast<long>(holes), static_cast<long>(repeats));
+    std::printf(
+        "[dda xray] dir (%ld,%ld,%ld): volume mass %ld, dda mass %ld (%+.2f%%), "
+        "voxels never visited %ld, visited 2+ times %ld\n",
+        static_cast<long>(d[0]), static_cast<long>(d[1]), static_cast<long>(d[2]),
+        static_cast<long>(mass), static_cast<long>(dda_mass),
+        100.0 * static_cast<double>(dda_mass - mass) / static_cast<double>(mass),
+        static_cast<long>(holes), static_cast<long>(repeats));
     EXPECT_GT(dda_mass, 0);
   }
 }
@@ -155,7 +161,8 @@ TEST_P(FrProjections, MipEqualsFullScanBitForBit) {
         float best = -1;
         std::int64_t best_x = -1;
         for (std::int64_t x = span.entry; x <= span.exit; ++x) {
-          const float v = static_cast<float>(volume.value(view.denormalize(view.voxel_at(k1, k2, x))));
+          const float v =
+              static_cast<float>(volume.value(view.denormalize(view.voxel_at(k1, k2, x))));
           if (v > best) {
             best = v;
             best_x = x;
@@ -181,14 +188,16 @@ TEST_P(FrProjections, AttenuatedXrayMatchesItsDefinition) {
     ASSERT_TRUE(rays.sum.empty());
     const RayImage scan = cast_rays(find_kernel("full_scan"), volume, view, params);
     // Per voxel: v * exp(-mu t), t = (w x + a1 y + a2 z) / |d| in the normalized frame.
-    const double len = std::sqrt(static_cast<double>(view.w() * view.w() + view.a1() * view.a1() + view.a2() * view.a2()));
+    const double len = std::sqrt(
+        static_cast<double>(view.w() * view.w() + view.a1() * view.a1() + view.a2() * view.a2()));
     double expected = 0;
     const Dims& n = volume.dims();
     for (std::int64_t z = 0; z < n[2]; ++z) {
       for (std::int64_t y = 0; y < n[1]; ++y) {
         for (std::int64_t x = 0; x < n[0]; ++x) {
           const IVec3 q = view.normalize({x, y, z});
-          const double t = static_cast<double>(view.w() * q[0] + view.a1() * q[1] + view.a2() * q[2]) / len;
+          const double t =
+              static_cast<double>(view.w() * q[0] + view.a1() * q[1] + view.a2() * q[2]) / len;
           expected += volume.value({x, y, z}) * std::exp(-0.05 * t);
         }
       }
@@ -228,7 +237,8 @@ TEST_P(FrProjections, CompositeEarlyTerminationIsWithinTheThresholdBound) {
           if (a.rgba[4 * i + 3] >= threshold) {
             ASSERT_LE(diff, 1.0 - threshold + 1e-12);
           }
-          ASSERT_NEAR(s.rgba[4 * i + ch], a.rgba[4 * i + ch], 1e-12) << "full_scan composites alike";
+          ASSERT_NEAR(s.rgba[4 * i + ch], a.rgba[4 * i + ch], 1e-12)
+              << "full_scan composites alike";
         }
       }
       EXPECT_GT(stopped, 0u) << "threshold " << threshold << " never reached: test is vacuous";
@@ -293,7 +303,8 @@ TEST(Effects, StagesNotRequestedNeverRun) {
   const KernelInput in{volume, view, screen, params};
   reset_stage_invocations();
   StageTimes t;
-  const Frame f = render_frame(find_kernel("fr_ray"), in, {}, nullptr, default_effects(Projection::mip), &t);
+  const Frame f =
+      render_frame(find_kernel("fr_ray"), in, {}, nullptr, default_effects(Projection::mip), &t);
   EXPECT_EQ(stage_invocations().normals, 0u);
   EXPECT_EQ(stage_invocations().warp, 1u);
   EXPECT_EQ(stage_invocations().shade, 1u);

@@ -9,20 +9,20 @@
 //   26-neighbourhood in the original one, FrWalker == voxel_at at every step, remainders in [0, w).
 // - Depth strictly increasing along every ray (by 1 to 3 per step), so the first hit front to back
 //   is the minimal-depth object voxel: the brute-force first hit equals the full-scan reference.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstdlib>
-#include <fmt/format.h>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "harness/core/fr_walk.hpp"
-#include "harness/render/render.hpp"
 #include "harness/core/screen.hpp"
+#include "harness/render/render.hpp"
 #include "harness/verify/verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
 
@@ -33,7 +33,9 @@ std::string where(const Dims& n, const IVec3& d) {
   return fmt::format("dir ({},{},{}) dims {}x{}x{}", d[0], d[1], d[2], n[0], n[1], n[2]);
 }
 
-const KernelInfo& fr_ray() { return find_kernel("fr_ray"); }
+const KernelInfo& fr_ray() {
+  return find_kernel("fr_ray");
+}
 
 // What the kernel produced, with per-voxel visit counts (the verification path).
 struct KernelRun {
@@ -167,7 +169,8 @@ bool check_against_brute_force(const Volume& volume, const View& view, double th
 // the middle, the smallest (6) x the sign pattern (8); -1 when magnitudes tie or one is zero.
 int direction_class(const IVec3& d) {
   std::array<std::int64_t, 3> m{std::abs(d[0]), std::abs(d[1]), std::abs(d[2])};
-  if (m[0] == 0 || m[1] == 0 || m[2] == 0 || m[0] == m[1] || m[1] == m[2] || m[0] == m[2]) return -1;
+  if (m[0] == 0 || m[1] == 0 || m[2] == 0 || m[0] == m[1] || m[1] == m[2] || m[0] == m[2])
+    return -1;
   std::array<int, 3> order{0, 1, 2};
   std::sort(order.begin(), order.end(), [&](int a, int b) { return m[a] > m[b]; });
   static const std::array<std::array<int, 3>, 6> perms = {
@@ -179,9 +182,21 @@ int direction_class(const IVec3& d) {
 
 // The special directions of the brief, each with all its sign variants and placements.
 std::vector<IVec3> special_directions() {
-  std::vector<IVec3> magnitudes = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {6, 0, 0}, {0, 0, 11},
-                                   {1, 1, 1}, {1, 1, 0}, {1, 0, 1}, {0, 1, 1}, {2, 2, 1},
-                                   {2, 1, 2}, {1, 2, 2}, {3, 0, 7}, {0, 5, 5}, {9, 4, 0},
+  std::vector<IVec3> magnitudes = {{1, 0, 0},
+                                   {0, 1, 0},
+                                   {0, 0, 1},
+                                   {6, 0, 0},
+                                   {0, 0, 11},
+                                   {1, 1, 1},
+                                   {1, 1, 0},
+                                   {1, 0, 1},
+                                   {0, 1, 1},
+                                   {2, 2, 1},
+                                   {2, 1, 2},
+                                   {1, 2, 2},
+                                   {3, 0, 7},
+                                   {0, 5, 5},
+                                   {9, 4, 0},
                                    {1 << 20, (1 << 20) - 1, 3},
                                    {1, 1 << 20, (1 << 20) + 1},
                                    {(1 << 20) + 7, 0, 1 << 19},
@@ -204,9 +219,9 @@ std::vector<IVec3> special_directions() {
 }
 
 const std::vector<Dims>& special_dims() {
-  static const std::vector<Dims> dims = {{1, 1, 1},  {1, 7, 1},   {7, 1, 1},  {1, 1, 7},
-                                         {16, 16, 1}, {1, 12, 12}, {12, 1, 12}, {5, 9, 13},
-                                         {13, 2, 1}};
+  static const std::vector<Dims> dims = {{1, 1, 1},   {1, 7, 1},   {7, 1, 1},
+                                         {1, 1, 7},   {16, 16, 1}, {1, 12, 12},
+                                         {12, 1, 12}, {5, 9, 13},  {13, 2, 1}};
   return dims;
 }
 
@@ -225,13 +240,15 @@ TEST(ExactlyOnceSweep, CasesCoverAll48ClassesAndTheSpecialDims) {
         << "class " << cls << " (placement " << cls / 8 << ", signs " << (cls % 8)
         << ") is barely covered by verify_cases(2000, " << kSweepSeed << ")";
   }
-  for (const Dims& n : {Dims{1, 1, 1}, Dims{1, 7, 1}, Dims{6, 1, 1}, Dims{16, 16, 1}, Dims{1, 12, 12}}) {
-    const bool present = std::any_of(cases.begin(), cases.end(), [&](const VerifyCase& c) { return c.dims == n; });
+  for (const Dims& n :
+       {Dims{1, 1, 1}, Dims{1, 7, 1}, Dims{6, 1, 1}, Dims{16, 16, 1}, Dims{1, 12, 12}}) {
+    const bool present =
+        std::any_of(cases.begin(), cases.end(), [&](const VerifyCase& c) { return c.dims == n; });
     EXPECT_TRUE(present) << "verify_cases lacks dims " << n[0] << "x" << n[1] << "x" << n[2];
   }
   const bool near_2_20 = std::any_of(cases.begin(), cases.end(), [](const VerifyCase& c) {
-    return std::max({std::abs(c.direction[0]), std::abs(c.direction[1]), std::abs(c.direction[2])}) >=
-           (1 << 20);
+    return std::max({std::abs(c.direction[0]), std::abs(c.direction[1]),
+                     std::abs(c.direction[2])}) >= (1 << 20);
   });
   EXPECT_TRUE(near_2_20);
 }
@@ -261,9 +278,10 @@ TEST(ExactlyOnceSweep, KernelEqualsIndependentBruteForceOnRandomCases) {
     const VerifyCase& c = cases[i];
     const Volume volume = random_volume(c.dims, c.fill, c.seed);
     const View view(c.dims, c.direction);
-    const std::string ctx = fmt::format("case {} of verify_cases(2000, {}): {} fill {} threshold {} "
-                                        "volume seed {}",
-                                        i, kSweepSeed, where(c.dims, c.direction), c.fill, c.threshold, c.seed);
+    const std::string ctx = fmt::format(
+        "case {} of verify_cases(2000, {}): {} fill {} threshold {} "
+        "volume seed {}",
+        i, kSweepSeed, where(c.dims, c.direction), c.fill, c.threshold, c.seed);
     if (!check_against_brute_force(volume, view, c.threshold, ctx)) return;
   }
 }
@@ -324,7 +342,8 @@ TEST(FrWalk, OneVoxelPerMajorStepAnd26Connected) {
   std::mt19937_64 rng(kSeed);
   for (int iter = 0; iter < 960; ++iter) {
     const IVec3 d = random_direction(rng, iter);
-    const Dims n{1 + static_cast<std::int64_t>(rng() % 15), 1 + static_cast<std::int64_t>(rng() % 15),
+    const Dims n{1 + static_cast<std::int64_t>(rng() % 15),
+                 1 + static_cast<std::int64_t>(rng() % 15),
                  1 + static_cast<std::int64_t>(rng() % 15)};
     const View view(n, d);
     const std::string ctx = where(n, d) + fmt::format(" seed {} iter {}", kSeed, iter);
@@ -344,7 +363,8 @@ TEST(FrWalk, OneVoxelPerMajorStepAnd26Connected) {
           ASSERT_TRUE(walk.r1 >= 0 && walk.r1 < view.w()) << ray << " x " << x << " r1 " << walk.r1;
           ASSERT_TRUE(walk.r2 >= 0 && walk.r2 < view.w()) << ray << " x " << x << " r2 " << walk.r2;
           // r = (a x + c) mod w, the spec's remainder, computed in 128 bits.
-          const __int128 n1 = __int128{view.a1()} * x + view.c(), n2 = __int128{view.a2()} * x + view.c();
+          const __int128 n1 = __int128{view.a1()} * x + view.c(),
+                         n2 = __int128{view.a2()} * x + view.c();
           ASSERT_EQ(walk.r1, static_cast<std::int64_t>(n1 % view.w())) << ray << " x " << x;
           ASSERT_EQ(walk.r2, static_cast<std::int64_t>(n2 % view.w())) << ray << " x " << x;
           ASSERT_EQ(walk.index, static_cast<std::int64_t>(p[0] + n[0] * (p[1] + n[1] * p[2])))
@@ -387,7 +407,8 @@ TEST(FrWalk, DepthStrictlyIncreasesAlongEveryRay) {
   std::array<std::uint64_t, 4> increments{};
   for (int iter = 0; iter < 960; ++iter) {
     const IVec3 d = random_direction(rng, iter);
-    const Dims n{1 + static_cast<std::int64_t>(rng() % 12), 1 + static_cast<std::int64_t>(rng() % 12),
+    const Dims n{1 + static_cast<std::int64_t>(rng() % 12),
+                 1 + static_cast<std::int64_t>(rng() % 12),
                  1 + static_cast<std::int64_t>(rng() % 12)};
     const View view(n, d);
     const std::string ctx = where(n, d) + fmt::format(" seed {} iter {}", kSeed, iter);
@@ -397,9 +418,8 @@ TEST(FrWalk, DepthStrictlyIncreasesAlongEveryRay) {
         for (std::int64_t x = -view.X() - 1; x <= 2 * view.X() + 2; ++x) {
           const std::int64_t depth = view.naive_depth(view.voxel_at(k1, k2, x));
           const std::int64_t inc = depth - prev;
-          ASSERT_TRUE(inc >= 1 && inc <= 3)
-              << ctx << " ray (" << k1 << "," << k2 << ") x " << x << ": depth " << prev << " -> "
-              << depth;
+          ASSERT_TRUE(inc >= 1 && inc <= 3) << ctx << " ray (" << k1 << "," << k2 << ") x " << x
+                                            << ": depth " << prev << " -> " << depth;
           ++increments[static_cast<std::size_t>(inc)];
           prev = depth;
         }

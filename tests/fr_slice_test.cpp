@@ -8,6 +8,7 @@
 // partitioners. The shared verifier (verify_fr) checks exactly-once / front-set visits of the
 // verification instantiation. The layout itself and its depth tables are checked against the
 // spec's formulas directly.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,7 +16,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fmt/format.h>
 #include <limits>
 #include <random>
 #include <set>
@@ -23,11 +23,11 @@
 #include <string>
 #include <vector>
 
+#include "harness/core/screen.hpp"
+#include "harness/core/slice_layout.hpp"
 #include "harness/experiment/config.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
-#include "harness/core/screen.hpp"
-#include "harness/core/slice_layout.hpp"
 #include "harness/verify/verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
 
@@ -107,8 +107,12 @@ bool same_with_skipping(const Result& got, const Result& ref) {
          ref.counters.visits_skipped == 0;
 }
 
-const KernelInfo& fr_ray() { return find_kernel("fr_ray"); }
-const KernelInfo& fr_slice() { return find_kernel("fr_slice"); }
+const KernelInfo& fr_ray() {
+  return find_kernel("fr_ray");
+}
+const KernelInfo& fr_slice() {
+  return find_kernel("fr_slice");
+}
 
 // fr_slice (prepared, and in place) == fr_ray in both modes; plus verify_fr on the verification
 // instantiation. Returns the number of mismatches (each reported).
@@ -155,10 +159,12 @@ int compare_case(const Volume& volume, const IVec3& d, double threshold,
       failures += same ? 0 : 1;
       if (with_verifier) {
         VisitCounts visits(volume.voxel_count());
-        const Result checked = cast_with(fr_slice(), volume, view, p, parallel, Prep::layout, &visits);
+        const Result checked =
+            cast_with(fr_slice(), volume, view, p, parallel, Prep::layout, &visits);
         const VisitReport report = verify_fr(volume, view, p, checked.rays, visits, "fr_slice");
         EXPECT_TRUE(report.ok()) << report.first_bad << " (" << where << ", " << mode.name << ")";
-        EXPECT_TRUE(early ? report.front_set_exact : report.exactly_once) << where << " " << mode.name;
+        EXPECT_TRUE(early ? report.front_set_exact : report.exactly_once)
+            << where << " " << mode.name;
         EXPECT_EQ(report.skipped, checked.counters.visits_skipped) << where << " " << mode.name;
         // The verification instantiation computes the same frame as the timed one.
         EXPECT_TRUE(checked.rays == got.rays && checked.counters == got.counters)
@@ -170,7 +176,8 @@ int compare_case(const Volume& volume, const IVec3& d, double threshold,
     if (with_verifier) {
       VisitCounts visits(volume.voxel_count());
       const RenderParams p = with_skip(params, kSkipOff);
-      const Result checked = cast_with(fr_slice(), volume, view, p, parallel, Prep::layout, &visits);
+      const Result checked =
+          cast_with(fr_slice(), volume, view, p, parallel, Prep::layout, &visits);
       const VisitReport report = verify_fr(volume, view, p, checked.rays, visits, "fr_slice");
       EXPECT_TRUE(report.ok()) << report.first_bad << " (" << where << ")";
       EXPECT_TRUE(early ? report.front_set_exact : report.exactly_once) << where;
@@ -229,13 +236,32 @@ std::vector<IVec3> random_directions(std::size_t count, std::uint64_t seed) {
 
 const std::vector<IVec3>& special_directions() {
   static const std::vector<IVec3> dirs = {
-      {1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1},     // axes
-      {7, 0, 0}, {0, 0, -1 << 20},                                             // scaled axes
-      {1, 1, 1}, {-1, 1, -1}, {1, -1, 1}, {-1, -1, -1}, {5, 5, 5},             // diagonals
-      {1, 1, 0}, {0, -1, 1}, {-1, 0, -1}, {3, 3, 1}, {2, -1, 2}, {-1, 4, 4},   // face diagonals
-      {3, 0, 7}, {0, 5, -2}, {-9, 4, 0},                                       // zero components
-      {1 << 20, (1 << 20) - 1, 3}, {-(1 << 20), 1, (1 << 20) + 1},            // near 2^20
-      {(1 << 20) + 7, -(1 << 19), 0}, {999983, -1000003, 1000033},
+      {1, 0, 0},
+      {-1, 0, 0},
+      {0, 1, 0},
+      {0, -1, 0},
+      {0, 0, 1},
+      {0, 0, -1},  // axes
+      {7, 0, 0},
+      {0, 0, -1 << 20},  // scaled axes
+      {1, 1, 1},
+      {-1, 1, -1},
+      {1, -1, 1},
+      {-1, -1, -1},
+      {5, 5, 5},  // diagonals
+      {1, 1, 0},
+      {0, -1, 1},
+      {-1, 0, -1},
+      {3, 3, 1},
+      {2, -1, 2},
+      {-1, 4, 4},  // face diagonals
+      {3, 0, 7},
+      {0, 5, -2},
+      {-9, 4, 0},  // zero components
+      {1 << 20, (1 << 20) - 1, 3},
+      {-(1 << 20), 1, (1 << 20) + 1},  // near 2^20
+      {(1 << 20) + 7, -(1 << 19), 0},
+      {999983, -1000003, 1000033},
   };
   return dirs;
 }
@@ -272,7 +298,8 @@ TEST(FrSlice, LayoutIsTheNormalizedFrameReversed) {
   for (std::size_t i = 0; i < vol.voxel_count(); ++i) vol.set(i, static_cast<double>(i + 1));
   std::set<int> classes;
   for (const IVec3& d : random_directions(48, 3)) {
-    ASSERT_EQ(sign_axis_class(d), static_cast<int>(classes.size())) << d[0] << "," << d[1] << "," << d[2];
+    ASSERT_EQ(sign_axis_class(d), static_cast<int>(classes.size()))
+        << d[0] << "," << d[1] << "," << d[2];
     const View view(n, d);
     const SliceLayout layout(vol, view);
     classes.insert(sign_axis_class(d));
@@ -345,11 +372,13 @@ TEST(FrSlice, MaxGridIsTheMaximaOfTheCopy) {
           }
         }
       }
-      const std::string where = fmt::format("{} dir ({},{},{})", dtype_name(vol.dtype()), d[0], d[1], d[2]);
-      ASSERT_EQ(g.bricks.size(), static_cast<std::size_t>(layout.bricks_x() * layout.bricks_y() *
-                                                              layout.bricks_z() +
-                                                          SliceLayout::kGridPadding));
-      for (std::size_t i = 0; i < bricks.size(); ++i) ASSERT_EQ(g.bricks[i], bricks[i]) << where << " brick " << i;
+      const std::string where =
+          fmt::format("{} dir ({},{},{})", dtype_name(vol.dtype()), d[0], d[1], d[2]);
+      ASSERT_EQ(g.bricks.size(),
+                static_cast<std::size_t>(layout.bricks_x() * layout.bricks_y() * layout.bricks_z() +
+                                         SliceLayout::kGridPadding));
+      for (std::size_t i = 0; i < bricks.size(); ++i)
+        ASSERT_EQ(g.bricks[i], bricks[i]) << where << " brick " << i;
       for (std::int64_t x = 0; x < X; ++x) ASSERT_EQ(g.slice[x], slice[x]) << where;
       for (std::int64_t y = 0; y < Y; ++y) ASSERT_EQ(g.row[y], row[y]) << where;
       for (std::int64_t z = 0; z < Z; ++z) ASSERT_EQ(g.column[z], column[z]) << where;
@@ -385,8 +414,8 @@ TEST(FrSlice, EqualsFrRayOverRandomDirections) {
   const std::vector<IVec3> random = random_directions(528, 11);
   dirs.insert(dirs.end(), random.begin(), random.end());
   static const std::vector<Dims> special_dims = {
-      {1, 1, 1},  {1, 17, 1}, {1, 1, 9},  {1024, 1, 1}, {1, 1, 1024}, {40, 40, 1},
-      {1, 30, 30}, {30, 2, 30}, {7, 5, 130}, {130, 3, 7}, {3, 131, 4},  {70, 66, 2}};
+      {1, 1, 1},   {1, 17, 1},  {1, 1, 9},   {1024, 1, 1}, {1, 1, 1024}, {40, 40, 1},
+      {1, 30, 30}, {30, 2, 30}, {7, 5, 130}, {130, 3, 7},  {3, 131, 4},  {70, 66, 2}};
   const double thresholds[] = {128, 128, 200, 129.5, 0, -3, 255, 256, 1000};
   const double fills[] = {0.0, 0.02, 0.1, 0.4, 1.0};
   const std::int64_t grains[] = {1, 2, 5, 16, 64, 1000};
@@ -421,8 +450,9 @@ bool same_bits(const std::vector<V>& a, const std::vector<V>& b) {
 }
 bool same_ray_image_bits(const RayImage& a, const RayImage& b) {
   return a.k1_min == b.k1_min && a.k2_min == b.k2_min && a.rows == b.rows && a.cols == b.cols &&
-         same_bits(a.depth, b.depth) && same_bits(a.hit_x, b.hit_x) && same_bits(a.value, b.value) &&
-         same_bits(a.sum, b.sum) && same_bits(a.accum, b.accum) && same_bits(a.rgba, b.rgba);
+         same_bits(a.depth, b.depth) && same_bits(a.hit_x, b.hit_x) &&
+         same_bits(a.value, b.value) && same_bits(a.sum, b.sum) && same_bits(a.accum, b.accum) &&
+         same_bits(a.rgba, b.rgba);
 }
 
 Result cast_projection(const KernelInfo& kernel, const Volume& volume, const View& view,
@@ -447,7 +477,7 @@ TEST(FrSlice, ProjectionsEqualFrRayBitForBit) {
   std::vector<IVec3> dirs = special_directions();
   const std::vector<IVec3> random = random_directions(528, 31);
   dirs.insert(dirs.end(), random.begin(), random.end());
-  static const std::vector<Dims> special_dims = {{1, 1, 1}, {1, 13, 1}, {1, 1, 9}, {300, 2, 2},
+  static const std::vector<Dims> special_dims = {{1, 1, 1},   {1, 13, 1}, {1, 1, 9},  {300, 2, 2},
                                                  {2, 2, 300}, {9, 70, 3}, {30, 1, 30}};
   std::mt19937_64 rng(2024);
   std::set<int> classes;
@@ -471,10 +501,14 @@ TEST(FrSlice, ProjectionsEqualFrRayBitForBit) {
     ParallelOptions parallel;
     parallel.grain = 1 + static_cast<std::int64_t>(i % 5) * 7;
     const ThreadLimit limit(i % 2 == 0 ? 1 : 2);
-    const double vmax = volume.dtype() == DType::u16 ? 65535.0 : volume.dtype() == DType::f32 ? 1.0 : 255.0;
+    const double vmax = volume.dtype() == DType::u16   ? 65535.0
+                        : volume.dtype() == DType::f32 ? 1.0
+                                                       : 255.0;
     for (int p = 0; p < 5; ++p) {
       RenderParams params;
-      params.projection = p == 0 ? Projection::mip : p <= 2 ? Projection::xray : Projection::composite;
+      params.projection = p == 0   ? Projection::mip
+                          : p <= 2 ? Projection::xray
+                                   : Projection::composite;
       if (p == 2) params.attenuation = 0.03;
       if (p >= 3) params.transfer = default_transfer_function(vmax);
       if (p == 3) params.opacity_threshold = 0.6;
@@ -487,9 +521,9 @@ TEST(FrSlice, ProjectionsEqualFrRayBitForBit) {
                                            verify ? &visits : nullptr);
         const bool same = same_ray_image_bits(got.rays, ref.rays) && got.counters == ref.counters;
         EXPECT_TRUE(same) << "fr_slice " << projection_name(params.projection) << " case " << p
-                          << (prep == Prep::layout ? " prepared" : " in place") << " != fr_ray: "
-                          << describe(dirs[i], dims, params, volume.dtype()) << "\n  fr_slice "
-                          << counters_text(got.counters) << "\n  fr_ray   "
+                          << (prep == Prep::layout ? " prepared" : " in place")
+                          << " != fr_ray: " << describe(dirs[i], dims, params, volume.dtype())
+                          << "\n  fr_slice " << counters_text(got.counters) << "\n  fr_ray   "
                           << counters_text(ref.counters) << "\n  "
                           << first_difference(got.rays, ref.rays);
         failures += same ? 0 : 1;
@@ -545,7 +579,8 @@ TEST(FrSlice, EqualsFrRayForUint16AndFloat) {
   dirs.insert(dirs.end(), random.begin(), random.end());
   std::mt19937_64 rng(5);
   const double u16_thresholds[] = {128 * 257, 0, 65535, 65536, 40000.5, -1};
-  const double f32_thresholds[] = {0.0, 0.5, -0.25, 1e-30, 2.0, -std::numeric_limits<double>::infinity()};
+  const double f32_thresholds[] = {0.0,   0.5, -0.25,
+                                   1e-30, 2.0, -std::numeric_limits<double>::infinity()};
   for (std::size_t i = 0; i < dirs.size(); ++i) {
     const Dims dims = i % 4 == 0 ? Dims{5, 3, 140}
                                  : Dims{static_cast<std::int64_t>(1 + rng() % 12),
@@ -568,11 +603,12 @@ TEST(FrSlice, EqualsFrRayOnScenes) {
     const char* scene;
     Dims dims;
   };
-  const SceneCase scenes[] = {{"c60", {37, 23, 51}}, {"c60", {64, 48, 80}},
+  const SceneCase scenes[] = {{"c60", {37, 23, 51}},      {"c60", {64, 48, 80}},
                               {"molecule", {50, 71, 33}}, {"spheres", {90, 40, 66}},
-                              {"c60", {1, 40, 40}}, {"spheres", {70, 1, 129}}};
-  std::vector<IVec3> dirs = {{1, 0, 0}, {0, -1, 0}, {0, 0, 1}, {1, 1, 1}, {-3, 2, 1},
-                             {2, -7, 3}, {1, 3, -9}, {1000, 999, -1}, {-(1 << 20), 3, 1 << 19}};
+                              {"c60", {1, 40, 40}},       {"spheres", {70, 1, 129}}};
+  std::vector<IVec3> dirs = {{1, 0, 0},  {0, -1, 0},      {0, 0, 1},
+                             {1, 1, 1},  {-3, 2, 1},      {2, -7, 3},
+                             {1, 3, -9}, {1000, 999, -1}, {-(1 << 20), 3, 1 << 19}};
   const std::vector<IVec3> random = random_directions(12, 23);
   dirs.insert(dirs.end(), random.begin(), random.end());
   const double thresholds[] = {1, 128, 200};
@@ -583,8 +619,7 @@ TEST(FrSlice, EqualsFrRayOnScenes) {
       ParallelOptions parallel;
       parallel.grain = k % 2 == 0 ? 16 : 7;
       const ThreadLimit limit(k % 3 == 0 ? 2 : 1);
-      ASSERT_EQ(compare_case(volume, d, thresholds[k % 3], parallel, k % 4 == 0), 0)
-          << sc.scene;
+      ASSERT_EQ(compare_case(volume, d, thresholds[k % 3], parallel, k % 4 == 0), 0) << sc.scene;
       ++k;
     }
   }

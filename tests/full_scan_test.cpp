@@ -1,13 +1,13 @@
 // full_scan against fr_ray (fr-lines.md §3: the minimal naive depth per ray is the first hit front
 // to back, so the two ray images are equal bit for bit), its visit total (n0*n1*n2 in every
 // mode), its ray counters, and its independence of the tiling.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdlib>
-#include <fmt/format.h>
 #include <set>
 
 #include "harness/render/render.hpp"
@@ -153,9 +153,9 @@ TEST(FullScan, SameImageForEveryTiling) {
         parallel.grain = grain;
         parallel.partitioner = p;
         const Cast tiled = cast_rays(full_scan, volume, view, params, parallel);
-        EXPECT_EQ(compare_ray_images(whole.rays, tiled.rays,
-                                     fmt::format("{} grain {} {}", view.describe(), grain,
-                                                 partitioner_name(p))),
+        EXPECT_EQ(compare_ray_images(
+                      whole.rays, tiled.rays,
+                      fmt::format("{} grain {} {}", view.describe(), grain, partitioner_name(p))),
                   "");
         EXPECT_EQ(tiled.counters, whole.counters) << view.describe() << " grain " << grain;
       }

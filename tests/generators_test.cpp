@@ -1,10 +1,11 @@
 // Generators: Marschner-Lobb against its formula and hand-computed values, Shepp-Logan at known
 // points of the phantom, the cloud's fill fraction, checkerboard and ramp, and their parameters.
+#include "harness/scenes/generators.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "harness/scenes/generators.hpp"
 #include "harness/io/volume_source.hpp"
 
 namespace drc {
@@ -37,23 +38,25 @@ TEST(MarschnerLobb, VolumeSamplesTheFormulaOnTheGrid) {
   for (std::int64_t z = 0; z < d[2]; ++z)
     for (std::int64_t y = 0; y < d[1]; ++y)
       for (std::int64_t x = 0; x < d[0]; ++x) {
-        const double ex = marschner_lobb(-1 + 2.0 * x / 8, -1 + 2.0 * y / 6, -1 + 2.0 * z / 4, 4, 0.5);
+        const double ex =
+            marschner_lobb(-1 + 2.0 * x / 8, -1 + 2.0 * y / 6, -1 + 2.0 * z / 4, 4, 0.5);
         ASSERT_NEAR(v.value(v.index(x, y, z)), ex, 1e-6) << x << "," << y << "," << z;
       }
   const auto [lo, hi] = generate("marschner_lobb", {33, 33, 33}, 1, {}, 1 << 20).range();
   EXPECT_GE(lo, 0.0);
   EXPECT_LE(hi, 1.0);
-  EXPECT_NEAR(generate("marschner_lobb", {3, 3, 3}, 1, {}, 1 << 20).value(13), 0.6, 1e-7);  // centre
+  EXPECT_NEAR(generate("marschner_lobb", {3, 3, 3}, 1, {}, 1 << 20).value(13), 0.6,
+              1e-7);  // centre
 }
 
 TEST(SheppLogan, KnownValuesOfThePhantom) {
-  EXPECT_NEAR(shepp_logan(0, 0, 0), 0.2, 1e-12);       // brain: 1 - 0.8
-  EXPECT_NEAR(shepp_logan(0, 0.9, 0), 1.0, 1e-12);     // skull: outer ellipsoid only
+  EXPECT_NEAR(shepp_logan(0, 0, 0), 0.2, 1e-12);         // brain: 1 - 0.8
+  EXPECT_NEAR(shepp_logan(0, 0.9, 0), 1.0, 1e-12);       // skull: outer ellipsoid only
   EXPECT_NEAR(shepp_logan(0.95, 0.95, 0.95), 0, 1e-12);  // outside the head
-  EXPECT_NEAR(shepp_logan(0, 0, 0.9), 0, 1e-12);       // above it (c = 0.81)
-  EXPECT_NEAR(shepp_logan(0.22, 0, 0), 0.0, 1e-12);    // right ventricle: 1 - 0.8 - 0.2
-  EXPECT_NEAR(shepp_logan(-0.22, 0, 0), 0.0, 1e-12);   // left ventricle
-  EXPECT_NEAR(shepp_logan(0, 0.1, 0.25), 0.3, 1e-12);  // a small tumour: 0.2 + 0.1
+  EXPECT_NEAR(shepp_logan(0, 0, 0.9), 0, 1e-12);         // above it (c = 0.81)
+  EXPECT_NEAR(shepp_logan(0.22, 0, 0), 0.0, 1e-12);      // right ventricle: 1 - 0.8 - 0.2
+  EXPECT_NEAR(shepp_logan(-0.22, 0, 0), 0.0, 1e-12);     // left ventricle
+  EXPECT_NEAR(shepp_logan(0, 0.1, 0.25), 0.3, 1e-12);    // a small tumour: 0.2 + 0.1
   EXPECT_NEAR(shepp_logan(0, 0.35, -0.15), 0.3, 1e-12);
   EXPECT_NEAR(shepp_logan(0, 0, 0, false), 1.02, 1e-12);  // original contrasts: 2 - 0.98
   const Volume v = generate("shepp_logan", {65, 65, 65}, 1, {}, 1 << 22);
@@ -90,38 +93,54 @@ TEST(Cloud, DeterministicFromTheSeedAndSmooth) {
 }
 
 TEST(Checkerboard, CellsAlternate) {
-  const Volume v = generate("checkerboard", {8, 8, 8}, 1, {{"cell", "2"}, {"lo", "10"}, {"hi", "20"}}, 1 << 20);
+  const Volume v =
+      generate("checkerboard", {8, 8, 8}, 1, {{"cell", "2"}, {"lo", "10"}, {"hi", "20"}}, 1 << 20);
   EXPECT_EQ(v.value(v.index(0, 0, 0)), 10);
   EXPECT_EQ(v.value(v.index(1, 1, 1)), 10);
   EXPECT_EQ(v.value(v.index(2, 0, 0)), 20);
   EXPECT_EQ(v.value(v.index(2, 2, 0)), 10);
   EXPECT_EQ(v.value(v.index(2, 2, 2)), 20);
   EXPECT_EQ(v.count_at_least(15), 256u);
-  const Volume f = generate("checkerboard", {4, 4, 4}, 1, {{"dtype", "float32"}, {"hi", "0.5"}}, 1 << 20);
+  const Volume f =
+      generate("checkerboard", {4, 4, 4}, 1, {{"dtype", "float32"}, {"hi", "0.5"}}, 1 << 20);
   EXPECT_EQ(f.dtype(), DType::f32);
 }
 
 TEST(Ramp, LinearAlongTheAxis) {
   const Volume x = generate("ramp", {6, 2, 2}, 1, {}, 1 << 20);
-  for (std::int64_t i = 0; i < 6; ++i) EXPECT_EQ(x.value(x.index(i, 1, 1)), std::round(255.0 * i / 5));
-  const Volume z = generate("ramp", {2, 2, 5}, 1, {{"axis", "z"}, {"lo", "100"}, {"hi", "500"}, {"dtype", "uint16"}}, 1 << 20);
+  for (std::int64_t i = 0; i < 6; ++i)
+    EXPECT_EQ(x.value(x.index(i, 1, 1)), std::round(255.0 * i / 5));
+  const Volume z =
+      generate("ramp", {2, 2, 5}, 1,
+               {{"axis", "z"}, {"lo", "100"}, {"hi", "500"}, {"dtype", "uint16"}}, 1 << 20);
   EXPECT_EQ(z.value(z.index(1, 0, 0)), 100);
   EXPECT_EQ(z.value(z.index(0, 1, 4)), 500);
   EXPECT_EQ(z.value(z.index(0, 0, 2)), 300);
-  const Volume d = generate("ramp", {3, 3, 3}, 1, {{"axis", "diagonal"}, {"dtype", "float32"}, {"hi", "3"}}, 1 << 20);
+  const Volume d = generate("ramp", {3, 3, 3}, 1,
+                            {{"axis", "diagonal"}, {"dtype", "float32"}, {"hi", "3"}}, 1 << 20);
   EXPECT_NEAR(d.value(d.index(2, 1, 0)), 1.5, 1e-6);  // 3 * (1 + 1/2 + 0) / 3
 }
 
 TEST(Generators, ParametersAreChecked) {
-  EXPECT_NE(error_of([] { generate("cloud", {8, 8, 8}, 1, {{"fil", "0.2"}}, 1 << 20); }).find("unknown parameter 'fil'"),
+  EXPECT_NE(error_of([] {
+              generate("cloud", {8, 8, 8}, 1, {{"fil", "0.2"}}, 1 << 20);
+            }).find("unknown parameter 'fil'"),
             std::string::npos);
-  EXPECT_NE(error_of([] { generate("cloud", {8, 8, 8}, 1, {{"fill", "1.5"}}, 1 << 20); }).find("fill=1.5"),
+  EXPECT_NE(error_of([] {
+              generate("cloud", {8, 8, 8}, 1, {{"fill", "1.5"}}, 1 << 20);
+            }).find("fill=1.5"),
             std::string::npos);
-  EXPECT_NE(error_of([] { generate("ramp", {8, 8, 8}, 1, {{"axis", "w"}}, 1 << 20); }).find("one of x, y, z"),
+  EXPECT_NE(error_of([] {
+              generate("ramp", {8, 8, 8}, 1, {{"axis", "w"}}, 1 << 20);
+            }).find("one of x, y, z"),
             std::string::npos);
-  EXPECT_NE(error_of([] { generate("shepp_logan", {1000, 1000, 1000}, 1, {}, 1 << 20); }).find("memory limit"),
+  EXPECT_NE(error_of([] {
+              generate("shepp_logan", {1000, 1000, 1000}, 1, {}, 1 << 20);
+            }).find("memory limit"),
             std::string::npos);
-  EXPECT_NE(error_of([] { generate("cloud", {1000, 1000, 1000}, 1, {}, 1 << 20); }).find("memory limit"),
+  EXPECT_NE(error_of([] {
+              generate("cloud", {1000, 1000, 1000}, 1, {}, 1 << 20);
+            }).find("memory limit"),
             std::string::npos);
 }
 
@@ -135,14 +154,16 @@ TEST(Generators, ThroughLoadVolume) {
   EXPECT_FALSE(l.scene.has_value());
   EXPECT_EQ(l.volume.count_at_least(1), 1024u);
   s.scene = "c60";
-  EXPECT_NE(error_of([&] { load_volume(s); }).find("scene c60 takes no parameters"), std::string::npos);
+  EXPECT_NE(error_of([&] { load_volume(s); }).find("scene c60 takes no parameters"),
+            std::string::npos);
   s.params.clear();
   s.scene = "nope";
   const std::string e = error_of([&] { load_volume(s); });
   EXPECT_NE(e.find("c60"), std::string::npos);
   EXPECT_NE(e.find("marschner_lobb"), std::string::npos);
   s.scene = "c60";
-  s.dims = {std::int64_t{1} << 40, std::int64_t{1} << 40, std::int64_t{1} << 40};  // product overflows
+  s.dims = {std::int64_t{1} << 40, std::int64_t{1} << 40,
+            std::int64_t{1} << 40};  // product overflows
   EXPECT_NE(error_of([&] { load_volume(s); }).find("memory limit"), std::string::npos);
 }
 

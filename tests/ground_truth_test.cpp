@@ -1,10 +1,11 @@
 // The analytic truth agrees with brute-force double-precision sampling of the same rays.
+#include "harness/verify/ground_truth.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "harness/scenes/generators.hpp"
-#include "harness/verify/ground_truth.hpp"
 #include "harness/verify/metrics.hpp"
 
 namespace drc {
@@ -48,7 +49,8 @@ TEST(GroundTruth, MatchesBruteForceSampling) {
       for (int x = 0; x < screen.width; ++x) {
         const Vec3 o = screen.pixel_center(x, y);
         auto inside_at = [&](double t) {
-          return inside_scene(scene, {o[0] + t * screen.u[0], o[1] + t * screen.u[1], o[2] + t * screen.u[2]});
+          return inside_scene(
+              scene, {o[0] + t * screen.u[0], o[1] + t * screen.u[1], o[2] + t * screen.u[2]});
         };
         double t_hit = -1;
         for (double t = 0; t < 2 * view.bounding_radius(); t += step) {
@@ -62,8 +64,8 @@ TEST(GroundTruth, MatchesBruteForceSampling) {
         const std::size_t i = truth.at(x, y);
         // A ray grazing a primitive within the sampling step may be missed by the sampler.
         if ((t_hit >= 0) != (truth.hit[i] != 0)) {
-          ADD_FAILURE() << name << " pixel (" << x << "," << y << ") truth hit " << int(truth.hit[i])
-                        << " sampled " << t_hit;
+          ADD_FAILURE() << name << " pixel (" << x << "," << y << ") truth hit "
+                        << int(truth.hit[i]) << " sampled " << t_hit;
           continue;
         }
         if (t_hit < 0) continue;

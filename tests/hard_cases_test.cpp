@@ -7,33 +7,33 @@
 // Also here: the exact reference (harness/exact_traversal) against an independent brute force,
 // the config's strictness and coverage of the issue's list, the trap machinery itself (death
 // tests), the absence of -ffast-math, and mutant kernels showing that the invariants can fail.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/task_arena.h>
+#include <sys/wait.h>
 
 #include <atomic>
 #include <cfenv>
 #include <chrono>
 #include <cmath>
 #include <csignal>
-#include <fmt/format.h>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <oneapi/tbb/parallel_for.h>
-#include <oneapi/tbb/task_arena.h>
 #include <random>
 #include <set>
-#include <sys/wait.h>
 #include <thread>
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
 
+#include "harness/core/screen.hpp"
 #include "harness/experiment/config.hpp"
+#include "harness/render/render.hpp"
 #include "harness/verify/exact_traversal.hpp"
 #include "harness/verify/hard_cases.hpp"
 #include "harness/verify/pixel_verify.hpp"
-#include "harness/render/render.hpp"
-#include "harness/core/screen.hpp"
 
 namespace drc {
 namespace {
@@ -77,8 +77,8 @@ TEST_P(HardCases, EveryInvariantOnEveryCase) {
       const InvariantResult& inv = r.invariants[static_cast<std::size_t>(i)];
       EXPECT_EQ(inv.failed, 0u) << "case " << c.name << ", invariant "
                                 << invariant_name(static_cast<Invariant>(i)) << ": " << inv.failed
-                                << " of " << inv.checked << " checks failed; first: "
-                                << inv.first_failure;
+                                << " of " << inv.checked
+                                << " checks failed; first: " << inv.first_failure;
       checked[static_cast<std::size_t>(i)] += inv.checked;
     }
     if (r.traversal) {  // a 6-connected walk was compared with the exact reference
@@ -89,7 +89,8 @@ TEST_P(HardCases, EveryInvariantOnEveryCase) {
   std::vector<Invariant> expected = {Invariant::finite, Invariant::threads, Invariant::fp,
                                      Invariant::replay, Invariant::refusal};
   if (kernel.space == IndexSpace::rays) {
-    for (Invariant i : {Invariant::bounds, Invariant::steps, Invariant::exactly_once, Invariant::mirror}) {
+    for (Invariant i :
+         {Invariant::bounds, Invariant::steps, Invariant::exactly_once, Invariant::mirror}) {
       expected.push_back(i);
     }
     if (kernel.name != "full_scan") expected.push_back(Invariant::full_scan);
@@ -162,9 +163,9 @@ TEST(HardCasesConfig, CoversTheIssuesList) {
   EXPECT_TRUE(near20 && near30) << "components near 2^20 and 2^30";
   EXPECT_GE(mirror_sets, 3);
   EXPECT_TRUE(dims.count({1, 1, 1}) && dims.count({65536, 1, 1}) && dims.count({4096, 2, 2}));
-  EXPECT_TRUE(std::any_of(dims.begin(), dims.end(),
-                          [](const Dims& d) { return d[0] == 1 && d[1] > 1 && d[2] == 1; }))
-      << "a 1xNx1 volume";
+  EXPECT_TRUE(std::any_of(dims.begin(), dims.end(), [](const Dims& d) {
+    return d[0] == 1 && d[1] > 1 && d[2] == 1;
+  })) << "a 1xNx1 volume";
   EXPECT_TRUE(corners8) << "the lone voxel in each of the 8 corners";
   EXPECT_TRUE(zero && negzero && float_denormal && double_denormal)
       << "explicit rays with +0, -0, float and double denormal components";
@@ -194,7 +195,9 @@ TEST(HardCasesConfig, UnreadKeysAndBadValuesAreErrors) {
   expect_error(with([](auto& j) { j["bogus"] = 1; }), "/bogus");
   expect_error(with([](auto& j) { j["cases"][0]["directon"] = nlohmann::json::array(); }),
                "/cases/0/directon");
-  expect_error(with([](auto& j) { j["cases"][0]["volume"]["at"] = {0, 0, 0}; }),
+  expect_error(with([](auto& j) {
+                 j["cases"][0]["volume"]["at"] = {0, 0, 0};
+               }),
                "/cases/0/volume/at");  // not read for a random volume
   expect_error(with([](auto& j) { j["cases"][0]["directions"][0]["signs"] = 1; }),
                "/cases/0/directions/0/signs");
@@ -207,17 +210,21 @@ TEST(HardCasesConfig, UnreadKeysAndBadValuesAreErrors) {
     }
   }
   expect_error(with([](auto& j) { j["cases"][0]["dims"] = {0, 5, 3}; }), "/cases/0/dims");
-  expect_error(with([](auto& j) { j["cases"][1]["name"] = j["cases"][0]["name"]; }), "/cases/1/name");
+  expect_error(with([](auto& j) { j["cases"][1]["name"] = j["cases"][0]["name"]; }),
+               "/cases/1/name");
   expect_error(with([](auto& j) { j["cases"][0]["volume"]["kind"] = "sphere"; }),
                "/cases/0/volume/kind");
-  expect_error(with([](auto& j) { j["cases"][0]["directions"][0] = {0, 0, 0}; }),
+  expect_error(with([](auto& j) {
+                 j["cases"][0]["directions"][0] = {0, 0, 0};
+               }),
                "/cases/0/directions/0");
   expect_error(with([](auto& j) { j.erase("grain"); }), "/grain");
 }
 
 TEST(HardCasesConfig, SetupLimitIsTight) {
   // w_max (X + 2Y + 2Z + 4) < 2^62 <= (w_max + 1) (X + 2Y + 2Z + 4), and the View agrees.
-  for (const Dims& d : {Dims{4096, 2, 2}, Dims{12, 4, 4}, Dims{5, 12, 4}, Dims{1, 1, 1}, Dims{65536, 1, 1}}) {
+  for (const Dims& d :
+       {Dims{4096, 2, 2}, Dims{12, 4, 4}, Dims{5, 12, 4}, Dims{1, 1, 1}, Dims{65536, 1, 1}}) {
     for (int axis = 0; axis < 3; ++axis) {
       const std::int64_t w = setup_limit_w(d, axis);
       IVec3 ok{0, 0, 0}, bad{0, 0, 0};
@@ -325,7 +332,8 @@ TEST(ExactTraversal, MatchesTheBruteForceOnRandomRationalRays) {
   std::mt19937_64 rng(61);
   const Dims n{5, 4, 3};
   auto coord = [&](std::int64_t extent) {  // quarters, often exactly on boundaries and corners
-    return fraction(static_cast<long>(rng() % static_cast<std::uint64_t>(4 * (extent + 6))) - 12, 4);
+    return fraction(static_cast<long>(rng() % static_cast<std::uint64_t>(4 * (extent + 6))) - 12,
+                    4);
   };
   std::size_t rays = 0, touched = 0, boundary = 0;
   for (int i = 0; i < 3000; ++i) {
@@ -339,10 +347,10 @@ TEST(ExactTraversal, MatchesTheBruteForceOnRandomRationalRays) {
     touched += e.touched.size();
     boundary += e.boundary.size();
     ++rays;
-    expect_same(n, r, fmt::format("ray {} o ({},{},{}) u ({},{},{})", i, r.origin[0].get_str(),
-                                  r.origin[1].get_str(), r.origin[2].get_str(),
-                                  r.direction[0].get_str(), r.direction[1].get_str(),
-                                  r.direction[2].get_str()));
+    expect_same(n, r,
+                fmt::format("ray {} o ({},{},{}) u ({},{},{})", i, r.origin[0].get_str(),
+                            r.origin[1].get_str(), r.origin[2].get_str(), r.direction[0].get_str(),
+                            r.direction[1].get_str(), r.direction[2].get_str()));
     if (HasFailure()) return;
   }
   EXPECT_GT(rays, 2500u);
@@ -358,14 +366,15 @@ TEST(ExactTraversal, MatchesTheBruteForceOnDoublesTinyAndHuge) {
       {{-2, 2.5, 1.5}, {1, 1e-310, -5e-324}},
       {{-2, 2.5, 1.5}, {1, 0, -0.0}},
       {{-1048576.25, 2.5, 1.5}, {1, 3e-7, 0}},
-      {{-1048576.0 * 0.57735, -1048576.0 * 0.57735, -1048576.0 * 0.57735}, {0.57735, 0.57735, 0.57735}},
+      {{-1048576.0 * 0.57735, -1048576.0 * 0.57735, -1048576.0 * 0.57735},
+       {0.57735, 0.57735, 0.57735}},
       {{0.1, 0.2, 0.3}, {0.3, -0.2, 0.7}},
       {{2, 2, 2}, {1, 2, 3}},
       {{-1.5, -1.5, -1.5}, {1, 1, -1}},
   };
   for (const auto& [o, u] : rays) {
-    expect_same(n, rational_ray(o, u), fmt::format("o ({},{},{}) u ({},{},{})", o[0], o[1], o[2],
-                                                   u[0], u[1], u[2]));
+    expect_same(n, rational_ray(o, u),
+                fmt::format("o ({},{},{}) u ({},{},{})", o[0], o[1], o[2], u[0], u[1], u[2]));
   }
 }
 
@@ -434,7 +443,8 @@ void divide_in_a_worker() {
       [&](const tbb::blocked_range<int>&) {
         ++arrived;
         const auto t0 = std::chrono::steady_clock::now();
-        while (arrived.load() < 2 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30)) {
+        while (arrived.load() < 2 &&
+               std::chrono::steady_clock::now() - t0 < std::chrono::seconds(30)) {
           std::this_thread::yield();
         }
         if (tbb::this_task_arena::current_thread_index() != 0) {
@@ -522,7 +532,8 @@ TEST(HardCases, NeverBuiltWithFastMath) {
 TEST(HardCasesDda, ExactInputsAreWalkedExactly) {
   for (const char* name : {"dda", "dda_f64"}) {
     for (const char* c : {"float_corners_and_faces", "float_zero_negzero_denormal"}) {
-      const KernelCaseResult r = run_hard_case(config(), find_case(c), find_kernel(name), FpMode::trap);
+      const KernelCaseResult r =
+          run_hard_case(config(), find_case(c), find_kernel(name), FpMode::trap);
       ASSERT_TRUE(r.explicit_rays) << name << " " << c;
       EXPECT_FALSE(r.explicit_rays->own.errors())
           << name << " " << c << ": " << r.explicit_rays->own.missed_interior
@@ -585,13 +596,15 @@ TEST(HardCasesMutants, AWrongDepthBreaksExactlyOnceFullScanAndMirror) {
   KernelInfo mutant = find_kernel("fr_ray");
   mutant.name = "fr_ray_mutant";
   mutant.run = &fr_ray_off_by_one;
-  const KernelCaseResult r = run_hard_case(config(), find_case("mirror48_distinct"), mutant, FpMode::trap);
+  const KernelCaseResult r =
+      run_hard_case(config(), find_case("mirror48_distinct"), mutant, FpMode::trap);
   EXPECT_GT(r.at(Invariant::exactly_once).failed, 0u);
   EXPECT_GT(r.at(Invariant::full_scan).failed, 0u);
   EXPECT_GT(r.at(Invariant::mirror).failed, 0u);
   EXPECT_EQ(r.at(Invariant::threads).failed, 0u);  // deterministic, however wrong
-  EXPECT_NE(r.at(Invariant::mirror).first_failure.find("kernel fr_ray_mutant case mirror48_distinct"),
-            std::string::npos)
+  EXPECT_NE(
+      r.at(Invariant::mirror).first_failure.find("kernel fr_ray_mutant case mirror48_distinct"),
+      std::string::npos)
       << r.at(Invariant::mirror).first_failure;
 }
 

@@ -123,24 +123,33 @@ TEST(Config, BadConfigsNameTheirPath) {
   const std::string base =
       R"("experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]})";
   expect_config_error("{" + base + R"(, "colour": 1})", "/colour");
-  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"], "sed": 1}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})",
-                      "/setup/sed");
-  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": [8, -1], "views": [[1,2,3]]}})",
-                      "/sweep/dims/1");
-  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["warp_drive"], "dims": 8, "views": [[1,2,3]]}})",
-                      "/sweep/kernels/0");
-  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["teapot"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})",
-                      "/setup/scenes/0");
-  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": "8", "views": [[1,2,3]]}})",
-                      "/sweep/dims");
-  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[0,0,0]]}})",
-                      "/sweep/views/0");
-  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]], "threads": "all"}})",
-                      "/sweep/threads");
-  expect_config_error(R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}, "timing": {"repetitions": 0}})",
-                      "/timing/repetitions");
-  expect_config_error(R"({"setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})",
-                      "/experiment");
+  expect_config_error(
+      R"({"experiment": "x", "setup": {"scenes": ["c60"], "sed": 1}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})",
+      "/setup/sed");
+  expect_config_error(
+      R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": [8, -1], "views": [[1,2,3]]}})",
+      "/sweep/dims/1");
+  expect_config_error(
+      R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["warp_drive"], "dims": 8, "views": [[1,2,3]]}})",
+      "/sweep/kernels/0");
+  expect_config_error(
+      R"({"experiment": "x", "setup": {"scenes": ["teapot"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})",
+      "/setup/scenes/0");
+  expect_config_error(
+      R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": "8", "views": [[1,2,3]]}})",
+      "/sweep/dims");
+  expect_config_error(
+      R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[0,0,0]]}})",
+      "/sweep/views/0");
+  expect_config_error(
+      R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]], "threads": "all"}})",
+      "/sweep/threads");
+  expect_config_error(
+      R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}, "timing": {"repetitions": 0}})",
+      "/timing/repetitions");
+  expect_config_error(
+      R"({"setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1,2,3]]}})",
+      "/experiment");
 }
 
 TEST(Config, UnwritableOutputFailsBeforeAnyWork) {

@@ -2,6 +2,9 @@
 // the ray image so that a viewer shows row r from the top as k1 = k1_min + r and column c as
 // k2 = k2_min + c. Checked on the bytes of the file (independently of read_pfm), through read_pfm,
 // and end to end on the drc binary against an in-process render of the same scene and view.
+#include "harness/io/image_io.hpp"
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,16 +14,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <iterator>
 #include <string>
 #include <vector>
 
-#include "harness/io/image_io.hpp"
+#include "harness/core/screen.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
-#include "harness/core/screen.hpp"
 
 namespace drc {
 namespace {
@@ -85,7 +86,8 @@ TEST(Pfm, WritesRowsBottomToTopAndReadsThemBack) {
   const int width = 5, height = 3;
   std::vector<float> values(width * height);
   for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) values[static_cast<std::size_t>(y * width + x)] = 10.0f * y + x - 0.5f;
+    for (int x = 0; x < width; ++x)
+      values[static_cast<std::size_t>(y * width + x)] = 10.0f * y + x - 0.5f;
   }
   const fs::path p = dir.path() / "a.pfm";
   write_pfm(p.string(), width, height, values);
@@ -119,7 +121,8 @@ TEST(Pfm, RefusesSizeMismatchAndBadFiles) {
   std::ofstream(dir.path() / "c.pfm") << "P6\n3 2\n255\n";
   int w = 0, h = 0;
   EXPECT_THROW(read_pfm((dir.path() / "c.pfm").string(), w, h), std::runtime_error);
-  std::ofstream(dir.path() / "d.pfm", std::ios::binary) << "Pf\n3 2\n-1.0\n" << std::string(8, '\0');
+  std::ofstream(dir.path() / "d.pfm", std::ios::binary) << "Pf\n3 2\n-1.0\n"
+                                                        << std::string(8, '\0');
   EXPECT_THROW(read_pfm((dir.path() / "d.pfm").string(), w, h), std::runtime_error);
 }
 
@@ -145,7 +148,8 @@ TEST(Pfm, CliRayImageOrientation) {
                                         c.dims[1], c.dims[2], c.d[0], c.d[1], c.d[2]);
     const fs::path out = dir.path() / "rays.pfm";
     const std::string cmd = fmt::format(
-        "'{}' render --scene c60 --dims {},{},{} --seed 1 --dir {},{},{} --threshold 1 --ray-image '{}' "
+        "'{}' render --scene c60 --dims {},{},{} --seed 1 --dir {},{},{} --threshold 1 --ray-image "
+        "'{}' "
         ">/dev/null 2>&1",
         drc.string(), c.dims[0], c.dims[1], c.dims[2], c.d[0], c.d[1], c.d[2], out.string());
     const int status = std::system(cmd.c_str());

@@ -2,6 +2,8 @@
 // tests/data/make_samples.sh), files written here byte by byte from the specs, and every kind of
 // bad input, through the parsers and through load_volume and the drc binary.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <zlib.h>
 
 #include <cmath>
 #include <cstdio>
@@ -9,8 +11,6 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
-#include <zlib.h>
 
 #include "harness/io/load_common.hpp"
 #include "harness/io/load_molecule.hpp"
@@ -26,13 +26,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string data_path(const std::string& name) { return std::string(DRC_SOURCE_DIR) + "/tests/data/" + name; }
+std::string data_path(const std::string& name) {
+  return std::string(DRC_SOURCE_DIR) + "/tests/data/" + name;
+}
 
 // The formulas of tests/data/make_samples.sh.
-double sample_a(std::int64_t x, std::int64_t y, std::int64_t z) { return static_cast<double>(x + 10 * y + 100 * z - 50); }
-double sample_b(std::int64_t x, std::int64_t y, std::int64_t z) { return static_cast<double>(3 * x + 7 * y + 11 * z); }
+double sample_a(std::int64_t x, std::int64_t y, std::int64_t z) {
+  return static_cast<double>(x + 10 * y + 100 * z - 50);
+}
+double sample_b(std::int64_t x, std::int64_t y, std::int64_t z) {
+  return static_cast<double>(3 * x + 7 * y + 11 * z);
+}
 double sample_c(std::int64_t x, std::int64_t y, std::int64_t z) {
-  return 0.25 * static_cast<double>(x) - 1.5 * static_cast<double>(y) + 2 * static_cast<double>(z) + 0.125;
+  return 0.25 * static_cast<double>(x) - 1.5 * static_cast<double>(y) + 2 * static_cast<double>(z) +
+         0.125;
 }
 
 template <class F>
@@ -41,7 +48,8 @@ void expect_values(const Volume& v, F&& f, double tol = 0) {
   for (std::int64_t z = 0; z < d[2]; ++z)
     for (std::int64_t y = 0; y < d[1]; ++y)
       for (std::int64_t x = 0; x < d[0]; ++x)
-        ASSERT_NEAR(v.value(v.index(x, y, z)), f(x, y, z), tol) << "voxel " << x << "," << y << "," << z;
+        ASSERT_NEAR(v.value(v.index(x, y, z)), f(x, y, z), tol)
+            << "voxel " << x << "," << y << "," << z;
 }
 
 class TempDir {
@@ -57,14 +65,17 @@ class TempDir {
     return file(name);
   }
   std::size_t count() const {
-    return static_cast<std::size_t>(std::distance(fs::directory_iterator(path_), fs::directory_iterator()));
+    return static_cast<std::size_t>(
+        std::distance(fs::directory_iterator(path_), fs::directory_iterator()));
   }
 
  private:
   std::string path_;
 };
 
-ByteSpan as_bytes(const std::string& s) { return {reinterpret_cast<const std::byte*>(s.data()), s.size()}; }
+ByteSpan as_bytes(const std::string& s) {
+  return {reinterpret_cast<const std::byte*>(s.data()), s.size()};
+}
 
 LoadedVolume nrrd(const std::string& text, std::uint64_t max_bytes = Volume::kDefaultMaxBytes) {
   LoadOptions opt;
@@ -149,32 +160,39 @@ TEST(Nrrd, HandWrittenUint16LittleRawWithCommentsAndKeyValues) {
     data += static_cast<char>(v & 0xff);
     data += static_cast<char>(v >> 8);
   }
-  const LoadedVolume l = nrrd("NRRD0004\r\n# a comment\r\ncreator:=hand\r\ntype: unsigned short\r\n"
-                              "dimension: 3\r\nsizes: 2 2 2\r\nendian: little\r\nencoding: raw\r\n"
-                              "kinds: domain domain domain\r\n\r\n" + data);
+  const LoadedVolume l = nrrd(
+      "NRRD0004\r\n# a comment\r\ncreator:=hand\r\ntype: unsigned short\r\n"
+      "dimension: 3\r\nsizes: 2 2 2\r\nendian: little\r\nencoding: raw\r\n"
+      "kinds: domain domain domain\r\n\r\n" +
+      data);
   EXPECT_EQ(l.volume.dtype(), DType::u16);
   for (int i = 0; i < 8; ++i) EXPECT_EQ(l.volume.value(static_cast<std::size_t>(i)), 1000 * i + 7);
 }
 
 TEST(Nrrd, LineSkipByteSkipAndHex) {
-  const LoadedVolume skip = nrrd("NRRD0005\ntype: uint8\ndimension: 3\nsizes: 2 1 2\nencoding: raw\n"
-                                 "line skip: 1\nbyte skip: 3\n\nignored line\nXYZ\x01\x02\x03\x04");
+  const LoadedVolume skip = nrrd(
+      "NRRD0005\ntype: uint8\ndimension: 3\nsizes: 2 1 2\nencoding: raw\n"
+      "line skip: 1\nbyte skip: 3\n\nignored line\nXYZ\x01\x02\x03\x04");
   EXPECT_EQ(skip.volume.dims(), (Dims{2, 1, 2}));
   EXPECT_EQ(skip.volume.value(0), 1);
   EXPECT_EQ(skip.volume.value(3), 4);
-  const LoadedVolume tail = nrrd("NRRD0005\ntype: uint8\ndimension: 3\nsizes: 2 1 1\nencoding: raw\n"
-                                 "byte skip: -1\n\nanything before\x05\x06");
+  const LoadedVolume tail = nrrd(
+      "NRRD0005\ntype: uint8\ndimension: 3\nsizes: 2 1 1\nencoding: raw\n"
+      "byte skip: -1\n\nanything before\x05\x06");
   EXPECT_EQ(tail.volume.value(1), 6);
-  const LoadedVolume hex = nrrd("NRRD0004\ntype: int16\ndimension: 3\nsizes: 2 1 1\nendian: big\n"
-                                "encoding: hex\n\n01 02\nFF fe\n");
+  const LoadedVolume hex = nrrd(
+      "NRRD0004\ntype: int16\ndimension: 3\nsizes: 2 1 1\nendian: big\n"
+      "encoding: hex\n\n01 02\nFF fe\n");
   EXPECT_EQ(hex.volume.dtype(), DType::f32);  // int16 with a negative value
   EXPECT_EQ(hex.volume.value(0), 258);
   EXPECT_EQ(hex.volume.value(1), -2);
 }
 
 TEST(Nrrd, IntegerTypesGoToTheNearestFittingType) {
-  const LoadedVolume i8 = nrrd(std::string("NRRD0004\ntype: signed char\ndimension: 3\nsizes: 3 1 1\n"
-                                           "encoding: raw\n\n") + "\x01\x02\x7f");
+  const LoadedVolume i8 =
+      nrrd(std::string("NRRD0004\ntype: signed char\ndimension: 3\nsizes: 3 1 1\n"
+                       "encoding: raw\n\n") +
+           "\x01\x02\x7f");
   EXPECT_EQ(i8.volume.dtype(), DType::u8);  // all >= 0
   EXPECT_EQ(i8.volume.value(2), 127);
   const LoadedVolume u32 = nrrd(std::string("NRRD0004\ntype: uint32\ndimension: 3\nsizes: 2 1 1\n"
@@ -184,7 +202,8 @@ TEST(Nrrd, IntegerTypesGoToTheNearestFittingType) {
   EXPECT_EQ(u32.volume.value(0), 10000);
   EXPECT_EQ(u32.volume.value(1), 65535);
   const LoadedVolume big = nrrd(std::string("NRRD0004\ntype: int32\ndimension: 3\nsizes: 1 1 1\n"
-                                            "endian: big\nencoding: raw\n\n") + std::string("\x01\0\0\x01", 4));
+                                            "endian: big\nencoding: raw\n\n") +
+                                std::string("\x01\0\0\x01", 4));
   EXPECT_EQ(big.volume.dtype(), DType::f32);
   EXPECT_EQ(big.volume.value(0), 16777217.0f);  // past 2^24: rounded, and said so
   EXPECT_NE(big.notes.at(0).find("rounded"), std::string::npos);
@@ -192,17 +211,22 @@ TEST(Nrrd, IntegerTypesGoToTheNearestFittingType) {
 
 TEST(Nrrd, TwoAndFourDimensionalShapes) {
   const LoadedVolume img = nrrd(std::string("NRRD0004\ntype: uchar\ndimension: 2\nsizes: 3 2\n"
-                                            "spacings: 0.5 0.25\nencoding: raw\n\n") + "abcdef");
+                                            "spacings: 0.5 0.25\nencoding: raw\n\n") +
+                                "abcdef");
   EXPECT_EQ(img.volume.dims(), (Dims{3, 2, 1}));
   EXPECT_EQ(img.spacing, (Vec3{0.5, 0.25, 1}));
   const LoadedVolume four = nrrd(std::string("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 1 2 2 2\n"
                                              "space directions: none (2,0,0) (0,2,0) (0,0,2)\n"
-                                             "encoding: gzip\n\n") + gzip("12345678"));
+                                             "encoding: gzip\n\n") +
+                                 gzip("12345678"));
   EXPECT_EQ(four.volume.dims(), (Dims{2, 2, 2}));
   EXPECT_EQ(four.spacing, (Vec3{2, 2, 2}));
   EXPECT_EQ(four.volume.value(7), '8');
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 2 2 2 2\nencoding: raw\n\n" +
-                               std::string(16, 'x')); }).find("only 3-D scalar"), std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: uchar\ndimension: 4\nsizes: 2 2 2 2\nencoding: raw\n\n" +
+                   std::string(16, 'x'));
+            }).find("only 3-D scalar"),
+            std::string::npos);
 }
 
 // ---- NIfTI-1 --------------------------------------------------------------------------------
@@ -253,7 +277,9 @@ std::string nifti_bytes(const NiftiSpec& s, const std::string& data) {
   std::string h(352, '\0');
   auto put = [&](std::size_t off, const void* p, std::size_t n) {
     std::memcpy(h.data() + off, p, n);
-    if (s.big_endian) std::reverse(h.begin() + static_cast<std::ptrdiff_t>(off), h.begin() + static_cast<std::ptrdiff_t>(off + n));
+    if (s.big_endian)
+      std::reverse(h.begin() + static_cast<std::ptrdiff_t>(off),
+                   h.begin() + static_cast<std::ptrdiff_t>(off + n));
   };
   put(0, &s.sizeof_hdr, 4);
   for (std::size_t i = 0; i < 8; ++i) put(40 + 2 * i, &s.dim[i], 2);
@@ -352,7 +378,8 @@ TEST(Molecule, PdbFirstModelOnly) {
 }
 
 TEST(Molecule, XyzAtomicNumbersAndExtraColumns) {
-  const Molecule m = parse_xyz(as_bytes("3\nwater\n8 0 0 0\nH 0.757 0.586 0.0 extra\n1 -0.757 0.586 0\n"), "xyz");
+  const Molecule m =
+      parse_xyz(as_bytes("3\nwater\n8 0 0 0\nH 0.757 0.586 0.0 extra\n1 -0.757 0.586 0\n"), "xyz");
   EXPECT_EQ(m.name, "water");
   ASSERT_EQ(m.atoms.size(), 3u);
   EXPECT_EQ(m.atoms[0].element, "O");
@@ -391,8 +418,8 @@ TEST(Molecule, BondsByCovalentRadiiAndFixedDims) {
   EXPECT_EQ(l.volume.dims(), (Dims{64, 32, 32}));
   ASSERT_EQ(l.scene->cylinders.size(), 1u);  // 1.54 Å bonded, 2.96 Å not (0.76 + 0.76 + 0.45)
   EXPECT_NEAR(l.scene->cylinders[0].a[0], l.scene->spheres[0].center[0], 1e-12);
-  EXPECT_NEAR(l.scene->spheres[2].center[0] - l.scene->spheres[0].center[0],
-              4.5 / l.spacing[0], 1e-9);
+  EXPECT_NEAR(l.scene->spheres[2].center[0] - l.scene->spheres[0].center[0], 4.5 / l.spacing[0],
+              1e-9);
 }
 
 TEST(Molecule, LoadVolumeReadsParamsAndRefusesUnknownOnes) {
@@ -431,7 +458,8 @@ TEST(LoadVolume, DetectsFormatsByExtensionThenContent) {
   }
   EXPECT_EQ(detect_format(dir.file("noext_nrrd"), "nifti", false), "nifti");  // --format wins
   const std::string unknown = dir.write("mystery.bin", "just some bytes");
-  EXPECT_NE(error_of([&] { detect_format(unknown, "", false); }).find("--format"), std::string::npos);
+  EXPECT_NE(error_of([&] { detect_format(unknown, "", false); }).find("--format"),
+            std::string::npos);
   EXPECT_EQ(detect_format(unknown, "", true), "raw");
   EXPECT_NE(error_of([&] { detect_format(unknown, "tiff", false); }).find("unknown format 'tiff'"),
             std::string::npos);
@@ -476,79 +504,122 @@ TEST(LoadVolume, NotesReachTheCallback) {
 // ---- Bad input ------------------------------------------------------------------------------
 
 TEST(BadInput, TruncatedFiles) {
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\nabc"); })
-                .find("truncated"), std::string::npos);
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"); })
-                .find("neither a 'data file' nor a blank line"), std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n\nabc");
+            }).find("truncated"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n");
+            }).find("neither a 'data file' nor a blank line"),
+            std::string::npos);
   const std::string gz = gzip("12345678");
-  EXPECT_NE(error_of([&] { nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: gzip\n\n" +
-                                gz.substr(0, gz.size() / 2)); }).find("truncated"), std::string::npos);
-  EXPECT_NE(error_of([] { nifti(nifti_bytes(NiftiSpec{}, "abc")); }).find("truncated"), std::string::npos);
+  EXPECT_NE(error_of([&] {
+              nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: gzip\n\n" +
+                   gz.substr(0, gz.size() / 2));
+            }).find("truncated"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { nifti(nifti_bytes(NiftiSpec{}, "abc")); }).find("truncated"),
+            std::string::npos);
   EXPECT_NE(error_of([] { nifti(nifti_bytes(NiftiSpec{}, "").substr(0, 200)); }).find("348-byte"),
             std::string::npos);
   EXPECT_NE(error_of([] { parse_xyz(as_bytes("3\ncomment\nC 0 0 0\n"), "xyz"); }).find("truncated"),
             std::string::npos);
-  const std::string real = gzip(std::string(read_file_bytes(data_path("nibabel_uint8.nii"), 1 << 20).size(), 'x'));
-  EXPECT_NE(error_of([&] { nifti(real.substr(0, real.size() - 10)); }).find("gzip"), std::string::npos);
+  const std::string real =
+      gzip(std::string(read_file_bytes(data_path("nibabel_uint8.nii"), 1 << 20).size(), 'x'));
+  EXPECT_NE(error_of([&] { nifti(real.substr(0, real.size() - 10)); }).find("gzip"),
+            std::string::npos);
 }
 
 TEST(BadInput, LyingHeaders) {
   // Sizes whose product overflows 64 bits.
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4294967296 4294967296 "
-                               "4294967296\nencoding: raw\n\nx"); }).find("memory limit"), std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd(
+                  "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4294967296 4294967296 "
+                  "4294967296\nencoding: raw\n\nx");
+            }).find("memory limit"),
+            std::string::npos);
   // More data than the sizes give, and less.
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n\nxy"); })
-                .find("lying header"), std::string::npos);
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: gzip\n\n" +
-                               gzip("xy")); }).find("more than the 1 bytes"), std::string::npos);
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: float\ndimension: 3\nsizes: 1 1 2\nencoding: text\n\n1 2 3"); })
-                .find("more than the 2 values"), std::string::npos);
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2\nencoding: raw\n\nxxxx"); })
-                .find("'dimension' is 3"), std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n\nxy");
+            }).find("lying header"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of([] {
+        nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: gzip\n\n" + gzip("xy"));
+      }).find("more than the 1 bytes"),
+      std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: float\ndimension: 3\nsizes: 1 1 2\nencoding: text\n\n1 2 3");
+            }).find("more than the 2 values"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2\nencoding: raw\n\nxxxx");
+            }).find("'dimension' is 3"),
+            std::string::npos);
   NiftiSpec s;
   s.dim = {3, 32767, 32767, 32767, 1, 1, 1, 1};
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678"), 1 << 20); }).find("memory limit"), std::string::npos);
+  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678"), 1 << 20); }).find("memory limit"),
+            std::string::npos);
   s.dim = {3, 2, 2, 2, 1, 1, 1, 1};
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "123456789")); }).find("lying header"), std::string::npos);
+  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "123456789")); }).find("lying header"),
+            std::string::npos);
   s.bitpix = 16;
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("bitpix 16 contradicts"), std::string::npos);
+  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("bitpix 16 contradicts"),
+            std::string::npos);
   s.bitpix = 8;
   s.vox_offset = 1e9f;
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("truncated or lying"), std::string::npos);
+  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("truncated or lying"),
+            std::string::npos);
   s.vox_offset = 100;
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("inside the header"), std::string::npos);
+  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("inside the header"),
+            std::string::npos);
   s.vox_offset = 352;
   s.dim = {4, 2, 2, 2, 3, 1, 1, 1};
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, std::string(24, 'x'))); }).find("4-D"), std::string::npos);
+  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, std::string(24, 'x'))); }).find("4-D"),
+            std::string::npos);
   // A real broken file: nifti_tool 3.0.1 swapped every header field but vox_offset.
   VolumeSource src;
   src.file = data_path("nifti_tool_swapped_bad_offset.nii");
   EXPECT_NE(error_of([&] { load_volume(src); }).find("vox_offset"), std::string::npos);
-  EXPECT_NE(error_of([] { parse_xyz(as_bytes("-4\nx\n"), "xyz"); }).find("not an atom count"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_xyz(as_bytes("-4\nx\n"), "xyz"); }).find("not an atom count"),
+            std::string::npos);
 }
 
 TEST(BadInput, UnknownEncodingsTypesAndMagic) {
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: zstd\n\nx"); })
-                .find("unknown encoding 'zstd'"), std::string::npos);
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: bzip2\n\nx"); })
-                .find("bzip2"), std::string::npos);
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: block\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n\nx"); })
-                .find("unsupported type 'block'"), std::string::npos);
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: short\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n\nxx"); })
-                .find("no 'endian'"), std::string::npos);
-  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ntype: uchar\n"); }).find("appears twice"), std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: zstd\n\nx");
+            }).find("unknown encoding 'zstd'"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 1 1 1\nencoding: bzip2\n\nx");
+            }).find("bzip2"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: block\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n\nx");
+            }).find("unsupported type 'block'"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              nrrd("NRRD0004\ntype: short\ndimension: 3\nsizes: 1 1 1\nencoding: raw\n\nxx");
+            }).find("no 'endian'"),
+            std::string::npos);
+  EXPECT_NE(error_of([] { nrrd("NRRD0004\ntype: uchar\ntype: uchar\n"); }).find("appears twice"),
+            std::string::npos);
   EXPECT_NE(error_of([] { nrrd("PNG"); }).find("not a NRRD file"), std::string::npos);
   NiftiSpec s;
   s.datatype = 32;  // complex64
   s.bitpix = 64;
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, std::string(64, 'x'))); }).find("complex64 is not supported"),
+  EXPECT_NE(error_of([&] {
+              nifti(nifti_bytes(s, std::string(64, 'x')));
+            }).find("complex64 is not supported"),
             std::string::npos);
   s = NiftiSpec{};
   s.magic = "xx";
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("ANALYZE"), std::string::npos);
+  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("ANALYZE"),
+            std::string::npos);
   s = NiftiSpec{};
   s.sizeof_hdr = 540;
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("NIfTI-2"), std::string::npos);
+  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, "12345678")); }).find("NIfTI-2"),
+            std::string::npos);
 }
 
 TEST(BadInput, EmptyFiles) {
@@ -565,32 +636,47 @@ TEST(BadInput, EmptyFiles) {
 }
 
 TEST(BadInput, PdbGarbageCoordinates) {
-  const std::string good = "ATOM      1  N   GLY A   1       1.000   1.000   1.000  1.00  0.00           N\n";
-  const std::string bad = "ATOM      2  N   GLY A   1       1.000   1.0x0   1.000  1.00  0.00           N\n";
+  const std::string good =
+      "ATOM      1  N   GLY A   1       1.000   1.000   1.000  1.00  0.00           N\n";
+  const std::string bad =
+      "ATOM      2  N   GLY A   1       1.000   1.0x0   1.000  1.00  0.00           N\n";
   const std::string e = error_of([&] { parse_pdb(as_bytes(good + bad), "pdb 't.pdb'"); });
   EXPECT_NE(e.find("line 2: bad y coordinate '1.0x0'"), std::string::npos) << e;
-  EXPECT_NE(error_of([&] { parse_pdb(as_bytes("ATOM      1  N   GLY A   1       nan     1.000   1.000\n"), "p"); })
-                .find("bad x coordinate"), std::string::npos);
-  EXPECT_NE(error_of([&] { parse_pdb(as_bytes("ATOM      1  N   GLY A   1       1.000\n"), "p"); })
-                .find("coordinates need 54"), std::string::npos);
-  EXPECT_NE(error_of([&] { parse_pdb(as_bytes("REMARK nothing here\n"), "p"); }).find("no ATOM"), std::string::npos);
-  EXPECT_NE(error_of([&] { parse_xyz(as_bytes("1\nx\nC 0 zero 0\n"), "xyz"); }).find("bad coordinate 'zero'"),
+  EXPECT_NE(error_of([&] {
+              parse_pdb(as_bytes("ATOM      1  N   GLY A   1       nan     1.000   1.000\n"), "p");
+            }).find("bad x coordinate"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              parse_pdb(as_bytes("ATOM      1  N   GLY A   1       1.000\n"), "p");
+            }).find("coordinates need 54"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { parse_pdb(as_bytes("REMARK nothing here\n"), "p"); }).find("no ATOM"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              parse_xyz(as_bytes("1\nx\nC 0 zero 0\n"), "xyz");
+            }).find("bad coordinate 'zero'"),
             std::string::npos);
 }
 
 TEST(BadInput, AbsurdDimsBeyondTheBudget) {
   // Each loader refuses from the header, before reading or allocating the data.
-  const std::string e = error_of([] { nrrd("NRRD0004\ntype: float\ndimension: 3\nsizes: 2000 2000 2000\n"
-                                           "endian: little\nencoding: gzip\n\n", 1 << 20); });
+  const std::string e = error_of([] {
+    nrrd(
+        "NRRD0004\ntype: float\ndimension: 3\nsizes: 2000 2000 2000\n"
+        "endian: little\nencoding: gzip\n\n",
+        1 << 20);
+  });
   EXPECT_NE(e.find("memory limit"), std::string::npos) << e;
   NiftiSpec s;
   s.dim = {3, 1000, 1000, 1000, 1, 1, 1, 1};
-  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, ""), 1 << 20); }).find("memory limit"), std::string::npos);
+  EXPECT_NE(error_of([&] { nifti(nifti_bytes(s, ""), 1 << 20); }).find("memory limit"),
+            std::string::npos);
   Molecule m;
   m.atoms = {{"C", {0, 0, 0}}, {"C", {9000, 9000, 9000}}};
   MoleculeGrid g;
   g.voxel = 0.1;
-  EXPECT_NE(error_of([&] { voxelize_molecule(m, g, 1 << 30, "m"); }).find("memory limit"), std::string::npos);
+  EXPECT_NE(error_of([&] { voxelize_molecule(m, g, 1 << 30, "m"); }).find("memory limit"),
+            std::string::npos);
   VolumeSource src;
   src.file = data_path("unu_int16_gzip_big.nrrd");
   src.max_bytes = 100;  // the file is 306 bytes
@@ -599,8 +685,9 @@ TEST(BadInput, AbsurdDimsBeyondTheBudget) {
   src.max_bytes = 1000;  // the file fits, the 120 voxels do; a resample to 100^3 does not
   src.resample = Dims{100, 100, 100};
   EXPECT_NE(error_of([&] { load_volume(src); }).find("memory limit"), std::string::npos);
-  EXPECT_NE(error_of([] { gunzip(as_bytes(gzip(std::string(5000, 'a'))), 1000); }).find("memory limit"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([] { gunzip(as_bytes(gzip(std::string(5000, 'a'))), 1000); }).find("memory limit"),
+      std::string::npos);
 }
 
 // ---- Raw writer -----------------------------------------------------------------------------
@@ -610,11 +697,14 @@ TEST(RawWriter, OpenSciVisNamesAndNoOverwrite) {
   Volume v({3, 2, 1}, DType::u16);
   v.set(5, 4242);
   EXPECT_EQ(raw_output_path(dir.file("a.raw"), "x", v), dir.file("a_3x2x1_uint16.raw"));
-  EXPECT_EQ(raw_output_path(dir.file("b_3x2x1_uint16.raw"), "x", v), dir.file("b_3x2x1_uint16.raw"));
+  EXPECT_EQ(raw_output_path(dir.file("b_3x2x1_uint16.raw"), "x", v),
+            dir.file("b_3x2x1_uint16.raw"));
   EXPECT_EQ(raw_output_path(dir.file(""), "stem", v), dir.file("stem_3x2x1_uint16.raw"));
-  EXPECT_NE(error_of([&] { raw_output_path(dir.file("b_3x2x2_uint16.raw"), "x", v); }).find("says 3x2x2"),
+  EXPECT_NE(
+      error_of([&] { raw_output_path(dir.file("b_3x2x2_uint16.raw"), "x", v); }).find("says 3x2x2"),
+      std::string::npos);
+  EXPECT_NE(error_of([&] { raw_output_path(dir.file("b.nrrd"), "x", v); }).find(".raw"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { raw_output_path(dir.file("b.nrrd"), "x", v); }).find(".raw"), std::string::npos);
   const std::string path = dir.file("a_3x2x1_uint16.raw");
   write_raw_file(v, path, false);
   EXPECT_EQ(dir.count(), 1u);  // no temporary file left
@@ -622,7 +712,9 @@ TEST(RawWriter, OpenSciVisNamesAndNoOverwrite) {
   write_raw_file(v, path, true);
   const Volume back = load_raw(path, {3, 2, 1}, DType::u16);
   EXPECT_EQ(back.value(5), 4242);
-  EXPECT_NE(error_of([&] { write_raw_file(v, dir.file("no/such/dir/x.raw"), false); }).find("cannot write"),
+  EXPECT_NE(error_of([&] {
+              write_raw_file(v, dir.file("no/such/dir/x.raw"), false);
+            }).find("cannot write"),
             std::string::npos);
 }
 
@@ -645,10 +737,13 @@ DrcRun run_drc(const std::string& args, const TempDir& dir) {
 
 TEST(Cli, BadInputGivesOneErrorLineAndNoOutput) {
   TempDir dir;
-  const std::string bad_nrrd = dir.write("bad.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 9 9 9\nencoding: raw\n\nabc");
-  const std::string huge = dir.write("huge.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4000 4000 4000\nencoding: raw\n\n");
+  const std::string bad_nrrd = dir.write(
+      "bad.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 9 9 9\nencoding: raw\n\nabc");
+  const std::string huge = dir.write(
+      "huge.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4000 4000 4000\nencoding: raw\n\n");
   const std::string empty = dir.write("empty.nii", "");
-  const std::string garbage = dir.write("g.pdb", "ATOM      1  N   GLY A   1       1.000   abc     1.000\n");
+  const std::string garbage =
+      dir.write("g.pdb", "ATOM      1  N   GLY A   1       1.000   abc     1.000\n");
   const std::string cases[] = {
       "convert " + bad_nrrd + " " + dir.file("out.raw"),
       "convert " + huge + " " + dir.file("out.raw") + " --max-memory 1",
@@ -683,7 +778,10 @@ TEST(Cli, ConvertWritesOpenSciVisNamesAndRefusesOverwrite) {
   EXPECT_NE(again.status, 0);
   EXPECT_NE(again.err.find("--force"), std::string::npos);
   EXPECT_EQ(run_drc("convert " + in + " " + dir.file("ct.raw") + " --force", dir).status, 0);
-  EXPECT_EQ(run_drc("convert " + in + " " + dir.file("") + " --resample 10,8,6 --filter nearest", dir).status, 0);
+  EXPECT_EQ(
+      run_drc("convert " + in + " " + dir.file("") + " --resample 10,8,6 --filter nearest", dir)
+          .status,
+      0);
   EXPECT_TRUE(fs::exists(dir.file("unu_int16_gzip_big_10x8x6_float32.raw")));
   const DrcRun ds = run_drc("datasets", dir);
   EXPECT_EQ(ds.status, 0);

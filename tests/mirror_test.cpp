@@ -4,12 +4,12 @@
 // w > a1, a2 (w the unique maximum). For each of the 48 cases pick an axis placement
 // (sigma0, sigma1, sigma2) and signs; build the original direction d[sigma0] = +-w,
 // d[sigma1] = +-a1, d[sigma2] = +-a2 and the original volume V(p) = N(q), q_r = p[sigma_r] or
-// n - 1 - p[sigma_r] where axis sigma_r is flipped. The View of (dims, d) then has major axis sigma0
-// (w is the unique max, so the tie rule plays no part), its normalization undoes exactly the flips
-// of the axes whose component is negative, and its Y, Z are sigma1, sigma2 in increasing index
-// order. So its normalized volume is N (or N with y and z transposed when sigma1 > sigma2), its
-// w, a1, a2, c are the canonical ones (or a1, a2 swapped), and since rays, spans, walks and depths
-// are all defined on normalized coordinates, the ray image is the canonical one bit for bit
+// n - 1 - p[sigma_r] where axis sigma_r is flipped. The View of (dims, d) then has major axis
+// sigma0 (w is the unique max, so the tie rule plays no part), its normalization undoes exactly the
+// flips of the axes whose component is negative, and its Y, Z are sigma1, sigma2 in increasing
+// index order. So its normalized volume is N (or N with y and z transposed when sigma1 > sigma2),
+// its w, a1, a2, c are the canonical ones (or a1, a2 swapped), and since rays, spans, walks and
+// depths are all defined on normalized coordinates, the ray image is the canonical one bit for bit
 // (depth, hit_x, value), transposed (k1 <-> k2) when sigma1 > sigma2; counters are equal.
 // c = floor(w/2) plays no part: F1, F2 are evaluated on the same normalized x in both cases. (A
 // definition rounding in original coordinates would break this for even w, where c rounds halves
@@ -27,18 +27,18 @@
 //   (asserted), and exactly-once for every placement (fr_ray_test). For the full diagonal (w, w, w)
 //   every ray is an exact diagonal and the depth floor(x + y + z + c/w) is symmetric, so the 48
 //   cases give the same multiset of (depth, value) hits (asserted).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cstdint>
-#include <fmt/format.h>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "harness/render/render.hpp"
 #include "harness/core/screen.hpp"
+#include "harness/render/render.hpp"
 #include "harness/verify/verify_sweep.hpp"
 
 namespace drc {
@@ -61,7 +61,8 @@ Case make_case(const Volume& N, const std::array<std::int64_t, 3>& m, int placem
   for (int r = 0; r < 3; ++r) {
     const int axis = sigma[static_cast<std::size_t>(r)];
     c.dims[axis] = cn[r];
-    c.dir[axis] = ((signs >> axis) & 1) ? -m[static_cast<std::size_t>(r)] : m[static_cast<std::size_t>(r)];
+    c.dir[axis] =
+        ((signs >> axis) & 1) ? -m[static_cast<std::size_t>(r)] : m[static_cast<std::size_t>(r)];
   }
   c.volume = Volume(c.dims, N.dtype());
   for (std::int64_t p2 = 0; p2 < c.dims[2]; ++p2) {
@@ -89,8 +90,8 @@ Frame render(const Volume& volume, const View& view, bool early) {
 }
 
 std::string case_name(const Case& c, int placement, int signs) {
-  return fmt::format("placement {} signs {} dir ({},{},{}) dims {}x{}x{}", placement, signs, c.dir[0],
-                     c.dir[1], c.dir[2], c.dims[0], c.dims[1], c.dims[2]);
+  return fmt::format("placement {} signs {} dir ({},{},{}) dims {}x{}x{}", placement, signs,
+                     c.dir[0], c.dir[1], c.dir[2], c.dims[0], c.dims[1], c.dims[2]);
 }
 
 void check_all_48(const std::array<std::int64_t, 3>& m, std::uint64_t seed) {
@@ -106,8 +107,8 @@ void check_all_48(const std::array<std::int64_t, 3>& m, std::uint64_t seed) {
       for (int signs = 0; signs < 8; ++signs) {
         const Case c = make_case(N, m, placement, signs);
         const View view(c.dims, c.dir);
-        const std::string ctx = base + " " + case_name(c, placement, signs) +
-                                (early ? " first-hit" : " visit-all");
+        const std::string ctx =
+            base + " " + case_name(c, placement, signs) + (early ? " first-hit" : " visit-all");
         const auto& sigma = kPlacements[static_cast<std::size_t>(placement)];
         ASSERT_EQ(view.major(), sigma[0]) << ctx;
         const bool transposed = sigma[1] > sigma[2];
@@ -155,14 +156,28 @@ void check_all_48(const std::array<std::int64_t, 3>& m, std::uint64_t seed) {
   }
 }
 
-TEST(Mirror48, DistinctMagnitudes) { check_all_48({13, 8, 3}, 1); }
-TEST(Mirror48, EvenMajorMagnitude) { check_all_48({12, 5, 7}, 2); }
-TEST(Mirror48, LargeMagnitudes) { check_all_48({1000003, 524287, 17}, 3); }
-TEST(Mirror48, MinorMagnitudesTied) { check_all_48({9, 4, 4}, 4); }
-TEST(Mirror48, MinorEqualsMajorMinusOne) { check_all_48({(1 << 20) + 1, 1 << 20, 1}, 5); }
+TEST(Mirror48, DistinctMagnitudes) {
+  check_all_48({13, 8, 3}, 1);
+}
+TEST(Mirror48, EvenMajorMagnitude) {
+  check_all_48({12, 5, 7}, 2);
+}
+TEST(Mirror48, LargeMagnitudes) {
+  check_all_48({1000003, 524287, 17}, 3);
+}
+TEST(Mirror48, MinorMagnitudesTied) {
+  check_all_48({9, 4, 4}, 4);
+}
+TEST(Mirror48, MinorEqualsMajorMinusOne) {
+  check_all_48({(1 << 20) + 1, 1 << 20, 1}, 5);
+}
 // One zero component: flipping its axis reverses that k (see the header).
-TEST(Mirror48, ZeroMinorComponent) { check_all_48({7, 0, 3}, 6); }
-TEST(Mirror48, TwoZeroMinorComponents) { check_all_48({5, 0, 0}, 7); }
+TEST(Mirror48, ZeroMinorComponent) {
+  check_all_48({7, 0, 3}, 6);
+}
+TEST(Mirror48, TwoZeroMinorComponents) {
+  check_all_48({5, 0, 0}, 7);
+}
 
 // Major tie |d| = (5, 5, 2) at a fixed placement: the 8 sign flips give the canonical image.
 TEST(Mirror48, MajorTieSignFlipsAreExact) {

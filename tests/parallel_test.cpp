@@ -3,16 +3,16 @@
 // simple and static partitioners and grains 1, 3, 16, 1000, in both modes, on the c60 scene at
 // 48^3 and on a random non-cubic volume; and equal to one serial call of the kernel on the whole
 // k1/k2 rectangle made in the test thread without TBB, which itself equals the full-scan reference.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstdint>
-#include <fmt/format.h>
 #include <string>
 #include <vector>
 
+#include "harness/core/screen.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
-#include "harness/core/screen.hpp"
 #include "harness/verify/verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
 
@@ -40,16 +40,16 @@ Result serial_reference(const KernelInfo& kernel, const KernelInput& in, bool wi
   FrameBuffers buffers{&frame.rays, &frame.screen, with_visits ? &visits : nullptr};
   const Tile all{in.view.k1_min(), in.view.k1_max() + 1, in.view.k2_min(), in.view.k2_max() + 1};
   kernel.run(in, all, buffers, frame.counters);
-  return {frame.rays, frame.counters, with_visits ? copy_visits(visits) : std::vector<std::uint16_t>{},
-          frame.screen};
+  return {frame.rays, frame.counters,
+          with_visits ? copy_visits(visits) : std::vector<std::uint16_t>{}, frame.screen};
 }
 
 Result parallel_run(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions& p,
                     bool with_visits) {
   VisitCounts visits(in.volume.voxel_count());
   Frame frame = render_frame(kernel, in, p, with_visits ? &visits : nullptr);
-  return {frame.rays, frame.counters, with_visits ? copy_visits(visits) : std::vector<std::uint16_t>{},
-          frame.screen};
+  return {frame.rays, frame.counters,
+          with_visits ? copy_visits(visits) : std::vector<std::uint16_t>{}, frame.screen};
 }
 
 std::string counters_str(const Counters& c) {
@@ -57,7 +57,8 @@ std::string counters_str(const Counters& c) {
                      c.rays_hit, c.visits_total);
 }
 
-void check_invariance(const Volume& volume, const IVec3& d, double threshold, const std::string& name) {
+void check_invariance(const Volume& volume, const IVec3& d, double threshold,
+                      const std::string& name) {
   const KernelInfo& kernel = find_kernel("fr_ray");
   const View view(volume.dims(), d);
   const Screen screen = make_screen(view, 32);
@@ -68,8 +69,8 @@ void check_invariance(const Volume& volume, const IVec3& d, double threshold, co
     params.threshold = threshold;
     params.early_termination = early;
     const KernelInput in{volume, view, screen, params};
-    const std::string ctx = fmt::format("{} dir ({},{},{}) dims {}x{}x{} {}", name, d[0], d[1], d[2],
-                                        n[0], n[1], n[2], early ? "first-hit" : "visit-all");
+    const std::string ctx = fmt::format("{} dir ({},{},{}) dims {}x{}x{} {}", name, d[0], d[1],
+                                        d[2], n[0], n[1], n[2], early ? "first-hit" : "visit-all");
     for (bool with_visits : {false, true}) {
       const Result ref = serial_reference(kernel, in, with_visits);
       ASSERT_TRUE(ref.rays == full_scan) << ctx << ": serial kernel call vs full-scan reference";
@@ -87,8 +88,8 @@ void check_invariance(const Volume& volume, const IVec3& d, double threshold, co
         for (Partitioner part : {Partitioner::automatic, Partitioner::simple, Partitioner::fixed}) {
           for (std::int64_t grain : {1, 3, 16, 1000}) {
             const ParallelOptions p{grain, part};
-            const std::string cfg = fmt::format("{} threads {} partitioner {} grain {}{}", ctx, threads,
-                                                partitioner_name(part), grain,
+            const std::string cfg = fmt::format("{} threads {} partitioner {} grain {}{}", ctx,
+                                                threads, partitioner_name(part), grain,
                                                 with_visits ? " (verification path)" : "");
             const Result r = parallel_run(kernel, in, p, with_visits);
             EXPECT_TRUE(r.rays == ref.rays) << cfg << ": ray image differs from the serial call";
@@ -100,8 +101,8 @@ void check_invariance(const Volume& volume, const IVec3& d, double threshold, co
               first_screen = r.screen;
               have_screen = true;
             } else {
-              EXPECT_TRUE(r.screen.shade == first_screen.shade && r.screen.depth == first_screen.depth &&
-                          r.screen.hit == first_screen.hit)
+              EXPECT_TRUE(r.screen.shade == first_screen.shade &&
+                          r.screen.depth == first_screen.depth && r.screen.hit == first_screen.hit)
                   << cfg << ": screen image differs";
             }
           }

@@ -1,23 +1,27 @@
 // raymarch: the iso-surface of a smooth field against analytic geometry (a signed-distance sphere,
 // linear fields, which trilinear interpolation reproduces exactly), rays that start inside an
 // object, what bisection buys, and the visit count (one per field evaluation).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <fmt/format.h>
 #include <limits>
 #include <numbers>
 #include <optional>
 
-#include "harness/verify/pixel_verify.hpp"
 #include "harness/render/render.hpp"
+#include "harness/verify/pixel_verify.hpp"
 #include "harness/verify/verify.hpp"
 
 namespace drc {
 namespace {
 
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+Vec3 sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
 
 // A float volume holding f at every voxel centre.
 template <class F>
@@ -110,7 +114,8 @@ TEST(Raymarch, SignedDistanceSphereWithinTwentiethOfAVoxel) {
     const SphereErrors e = sphere_errors(volume, sphere, d, params, 0.05);
     EXPECT_GT(e.compared, 450u);  // pi (0.8 r)^2 pixels of pitch ~1
     // Normals from the gradient of the interpolated field: within a few degrees of the sphere's.
-    EXPECT_GT(e.worst_normal_cos, std::cos(3.0 * std::numbers::pi / 180.0)) << "dir " << d[0] << d[1] << d[2];
+    EXPECT_GT(e.worst_normal_cos, std::cos(3.0 * std::numbers::pi / 180.0))
+        << "dir " << d[0] << d[1] << d[2];
   }
 }
 
@@ -139,9 +144,9 @@ TEST(Raymarch, LinearFieldsAreExact) {
     double b;
     IVec3 dir;
   };
-  for (const Case& c : {Case{{0.7, -0.3, 0.5}, -3.0, {2, -1, 3}},
-                        Case{{0.2, 0.3, 0.4}, -3.0, {1, 1, 1}},
-                        Case{{-0.6, 0.1, 0.05}, 12.0, {-4, 1, 1}}}) {
+  for (const Case& c :
+       {Case{{0.7, -0.3, 0.5}, -3.0, {2, -1, 3}}, Case{{0.2, 0.3, 0.4}, -3.0, {1, 1, 1}},
+        Case{{-0.6, 0.1, 0.05}, 12.0, {-4, 1, 1}}}) {
     const double b = c.b, iso = 2.0;
     const Volume volume = sampled(dims, [&](const Vec3& p) { return dot(c.a, p) + b; });
     RenderParams params;
@@ -192,7 +197,8 @@ TEST(Raymarch, MultilinearFieldsGiveExactValuesAndGradients) {
   };
   auto gradient = [](const Vec3& p) {
     const double x = p[0] - 6.2, y = p[1] - 4.7, z = p[2] - 3.9;
-    return Vec3{0.8 + 0.11 * y + 0.05 * z + 0.013 * y * z, -0.5 + 0.11 * x - 0.07 * z + 0.013 * x * z,
+    return Vec3{0.8 + 0.11 * y + 0.05 * z + 0.013 * y * z,
+                -0.5 + 0.11 * x - 0.07 * z + 0.013 * x * z,
                 0.3 - 0.07 * y + 0.05 * x + 0.013 * x * y};
   };
   const Volume volume = sampled(dims, f);

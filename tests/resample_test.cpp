@@ -1,10 +1,11 @@
 // Resampling: exact cases of each filter (identity, constants, integer-factor box means, linear
 // ramps), the cell-centred mapping, scenes carried along, and the budget.
+#include "harness/io/resample.hpp"
+
 #include <gtest/gtest.h>
 
-#include "harness/scenes/generators.hpp"
-#include "harness/io/resample.hpp"
 #include "harness/io/volume_source.hpp"
+#include "harness/scenes/generators.hpp"
 
 namespace drc {
 namespace {
@@ -22,7 +23,8 @@ TEST(Resample, SameDimsIsTheIdentityForEveryFilter) {
   for (auto f : {ResampleFilter::nearest, ResampleFilter::trilinear, ResampleFilter::box}) {
     const Volume r = resample(v, v.dims(), f);
     ASSERT_EQ(r.dims(), v.dims());
-    for (std::size_t i = 0; i < v.voxel_count(); ++i) ASSERT_EQ(r.value(i), v.value(i)) << filter_name(f);
+    for (std::size_t i = 0; i < v.voxel_count(); ++i)
+      ASSERT_EQ(r.value(i), v.value(i)) << filter_name(f);
   }
 }
 
@@ -33,7 +35,8 @@ TEST(Resample, ConstantsStayConstant) {
     for (const Dims& d : {Dims{2, 3, 4}, Dims{11, 13, 3}, Dims{1, 1, 1}}) {
       const Volume r = resample(v, d, f);
       EXPECT_EQ(r.dtype(), DType::u16);
-      for (std::size_t i = 0; i < r.voxel_count(); ++i) ASSERT_EQ(r.value(i), 777) << filter_name(f);
+      for (std::size_t i = 0; i < r.voxel_count(); ++i)
+        ASSERT_EQ(r.value(i), 777) << filter_name(f);
     }
   }
 }
@@ -56,7 +59,7 @@ TEST(Resample, TrilinearUpsamplingIsLinearInsideAndClampedAtTheFaces) {
   const Volume v = ramp_x(4);  // centres 0..3, values 0..30
   const Volume r = resample(v, {8, 2, 2}, ResampleFilter::trilinear);
   // Output i sits at u = (i + 0.5) / 2 - 0.5 = i / 2 - 0.25.
-  EXPECT_DOUBLE_EQ(r.value(r.index(0, 0, 0)), 0);   // u = -0.25: clamped
+  EXPECT_DOUBLE_EQ(r.value(r.index(0, 0, 0)), 0);  // u = -0.25: clamped
   EXPECT_DOUBLE_EQ(r.value(r.index(1, 0, 0)), 2.5);
   EXPECT_DOUBLE_EQ(r.value(r.index(4, 0, 0)), 17.5);
   EXPECT_DOUBLE_EQ(r.value(r.index(7, 0, 0)), 30);  // u = 3.25: clamped
@@ -67,7 +70,8 @@ TEST(Resample, TrilinearUpsamplingIsLinearInsideAndClampedAtTheFaces) {
 TEST(Resample, RefusesBadDimsAndTheBudget) {
   const Volume v = ramp_x(4);
   EXPECT_THROW(resample(v, {0, 2, 2}, ResampleFilter::box), std::invalid_argument);
-  EXPECT_THROW(resample(v, {1000, 1000, 1000}, ResampleFilter::box, 1 << 20), std::invalid_argument);
+  EXPECT_THROW(resample(v, {1000, 1000, 1000}, ResampleFilter::box, 1 << 20),
+               std::invalid_argument);
   EXPECT_EQ(parse_filter("box"), ResampleFilter::box);
   EXPECT_THROW(parse_filter("cubic"), std::invalid_argument);
 }

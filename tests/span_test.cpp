@@ -3,11 +3,11 @@
 // {x in [0, X) : voxel_at(k1, k2, x) is inside the box} must be one contiguous interval and equal
 // ray_span(k1, k2); rays outside the k1/k2 rectangle never meet the volume; every voxel's ray lies
 // in the rectangle and each of the four rectangle bounds is reached by some voxel (tight).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdint>
-#include <fmt/format.h>
 #include <random>
 #include <string>
 #include <vector>
@@ -28,8 +28,8 @@ bool inside(const View& v, const IVec3& q) {
 
 IVec3 random_direction(std::mt19937_64& rng, int cls) {
   static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  static const std::int64_t scales[] = {1, 3, 8, 100, 4099, std::int64_t{1} << 20,
-                                        std::int64_t{1} << 31};
+  static const std::int64_t scales[] = {
+      1, 3, 8, 100, 4099, std::int64_t{1} << 20, std::int64_t{1} << 31};
   const std::int64_t scale = scales[rng() % 7];
   std::array<std::int64_t, 3> m{};
   for (auto& v : m) v = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(scale + 1));
@@ -47,7 +47,8 @@ IVec3 random_direction(std::mt19937_64& rng, int cls) {
 
 // Checks every ray of the rectangle grown by `margin` on each side; returns the number of
 // non-empty rays. Stops at the first failure (the message replays it).
-std::int64_t check_spans_by_brute_force(const View& v, const std::string& ctx, std::int64_t margin) {
+std::int64_t check_spans_by_brute_force(const View& v, const std::string& ctx,
+                                        std::int64_t margin) {
   std::int64_t non_empty = 0;
   for (std::int64_t k1 = v.k1_min() - margin; k1 <= v.k1_max() + margin; ++k1) {
     for (std::int64_t k2 = v.k2_min() - margin; k2 <= v.k2_max() + margin; ++k2) {
@@ -74,14 +75,16 @@ std::int64_t check_spans_by_brute_force(const View& v, const std::string& ctx, s
       EXPECT_EQ(s.entry, first) << ray << ": entry";
       EXPECT_EQ(s.exit, last) << ray << ": exit";
       EXPECT_EQ(s.length(), count) << ray << ": length";
-      if (!in_rectangle || count != last - first + 1 || s.entry != first || s.exit != last) return -1;
+      if (!in_rectangle || count != last - first + 1 || s.entry != first || s.exit != last)
+        return -1;
     }
   }
   return non_empty;
 }
 
 // Every voxel's ray is in the rectangle, the voxel lies in its ray's span, and the bounds are
-// reached: the spec's corner rays (0, Y-1, Z-1) -> (k1_min, k2_min), (X-1, 0, 0) -> (k1_max, k2_max).
+// reached: the spec's corner rays (0, Y-1, Z-1) -> (k1_min, k2_min), (X-1, 0, 0) -> (k1_max,
+// k2_max).
 void check_rectangle(const View& v, const std::string& ctx, std::int64_t crossing_rays) {
   std::int64_t lo1 = INT64_MAX, hi1 = INT64_MIN, lo2 = INT64_MAX, hi2 = INT64_MIN;
   std::vector<char> seen(static_cast<std::size_t>(v.ray_count()), 0);
@@ -90,18 +93,20 @@ void check_rectangle(const View& v, const std::string& ctx, std::int64_t crossin
     for (std::int64_t y = 0; y < v.Y(); ++y) {
       for (std::int64_t z = 0; z < v.Z(); ++z) {
         const auto [k1, k2] = v.ray_of({x, y, z});
-        const std::string at = fmt::format("{} voxel q ({},{},{}) ray ({},{})", ctx, x, y, z, k1, k2);
+        const std::string at =
+            fmt::format("{} voxel q ({},{},{}) ray ({},{})", ctx, x, y, z, k1, k2);
         ASSERT_TRUE(k1 >= v.k1_min() && k1 <= v.k1_max() && k2 >= v.k2_min() && k2 <= v.k2_max())
             << at << " outside rectangle k1 [" << v.k1_min() << ", " << v.k1_max() << "] k2 ["
             << v.k2_min() << ", " << v.k2_max() << "]";
         const RaySpan s = v.ray_span(k1, k2);
-        ASSERT_TRUE(s.entry <= x && x <= s.exit) << at << " not in span [" << s.entry << ", "
-                                                 << s.exit << "]";
+        ASSERT_TRUE(s.entry <= x && x <= s.exit)
+            << at << " not in span [" << s.entry << ", " << s.exit << "]";
         lo1 = std::min(lo1, k1);
         hi1 = std::max(hi1, k1);
         lo2 = std::min(lo2, k2);
         hi2 = std::max(hi2, k2);
-        const auto slot = static_cast<std::size_t>((k1 - v.k1_min()) * v.k2_count() + (k2 - v.k2_min()));
+        const auto slot =
+            static_cast<std::size_t>((k1 - v.k1_min()) * v.k2_count() + (k2 - v.k2_min()));
         if (!seen[slot]) ++distinct;
         seen[slot] = 1;
       }
@@ -127,7 +132,8 @@ TEST(RaySpan, EqualsBruteForceOnRandomDirectionsAndDims) {
   std::mt19937_64 rng(kSeed);
   for (int iter = 0; iter < 1440; ++iter) {
     const IVec3 d = random_direction(rng, iter);
-    const Dims n{1 + static_cast<std::int64_t>(rng() % 14), 1 + static_cast<std::int64_t>(rng() % 14),
+    const Dims n{1 + static_cast<std::int64_t>(rng() % 14),
+                 1 + static_cast<std::int64_t>(rng() % 14),
                  1 + static_cast<std::int64_t>(rng() % 14)};
     const View v(n, d);
     const std::string ctx = where(n, d, kSeed) + fmt::format(" iter {}", iter);
@@ -139,7 +145,7 @@ TEST(RaySpan, EqualsBruteForceOnRandomDirectionsAndDims) {
 }
 
 TEST(RaySpan, EqualsBruteForceOnSpecialDirectionsAndThinDims) {
-  const Dims dims_list[] = {{1, 1, 1},  {1, 9, 1},   {9, 1, 1},  {1, 1, 9},  {16, 16, 1},
+  const Dims dims_list[] = {{1, 1, 1},   {1, 9, 1},   {9, 1, 1},  {1, 1, 9}, {16, 16, 1},
                             {1, 12, 12}, {12, 1, 12}, {2, 17, 3}, {23, 2, 2}};
   std::vector<IVec3> dirs;
   for (int axis = 0; axis < 3; ++axis) {

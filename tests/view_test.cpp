@@ -2,19 +2,19 @@
 // major axis with ties to the lower index, Y and Z in increasing index order, signs (zero counts
 // as +), w, a1, a2, c = floor(w/2), the k1/k2 rectangle, F1/F2 and naive depth with true floor,
 // normalize/denormalize, and the 64-bit refusal limit max|d| * (X + 2Y + 2Z + 4) < 2^62.
+#include "harness/core/view.hpp"
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
-#include <fmt/format.h>
 #include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
-
-#include "harness/core/view.hpp"
 
 namespace drc {
 namespace {
@@ -28,7 +28,9 @@ std::int64_t spec_floor(i128 a, i128 b) {
   return static_cast<std::int64_t>(q);
 }
 
-i128 abs128(std::int64_t v) { return v < 0 ? -static_cast<i128>(v) : static_cast<i128>(v); }
+i128 abs128(std::int64_t v) {
+  return v < 0 ? -static_cast<i128>(v) : static_cast<i128>(v);
+}
 
 // The normalized frame of fr-lines.md §1, computed from the text of the spec.
 struct SpecFrame {
@@ -68,7 +70,8 @@ std::string where(const Dims& n, const IVec3& d) {
 // ties and zero components now and then, at scales from 1 to 2^30.
 IVec3 random_direction(std::mt19937_64& rng, int cls) {
   static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  static const std::int64_t scales[] = {2, 5, 64, 1000, std::int64_t{1} << 20, std::int64_t{1} << 30};
+  static const std::int64_t scales[] = {
+      2, 5, 64, 1000, std::int64_t{1} << 20, std::int64_t{1} << 30};
   const std::int64_t scale = scales[rng() % 6];
   std::array<std::int64_t, 3> m{};
   for (auto& v : m) v = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(scale + 1));
@@ -125,7 +128,8 @@ TEST(View, ParametersMatchSpecFrame) {
   std::mt19937_64 rng(20240601);
   for (int iter = 0; iter < 4800; ++iter) {
     const IVec3 d = random_direction(rng, iter);
-    const Dims n{1 + static_cast<std::int64_t>(rng() % 20), 1 + static_cast<std::int64_t>(rng() % 20),
+    const Dims n{1 + static_cast<std::int64_t>(rng() % 20),
+                 1 + static_cast<std::int64_t>(rng() % 20),
                  1 + static_cast<std::int64_t>(rng() % 20)};
     const View v(n, d);
     const SpecFrame f = spec_frame(n, d);
@@ -155,7 +159,8 @@ TEST(View, ParametersMatchSpecFrame) {
     }
     // normalize: q_i = p_axis or n_axis - 1 - p_axis by the sign of that axis; an involution.
     for (int t = 0; t < 8; ++t) {
-      const IVec3 p{static_cast<std::int64_t>(rng() % n[0]), static_cast<std::int64_t>(rng() % n[1]),
+      const IVec3 p{static_cast<std::int64_t>(rng() % n[0]),
+                    static_cast<std::int64_t>(rng() % n[1]),
                     static_cast<std::int64_t>(rng() % n[2])};
       const IVec3 q = v.normalize(p);
       const int ax[3] = {f.M, f.Y, f.Z};
@@ -178,9 +183,9 @@ TEST(View, MajorAxisTiesGoToTheLowerIndex) {
     IVec3 d;
     int major;
   };
-  const Case cases[] = {{{5, 5, 1}, 0},   {{1, 5, 5}, 1},    {{5, 1, 5}, 0},   {{-5, 5, 5}, 0},
-                        {{3, -3, -3}, 0}, {{0, -7, 7}, 1},   {{0, 0, -1}, 2},  {{1, 1, 1}, 0},
-                        {{2, -2, 1}, 0},  {{-1, 2, -2}, 1},  {{0, 4, 0}, 1},   {{4, 0, -4}, 0}};
+  const Case cases[] = {{{5, 5, 1}, 0},   {{1, 5, 5}, 1},   {{5, 1, 5}, 0},  {{-5, 5, 5}, 0},
+                        {{3, -3, -3}, 0}, {{0, -7, 7}, 1},  {{0, 0, -1}, 2}, {{1, 1, 1}, 0},
+                        {{2, -2, 1}, 0},  {{-1, 2, -2}, 1}, {{0, 4, 0}, 1},  {{4, 0, -4}, 0}};
   for (const Case& c : cases) {
     const View v({3, 4, 5}, c.d);
     EXPECT_EQ(v.major(), c.major) << where({3, 4, 5}, c.d);
@@ -216,24 +221,28 @@ TEST(View, NaiveDepthIsTheSpecFormulaWithTrueFloor) {
   int negative_numerators = 0;
   for (int iter = 0; iter < 2400; ++iter) {
     const IVec3 d = random_direction(rng, iter);
-    const Dims n{1 + static_cast<std::int64_t>(rng() % 12), 1 + static_cast<std::int64_t>(rng() % 12),
+    const Dims n{1 + static_cast<std::int64_t>(rng() % 12),
+                 1 + static_cast<std::int64_t>(rng() % 12),
                  1 + static_cast<std::int64_t>(rng() % 12)};
     const View v(n, d);
     const SpecFrame f = spec_frame(n, d);
     SCOPED_TRACE(where(n, d) + fmt::format(" seed 77 iter {}", iter));
     for (int t = 0; t < 20; ++t) {
-      const IVec3 q{static_cast<std::int64_t>(rng() % 60) - 30, static_cast<std::int64_t>(rng() % 60) - 30,
+      const IVec3 q{static_cast<std::int64_t>(rng() % 60) - 30,
+                    static_cast<std::int64_t>(rng() % 60) - 30,
                     static_cast<std::int64_t>(rng() % 60) - 30};
       const i128 num = i128{f.w} * q[0] + i128{f.a1} * q[1] + i128{f.a2} * q[2] + f.c;
       negative_numerators += num < 0 ? 1 : 0;
-      ASSERT_EQ(v.naive_depth(q), spec_floor(num, f.w)) << "q " << q[0] << "," << q[1] << "," << q[2];
+      ASSERT_EQ(v.naive_depth(q), spec_floor(num, f.w))
+          << "q " << q[0] << "," << q[1] << "," << q[2];
     }
     i128 K = 0;
     for (int i = 0; i < 3; ++i) {
       if (d[i] < 0) K += abs128(d[i]) * (n[i] - 1);
     }
     for (int t = 0; t < 8; ++t) {
-      const IVec3 p{static_cast<std::int64_t>(rng() % n[0]), static_cast<std::int64_t>(rng() % n[1]),
+      const IVec3 p{static_cast<std::int64_t>(rng() % n[0]),
+                    static_cast<std::int64_t>(rng() % n[1]),
                     static_cast<std::int64_t>(rng() % n[2])};
       const i128 dp = i128{d[0]} * p[0] + i128{d[1]} * p[1] + i128{d[2]} * p[2];
       ASSERT_EQ(v.naive_depth(v.normalize(p)), spec_floor(dp + K + f.c, f.w))
@@ -248,8 +257,12 @@ TEST(View, NaiveDepthIsTheSpecFormulaWithTrueFloor) {
 constexpr std::int64_t kTwo62 = std::int64_t{1} << 62;
 
 TEST(ViewOverflow, RefusesComponentsAtOrBeyond2To62) {
-  const std::int64_t big[] = {kTwo62, kTwo62 + 1, std::numeric_limits<std::int64_t>::max(), -kTwo62,
-                              std::numeric_limits<std::int64_t>::min(), -kTwo62 - 5};
+  const std::int64_t big[] = {kTwo62,
+                              kTwo62 + 1,
+                              std::numeric_limits<std::int64_t>::max(),
+                              -kTwo62,
+                              std::numeric_limits<std::int64_t>::min(),
+                              -kTwo62 - 5};
   for (std::int64_t b : big) {
     for (int axis = 0; axis < 3; ++axis) {
       IVec3 d{1, -1, 1};
@@ -270,7 +283,8 @@ TEST(ViewOverflow, RefusesLargeDirectionOnLargeDims) {
   EXPECT_THROW(View({1, 1, two23}, {2, 1, two40}), std::invalid_argument);
   // The same direction on dims that fit: 2^40 * (2^21 + 8) < 2^62.
   EXPECT_NO_THROW(View({std::int64_t{1} << 21, 1, 1}, {two40, 0, 0}));
-  // A minor axis counts twice: 2^40 * (1 + 2 * 2^20 + 2 + 4) < 2^62 but 2^40 * (1 + 2^22 + 6) is not.
+  // A minor axis counts twice: 2^40 * (1 + 2 * 2^20 + 2 + 4) < 2^62 but 2^40 * (1 + 2^22 + 6) is
+  // not.
   EXPECT_NO_THROW(View({1, std::int64_t{1} << 20, 1}, {two40, 1, 1}));
   EXPECT_THROW(View({1, std::int64_t{1} << 21, 1}, {two40, 1, 1}), std::invalid_argument);
   try {
@@ -283,8 +297,9 @@ TEST(ViewOverflow, RefusesLargeDirectionOnLargeDims) {
 // Both sides of the limit, for several dims and each axis as the major one, with minor components
 // up to w - 1: the largest accepted w is floor((2^62 - 1) / B), B = X + 2Y + 2Z + 4.
 TEST(ViewOverflow, AcceptsTheEdgeJustBelowTheLimit) {
-  // {4, 2, 2} with major x has B = 16: w = 2^58 makes the bound exactly 2^62, which must be refused.
-  const Dims dims_list[] = {{1, 1, 1},     {7, 5, 3}, {2, 30, 1},
+  // {4, 2, 2} with major x has B = 16: w = 2^58 makes the bound exactly 2^62, which must be
+  // refused.
+  const Dims dims_list[] = {{1, 1, 1},      {7, 5, 3}, {2, 30, 1},
                             {1000, 1, 999}, {4, 2, 2}, {1 << 20, 1 << 10, 3}};
   for (const Dims& n : dims_list) {
     for (int major = 0; major < 3; ++major) {

@@ -4,15 +4,16 @@
 #include <gtest/gtest.h>
 
 #ifdef DRC_HAVE_VOLPACK
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <vector>
 
-#include "harness/render/render.hpp"
-#include "harness/scenes/scene.hpp"
 #include "harness/core/screen.hpp"
 #include "harness/core/views.hpp"
+#include "harness/render/render.hpp"
+#include "harness/scenes/scene.hpp"
 
 namespace drc {
 namespace {
@@ -30,7 +31,8 @@ struct Agreement {
   std::uint64_t union_hits = 0, both = 0, only_a = 0, only_b = 0;
   double depth_median_abs = 0;  // over pixels both hit, voxels
   double disagree_of_union() const {
-    return union_hits == 0 ? 0.0 : static_cast<double>(only_a + only_b) / static_cast<double>(union_hits);
+    return union_hits == 0 ? 0.0
+                           : static_cast<double>(only_a + only_b) / static_cast<double>(union_hits);
   }
 };
 
@@ -49,7 +51,8 @@ Agreement compare(const ScreenImage& a, const ScreenImage& b) {
     }
   }
   if (!err.empty()) {
-    std::nth_element(err.begin(), err.begin() + static_cast<std::ptrdiff_t>(err.size() / 2), err.end());
+    std::nth_element(err.begin(), err.begin() + static_cast<std::ptrdiff_t>(err.size() / 2),
+                     err.end());
     g.depth_median_abs = err[err.size() / 2];
   }
   return g;
@@ -65,7 +68,8 @@ TEST(Volpack, VoxelBlockLandsOnItsPixel) {
   Volume volume(dims, DType::u8);
   for (int dz = -1; dz <= 1; ++dz) {
     for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) volume.set(volume.index(voxel[0] + dx, voxel[1] + dy, voxel[2] + dz), 200);
+      for (int dx = -1; dx <= 1; ++dx)
+        volume.set(volume.index(voxel[0] + dx, voxel[1] + dy, voxel[2] + dz), 200);
     }
   }
   for (const IVec3& d : std::vector<IVec3>{{0, 0, 1}, {0, 0, -1}, {1, 0, 0}, {0, -1, 0}}) {
@@ -94,11 +98,15 @@ TEST(Volpack, VoxelBlockLandsOnItsPixel) {
     // Depth: the block's front face (one voxel and a half before its centre along the axis
     // direction) at the continuous depth of fr-lines' convention, within the 8-bit depth code's
     // resolution (2 r / 255 per level at the front, e times that at the back) and one voxel.
-    const double expected = view.continuous_depth({static_cast<double>(voxel[0]), static_cast<double>(voxel[1]),
-                                                   static_cast<double>(voxel[2])}) - 1.5;
-    const std::size_t centre = f.screen.at(static_cast<int>(std::lround(px)), static_cast<int>(std::lround(py)));
+    const double expected =
+        view.continuous_depth({static_cast<double>(voxel[0]), static_cast<double>(voxel[1]),
+                               static_cast<double>(voxel[2])}) -
+        1.5;
+    const std::size_t centre =
+        f.screen.at(static_cast<int>(std::lround(px)), static_cast<int>(std::lround(py)));
     ASSERT_TRUE(f.screen.hit[centre]);
-    EXPECT_NEAR(f.screen.depth[centre], expected, 1.0 + 2.0 * std::exp(1.0) * 2.0 * view.bounding_radius() / 255.0);
+    EXPECT_NEAR(f.screen.depth[centre], expected,
+                1.0 + 2.0 * std::exp(1.0) * 2.0 * view.bounding_radius() / 255.0);
   }
 }
 
@@ -118,8 +126,9 @@ TEST(Volpack, ImageAgreesWithFrRayAndDda) {
       for (const std::string other : {"fr_ray", "dda"}) {
         const Frame f = render(other, volume, view, screen, params);
         const Agreement g = compare(peer.screen, f.screen);
-        const std::string where = fmt::format("{} {} vs volpack, view {}: union {}, both {}, only {} {}, only volpack {}",
-                                              scene_name, other, nv.label, g.union_hits, g.both, other, g.only_b, g.only_a);
+        const std::string where = fmt::format(
+            "{} {} vs volpack, view {}: union {}, both {}, only {} {}, only volpack {}", scene_name,
+            other, nv.label, g.union_hits, g.both, other, g.only_b, g.only_a);
         ASSERT_GT(g.union_hits, 100u) << where;
         const double pixels = static_cast<double>(screen.width) * screen.height;
         EXPECT_GE(1.0 - static_cast<double>(g.only_a + g.only_b) / pixels, 0.98) << where;
@@ -177,5 +186,7 @@ TEST(Volpack, RefusesWhatVolPackCannotTake) {
 }  // namespace drc
 
 #else
-TEST(Volpack, NotBuilt) { GTEST_SKIP() << "libvolpack not found at configure time: no kernel volpack"; }
+TEST(Volpack, NotBuilt) {
+  GTEST_SKIP() << "libvolpack not found at configure time: no kernel volpack";
+}
 #endif

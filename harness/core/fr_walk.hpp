@@ -21,8 +21,8 @@ inline bool fr_carry(std::int64_t& r, std::int64_t a, std::int64_t w) {
 }
 
 struct FrWalker {
-  std::int64_t x, y, z;     // normalized coordinates of the current voxel
-  std::int64_t r1, r2;      // remainders in [0, w)
+  std::int64_t x, y, z;  // normalized coordinates of the current voxel
+  std::int64_t r1, r2;   // remainders in [0, w)
   std::int64_t a1, a2, w;
   std::int64_t index;       // linear index of the current voxel in the original volume
   std::int64_t dx, dy, dz;  // index steps for x+1, y+1, z+1 (signed by the mirror)

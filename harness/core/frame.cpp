@@ -1,6 +1,7 @@
 #include "harness/core/frame.hpp"
 
 #include <fmt/format.h>
+
 #include <stdexcept>
 
 namespace drc {

@@ -41,8 +41,8 @@ struct RayImage {
   std::vector<std::int32_t> depth;  // discrete depth (§3) of the hit voxel, -1: no hit
   std::vector<std::int32_t> hit_x;  // normalized major coordinate of the hit voxel, -1: no hit
   std::vector<float> value;         // value of the hit voxel, 0: no hit
-  // Projections other than first_hit (harness/core/kernel.hpp Projection); empty unless requested, so
-  // first-hit images compare as before. mip: depth/hit_x/value hold the first voxel of maximal
+  // Projections other than first_hit (harness/core/kernel.hpp Projection); empty unless requested,
+  // so first-hit images compare as before. mip: depth/hit_x/value hold the first voxel of maximal
   // value (every crossing ray "hits").
   std::vector<std::int64_t> sum;  // xray, integer voxels, no attenuation: the exact sum, 0: miss
   std::vector<double> accum;      // xray otherwise: the (attenuated) sum, 0: miss

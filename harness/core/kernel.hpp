@@ -1,5 +1,6 @@
 // The kernel interface: a kernel is a pure computation
-//   (volume, view, screen, parameters, a tile of its index space) -> its part of the frame + counters.
+//   (volume, view, screen, parameters, a tile of its index space) -> its part of the frame +
+//   counters.
 // Threading, partitioning, timing, verification and I/O belong to the harness (render.hpp).
 // A kernel picks its typed, templated inner loop once per tile; there is no virtual call per voxel.
 #pragma once
@@ -34,7 +35,9 @@ enum class Projection {
 Projection parse_projection(const std::string& s);  // first_hit|mip|xray|composite
 const char* projection_name(Projection p);
 /// Bit of a projection in KernelInfo::projections.
-constexpr unsigned projection_bit(Projection p) { return 1u << static_cast<unsigned>(p); }
+constexpr unsigned projection_bit(Projection p) {
+  return 1u << static_cast<unsigned>(p);
+}
 constexpr unsigned kAllProjections = 0xFu;
 
 /// A 1D transfer function: control points sorted by value, linear in between, clamped outside.
@@ -151,11 +154,11 @@ using PrepareFn = std::shared_ptr<const void> (*)(const Volume&, const View&, co
 struct KernelInfo {
   std::string name;
   std::string summary;
-  std::string source;       // paper or spec section it implements
-  bool integer_only;        // no floating point in the traversal
-  bool exactly_once;        // in visit-all mode every voxel is tested exactly once
+  std::string source;  // paper or spec section it implements
+  bool integer_only;   // no floating point in the traversal
+  bool exactly_once;   // in visit-all mode every voxel is tested exactly once
   IndexSpace space;
-  bool computes_normals;    // fills ScreenImage::normal itself
+  bool computes_normals;  // fills ScreenImage::normal itself
   KernelFn run;
   PrepareFn prepare = nullptr;
   TraceFn trace = nullptr;  // per-pixel kernels: step-by-step replay of one ray (pixel_verify)

@@ -5,7 +5,9 @@
 namespace drc {
 
 namespace {
-double gib(std::uint64_t bytes) { return static_cast<double>(bytes) / 1073741824.0; }
+double gib(std::uint64_t bytes) {
+  return static_cast<double>(bytes) / 1073741824.0;
+}
 }  // namespace
 
 std::optional<std::uint64_t> checked_product(std::initializer_list<std::uint64_t> factors) {
@@ -20,19 +22,19 @@ std::uint64_t check_budget(const Dims& dims, std::uint64_t bytes_per_voxel, std:
                            const std::string& what) {
   for (auto d : dims) {
     if (d <= 0) {
-      throw LoadError(fmt::format("{}: dims must be positive, got {}x{}x{}", what, dims[0], dims[1],
-                                  dims[2]));
+      throw LoadError(
+          fmt::format("{}: dims must be positive, got {}x{}x{}", what, dims[0], dims[1], dims[2]));
     }
   }
-  const auto bytes = checked_product({static_cast<std::uint64_t>(dims[0]),
-                                      static_cast<std::uint64_t>(dims[1]),
-                                      static_cast<std::uint64_t>(dims[2]), bytes_per_voxel});
+  const auto bytes =
+      checked_product({static_cast<std::uint64_t>(dims[0]), static_cast<std::uint64_t>(dims[1]),
+                       static_cast<std::uint64_t>(dims[2]), bytes_per_voxel});
   if (!bytes || *bytes > max_bytes) {
-    throw LoadError(fmt::format("{}: {}x{}x{} voxels need {} GiB, over the memory limit of {:.3g} "
-                                "GiB (--max-memory)",
-                                what, dims[0], dims[1], dims[2],
-                                bytes ? fmt::format("{:.3g}", gib(*bytes)) : std::string("> 2^33"),
-                                gib(max_bytes)));
+    throw LoadError(fmt::format(
+        "{}: {}x{}x{} voxels need {} GiB, over the memory limit of {:.3g} "
+        "GiB (--max-memory)",
+        what, dims[0], dims[1], dims[2],
+        bytes ? fmt::format("{:.3g}", gib(*bytes)) : std::string("> 2^33"), gib(max_bytes)));
   }
   return static_cast<std::uint64_t>(dims[0]) * static_cast<std::uint64_t>(dims[1]) *
          static_cast<std::uint64_t>(dims[2]);

@@ -17,12 +17,13 @@ class LoadError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// a * b * ..., or nullopt when the product passes 2^63 (so callers compare against budgets safely).
+/// a * b * ..., or nullopt when the product passes 2^63 (so callers compare against budgets
+/// safely).
 std::optional<std::uint64_t> checked_product(std::initializer_list<std::uint64_t> factors);
 
 /// Checks dims are positive and that the volume (and `bytes_per_voxel` of it in any buffer)
 /// fits max_bytes; throws LoadError naming `what` otherwise. Returns the voxel count.
-std::uint64_t check_budget(const Dims& dims, std::uint64_t bytes_per_voxel,
-                           std::uint64_t max_bytes, const std::string& what);
+std::uint64_t check_budget(const Dims& dims, std::uint64_t bytes_per_voxel, std::uint64_t max_bytes,
+                           const std::string& what);
 
 }  // namespace drc

@@ -1,10 +1,11 @@
 #include "harness/core/params.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <stdexcept>
 
 namespace drc {
@@ -23,8 +24,8 @@ double ParamReader::real(const std::string& name, double fallback, double lo, do
   const char* last = v->data() + v->size();
   auto [ptr, ec] = std::from_chars(first, last, x);
   if (v->empty() || ec != std::errc() || ptr != last || !std::isfinite(x) || x < lo || x > hi) {
-    throw std::invalid_argument(fmt::format("{}: parameter {}={} must be a number in [{}, {}]",
-                                            owner_, name, *v, lo, hi));
+    throw std::invalid_argument(
+        fmt::format("{}: parameter {}={} must be a number in [{}, {}]", owner_, name, *v, lo, hi));
   }
   return x;
 }
@@ -68,9 +69,9 @@ void ParamReader::finish() const {
   for (const auto& [name, value] : params_) {
     if (std::find(known_.begin(), known_.end(), name) == known_.end()) {
       throw std::invalid_argument(
-          known_.empty()
-              ? fmt::format("{} takes no parameters, got {}={}", owner_, name, value)
-              : fmt::format("{}: unknown parameter '{}'; known: {}", owner_, name, fmt::join(known_, ", ")));
+          known_.empty() ? fmt::format("{} takes no parameters, got {}={}", owner_, name, value)
+                         : fmt::format("{}: unknown parameter '{}'; known: {}", owner_, name,
+                                       fmt::join(known_, ", ")));
     }
   }
 }

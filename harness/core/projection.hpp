@@ -23,14 +23,17 @@ namespace drc {
 /// Shared per-frame constants of the accumulators.
 struct ProjectionSetup {
   std::int64_t w = 1, c = 0;
-  double inv_length = 1.0;    // 1 / |d|
-  double attenuation = 0.0;   // xray mu
+  double inv_length = 1.0;   // 1 / |d|
+  double attenuation = 0.0;  // xray mu
   double opacity_threshold = 0.99;
   const TransferFunction* transfer = nullptr;
 
   ProjectionSetup(const View& view, const RenderParams& p)
-      : w(view.w()), c(view.c()), attenuation(p.attenuation),
-        opacity_threshold(p.opacity_threshold), transfer(&p.transfer) {
+      : w(view.w()),
+        c(view.c()),
+        attenuation(p.attenuation),
+        opacity_threshold(p.opacity_threshold),
+        transfer(&p.transfer) {
     const auto wd = static_cast<double>(view.w()), a1 = static_cast<double>(view.a1()),
                a2 = static_cast<double>(view.a2());
     inv_length = 1.0 / std::sqrt(wd * wd + a1 * a1 + a2 * a2);
@@ -154,7 +157,9 @@ inline bool projected_hit(const RayImage& im, std::size_t i) {
 template <class T, class F>
 void with_projection(const RenderParams& p, F&& f) {
   switch (p.projection) {
-    case Projection::mip: f(MipRay<T>{}); return;
+    case Projection::mip:
+      f(MipRay<T>{});
+      return;
     case Projection::xray:
       if (exact_xray<T>(p)) {
         f(XrayRay<T, true>{});
@@ -162,8 +167,11 @@ void with_projection(const RenderParams& p, F&& f) {
         f(XrayRay<T, false>{});
       }
       return;
-    case Projection::composite: f(CompositeRay<T>{}); return;
-    case Projection::first_hit: break;
+    case Projection::composite:
+      f(CompositeRay<T>{});
+      return;
+    case Projection::first_hit:
+      break;
   }
 }
 

@@ -1,12 +1,13 @@
 #include "harness/core/slice_layout.hpp"
 
+#include <fmt/format.h>
+#include <oneapi/tbb/blocked_range2d.h>
+#include <oneapi/tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <limits>
 #include <new>
-#include <fmt/format.h>
-#include <oneapi/tbb/blocked_range2d.h>
-#include <oneapi/tbb/parallel_for.h>
 #include <stdexcept>
 #if defined(__linux__)
 #include <sys/mman.h>
@@ -107,8 +108,8 @@ constexpr T lowest_value() {
 // The max grid of the copy: one parallel pass over slabs of kBrickX slices. Each slab owns its
 // bricks and slice maxima; its yr and zr maxima go to per-slab rows reduced afterwards.
 template <class T>
-void build_max_grid(const T* copy, std::int64_t X, std::int64_t Y, std::int64_t Z,
-                    std::int64_t nbx, std::int64_t nby, std::int64_t nbz, MaxGrid<T>& g) {
+void build_max_grid(const T* copy, std::int64_t X, std::int64_t Y, std::int64_t Z, std::int64_t nbx,
+                    std::int64_t nby, std::int64_t nbz, MaxGrid<T>& g) {
   constexpr std::int64_t Bx = SliceLayout::kBrickX, By = SliceLayout::kBrickY,
                          Bz = SliceLayout::kBrickZ, pad = SliceLayout::kGridPadding;
   const T low = lowest_value<T>();
@@ -150,10 +151,13 @@ void build_max_grid(const T* copy, std::int64_t X, std::int64_t Y, std::int64_t 
   });
   for (std::int64_t bx = 0; bx < nbx; ++bx) {
     for (std::int64_t yr = 0; yr < Y; ++yr) {
-      g.row[static_cast<std::size_t>(yr)] = max_value(g.row[static_cast<std::size_t>(yr)], slab_row[static_cast<std::size_t>(bx * Y + yr)]);
+      g.row[static_cast<std::size_t>(yr)] = max_value(
+          g.row[static_cast<std::size_t>(yr)], slab_row[static_cast<std::size_t>(bx * Y + yr)]);
     }
     for (std::int64_t zr = 0; zr < Z; ++zr) {
-      g.column[static_cast<std::size_t>(zr)] = max_value(g.column[static_cast<std::size_t>(zr)], slab_column[static_cast<std::size_t>(bx * Z + zr)]);
+      g.column[static_cast<std::size_t>(zr)] =
+          max_value(g.column[static_cast<std::size_t>(zr)],
+                    slab_column[static_cast<std::size_t>(bx * Z + zr)]);
     }
   }
 }
@@ -174,7 +178,9 @@ void* allocate_copy(std::size_t bytes) {
 
 }  // namespace
 
-void SliceLayout::Free::operator()(void* p) const { std::free(p); }
+void SliceLayout::Free::operator()(void* p) const {
+  std::free(p);
+}
 
 SliceLayout::SliceLayout(const Volume& volume, const View& view)
     : dims_(view.dims()),
@@ -211,8 +217,7 @@ SliceLayout::SliceLayout(const Volume& volume, const View& view)
 }
 
 bool SliceLayout::layout_matches(const View& view, DType dtype) const {
-  return dtype == dtype_ && view.dims() == dims_ && view.axes() == axes_ &&
-         view.signs() == signs_;
+  return dtype == dtype_ && view.dims() == dims_ && view.axes() == axes_ && view.signs() == signs_;
 }
 
 bool SliceLayout::tables_match(const View& view) const {

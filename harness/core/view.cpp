@@ -1,23 +1,26 @@
 #include "harness/core/view.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <stdexcept>
 
 namespace drc {
 
 namespace {
 
-std::int64_t abs64(std::int64_t v) { return v < 0 ? -v : v; }
+std::int64_t abs64(std::int64_t v) {
+  return v < 0 ? -v : v;
+}
 
 }  // namespace
 
 View::View(const Dims& dims, const IVec3& direction) : dims_(dims), d_(direction) {
   for (int i = 0; i < 3; ++i) {
     if (dims[i] <= 0) {
-      throw std::invalid_argument(fmt::format("dims must be positive, got {}x{}x{}", dims[0],
-                                              dims[1], dims[2]));
+      throw std::invalid_argument(
+          fmt::format("dims must be positive, got {}x{}x{}", dims[0], dims[1], dims[2]));
     }
   }
   if (d_[0] == 0 && d_[1] == 0 && d_[2] == 0) {
@@ -25,9 +28,8 @@ View::View(const Dims& dims, const IVec3& direction) : dims_(dims), d_(direction
   }
   for (int i = 0; i < 3; ++i) {
     if (d_[i] <= -kMaxSetupMagnitude || d_[i] >= kMaxSetupMagnitude) {
-      throw std::invalid_argument(
-          fmt::format("direction component {} = {} is beyond the 64-bit set-up limit (|d| < 2^62)",
-                      i, d_[i]));
+      throw std::invalid_argument(fmt::format(
+          "direction component {} = {} is beyond the 64-bit set-up limit (|d| < 2^62)", i, d_[i]));
     }
   }
   // Major axis: first index with the largest |d_i| (ties to the lower index).
@@ -51,10 +53,10 @@ View::View(const Dims& dims, const IVec3& direction) : dims_(dims), d_(direction
                          (static_cast<__int128>(ext_[0]) + 2 * static_cast<__int128>(ext_[1]) +
                           2 * static_cast<__int128>(ext_[2]) + 4);
   if (bound >= static_cast<__int128>(kMaxSetupMagnitude)) {
-    throw std::invalid_argument(fmt::format(
-        "direction ({},{},{}) with dims {}x{}x{} overflows the 64-bit FR set-up: need "
-        "max|d| * (X + 2Y + 2Z + 4) < 2^62; use a smaller --precision or direction",
-        d_[0], d_[1], d_[2], dims_[0], dims_[1], dims_[2]));
+    throw std::invalid_argument(
+        fmt::format("direction ({},{},{}) with dims {}x{}x{} overflows the 64-bit FR set-up: need "
+                    "max|d| * (X + 2Y + 2Z + 4) < 2^62; use a smaller --precision or direction",
+                    d_[0], d_[1], d_[2], dims_[0], dims_[1], dims_[2]));
   }
 
   k1_min_ = F1(0) - (ext_[1] - 1);
@@ -127,14 +129,13 @@ std::string View::describe() const {
   static constexpr char kAxis[] = {'x', 'y', 'z'};
   return fmt::format(
       "dims {}x{}x{} dir ({},{},{}) major {} w={} a1={} a2={} c={} k1 [{}, {}] k2 [{}, {}]",
-      dims_[0], dims_[1], dims_[2], d_[0], d_[1], d_[2], kAxis[axis_[0]], w_, a1_, a2_, c_,
-      k1_min_, k1_max_, k2_min_, k2_max_);
+      dims_[0], dims_[1], dims_[2], d_[0], d_[1], d_[2], kAxis[axis_[0]], w_, a1_, a2_, c_, k1_min_,
+      k1_max_, k2_min_, k2_max_);
 }
 
 IVec3 quantize_direction(const Vec3& u, std::int64_t precision) {
   if (precision < 1 || precision > (std::int64_t{1} << 40)) {
-    throw std::invalid_argument(
-        fmt::format("precision S must be in [1, 2^40], got {}", precision));
+    throw std::invalid_argument(fmt::format("precision S must be in [1, 2^40], got {}", precision));
   }
   double m = 0;
   for (double v : u) {

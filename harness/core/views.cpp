@@ -1,7 +1,8 @@
 #include "harness/core/views.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <stdexcept>
 
 namespace drc {
@@ -16,7 +17,8 @@ std::vector<NamedView> paper12_views(std::int64_t precision) {
     const double r = std::sqrt(1.0 - z * z);
     const double theta = kGoldenAngle * i;
     const Vec3 eye{r * std::cos(theta), r * std::sin(theta), z};
-    views.push_back({fmt::format("v{:02d}", i), quantize_direction({-eye[0], -eye[1], -eye[2]}, precision)});
+    views.push_back(
+        {fmt::format("v{:02d}", i), quantize_direction({-eye[0], -eye[1], -eye[2]}, precision)});
   }
   return views;
 }
@@ -24,8 +26,8 @@ std::vector<NamedView> paper12_views(std::int64_t precision) {
 std::vector<NamedView> preset_views(const std::string& name, std::int64_t precision) {
   if (name == "paper12") return paper12_views(precision);
   if (name == "axes6") {
-    return {{"+x", {1, 0, 0}}, {"-x", {-1, 0, 0}}, {"+y", {0, 1, 0}},
-            {"-y", {0, -1, 0}}, {"+z", {0, 0, 1}}, {"-z", {0, 0, -1}}};
+    return {{"+x", {1, 0, 0}},  {"-x", {-1, 0, 0}}, {"+y", {0, 1, 0}},
+            {"-y", {0, -1, 0}}, {"+z", {0, 0, 1}},  {"-z", {0, 0, -1}}};
   }
   throw std::invalid_argument(
       fmt::format("unknown view preset '{}': known presets are paper12, axes6", name));

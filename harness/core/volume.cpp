@@ -1,20 +1,24 @@
 #include "harness/core/volume.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cstdio>
-#include <fmt/format.h>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <stdexcept>
-#include <filesystem>
 
 namespace drc {
 
 const char* dtype_name(DType t) {
   switch (t) {
-    case DType::u8: return "uint8";
-    case DType::u16: return "uint16";
-    case DType::f32: return "float32";
+    case DType::u8:
+      return "uint8";
+    case DType::u16:
+      return "uint16";
+    case DType::f32:
+      return "float32";
   }
   return "?";
 }
@@ -29,9 +33,12 @@ DType parse_dtype(const std::string& s) {
 
 std::size_t dtype_size(DType t) {
   switch (t) {
-    case DType::u8: return 1;
-    case DType::u16: return 2;
-    case DType::f32: return 4;
+    case DType::u8:
+      return 1;
+    case DType::u16:
+      return 2;
+    case DType::f32:
+      return 4;
   }
   return 1;
 }
@@ -54,37 +61,53 @@ Volume::Volume(const Dims& dims, DType type, std::uint64_t max_bytes) : dims_(di
   }
   const auto n = static_cast<std::size_t>(voxel_count());
   switch (type) {
-    case DType::u8: u8_.assign(n, 0); break;
-    case DType::u16: u16_.assign(n, 0); break;
-    case DType::f32: f32_.assign(n, 0.0f); break;
+    case DType::u8:
+      u8_.assign(n, 0);
+      break;
+    case DType::u16:
+      u16_.assign(n, 0);
+      break;
+    case DType::f32:
+      f32_.assign(n, 0.0f);
+      break;
   }
 }
 
 void* Volume::raw_bytes() {
   switch (dtype_) {
-    case DType::u8: return u8_.data();
-    case DType::u16: return u16_.data();
-    case DType::f32: return f32_.data();
+    case DType::u8:
+      return u8_.data();
+    case DType::u16:
+      return u16_.data();
+    case DType::f32:
+      return f32_.data();
   }
   return nullptr;
 }
 
 double Volume::value(std::size_t i) const {
   switch (dtype_) {
-    case DType::u8: return u8_[i];
-    case DType::u16: return u16_[i];
-    case DType::f32: return f32_[i];
+    case DType::u8:
+      return u8_[i];
+    case DType::u16:
+      return u16_[i];
+    case DType::f32:
+      return f32_[i];
   }
   return 0;
 }
 
 void Volume::set(std::size_t i, double v) {
   switch (dtype_) {
-    case DType::u8: u8_[i] = static_cast<std::uint8_t>(std::clamp(std::round(v), 0.0, 255.0)); break;
+    case DType::u8:
+      u8_[i] = static_cast<std::uint8_t>(std::clamp(std::round(v), 0.0, 255.0));
+      break;
     case DType::u16:
       u16_[i] = static_cast<std::uint16_t>(std::clamp(std::round(v), 0.0, 65535.0));
       break;
-    case DType::f32: f32_[i] = static_cast<float>(v); break;
+    case DType::f32:
+      f32_[i] = static_cast<float>(v);
+      break;
   }
 }
 
@@ -142,9 +165,9 @@ Volume load_raw(const std::string& path, const Dims& dims, DType type, std::uint
                                      static_cast<unsigned __int128>(dims[1]) *
                                      static_cast<unsigned __int128>(dims[2]) * dtype_size(type);
   if (expected != size) {
-    throw std::runtime_error(fmt::format(
-        "volume '{}' has {} bytes but {}x{}x{} {} needs {:.0f}", path, size, dims[0], dims[1], dims[2],
-        dtype_name(type), static_cast<double>(expected)));
+    throw std::runtime_error(fmt::format("volume '{}' has {} bytes but {}x{}x{} {} needs {:.0f}",
+                                         path, size, dims[0], dims[1], dims[2], dtype_name(type),
+                                         static_cast<double>(expected)));
   }
   Volume v(dims, type, max_bytes);
   std::ifstream in(path, std::ios::binary);

@@ -74,9 +74,12 @@ class Volume {
 template <class F>
 decltype(auto) with_voxels(const Volume& v, F&& f) {
   switch (v.dtype()) {
-    case DType::u8: return f(v.data<std::uint8_t>());
-    case DType::u16: return f(v.data<std::uint16_t>());
-    case DType::f32: break;
+    case DType::u8:
+      return f(v.data<std::uint8_t>());
+    case DType::u16:
+      return f(v.data<std::uint16_t>());
+    case DType::f32:
+      break;
   }
   return f(v.data<float>());
 }
@@ -95,7 +98,8 @@ struct ThresholdTest {
                                 : static_cast<std::int64_t>(c));
     } else {
       float f = static_cast<float>(threshold);
-      if (static_cast<double>(f) < threshold) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+      if (static_cast<double>(f) < threshold)
+        f = std::nextafter(f, std::numeric_limits<float>::infinity());
       t = f;
     }
   }

@@ -1,6 +1,8 @@
 #include "harness/dist/mpi_render.hpp"
 
+#include <fmt/format.h>
 #include <mpi.h>
+#include <oneapi/tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -8,10 +10,8 @@
 #include <cstddef>
 #include <cstdlib>
 #include <cstring>
-#include <fmt/format.h>
 #include <fstream>
 #include <optional>
-#include <oneapi/tbb/parallel_for.h>
 #include <stdexcept>
 
 #include "harness/core/fr_walk.hpp"
@@ -50,7 +50,8 @@ extern "C" void reduce_mip(void* in, void* inout, int* len, MPI_Datatype*) {
   auto* b = static_cast<RayRecord*>(inout);
   for (int i = 0; i < *len; ++i) {
     if (a[i].depth < 0) continue;
-    if (b[i].depth < 0 || a[i].value > b[i].value || (a[i].value == b[i].value && a[i].depth < b[i].depth)) {
+    if (b[i].depth < 0 || a[i].value > b[i].value ||
+        (a[i].value == b[i].value && a[i].depth < b[i].depth)) {
       b[i] = a[i];
     }
   }
@@ -59,7 +60,8 @@ extern "C" void reduce_mip(void* in, void* inout, int* len, MPI_Datatype*) {
 MPI_Datatype record_type() {
   static MPI_Datatype type = [] {
     int lengths[3] = {1, 1, 1};
-    MPI_Aint offsets[3] = {offsetof(RayRecord, depth), offsetof(RayRecord, hit_x), offsetof(RayRecord, value)};
+    MPI_Aint offsets[3] = {offsetof(RayRecord, depth), offsetof(RayRecord, hit_x),
+                           offsetof(RayRecord, value)};
     MPI_Datatype types[3] = {MPI_INT32_T, MPI_INT32_T, MPI_FLOAT};
     MPI_Datatype t, resized;
     MPI_Type_create_struct(3, lengths, offsets, types, &t);
@@ -102,7 +104,8 @@ Slab slab_of(const Dims& n, int rank, int ranks) {
 
 // The part of a ray's span whose voxels lie in the slab: the original z is monotonic along every
 // ray, so it is one run of x, cut by the same ceil/floor arithmetic as View::ray_span.
-RaySpan clip_to_slab(const View& view, std::int64_t k1, std::int64_t k2, RaySpan span, const Slab& slab) {
+RaySpan clip_to_slab(const View& view, std::int64_t k1, std::int64_t k2, RaySpan span,
+                     const Slab& slab) {
   const int i = view.axes()[0] == 2 ? 0 : (view.axes()[1] == 2 ? 1 : 2);
   const std::int64_t n2 = view.dims()[2];
   const std::int64_t lo = view.signs()[2] > 0 ? slab.z0 : n2 - slab.z1;
@@ -125,17 +128,20 @@ RaySpan clip_to_slab(const View& view, std::int64_t k1, std::int64_t k2, RaySpan
 
 // The slab of a raw file, read alone: dims and type from the options or the Open SciVis name.
 Volume read_raw_slab(const VolumeSource& src, const Dims& n, DType t, const Slab& slab) {
-  const std::uint64_t plane = static_cast<std::uint64_t>(n[0]) * static_cast<std::uint64_t>(n[1]) * dtype_size(t);
+  const std::uint64_t plane =
+      static_cast<std::uint64_t>(n[0]) * static_cast<std::uint64_t>(n[1]) * dtype_size(t);
   std::ifstream in(src.file, std::ios::binary | std::ios::ate);
   if (!in) throw std::runtime_error(fmt::format("cannot open volume file '{}'", src.file));
   const auto size = static_cast<std::uint64_t>(in.tellg());
   if (size != plane * static_cast<std::uint64_t>(n[2])) {
-    throw std::runtime_error(fmt::format("'{}' has {} bytes, expected {}x{}x{} {} = {} bytes", src.file, size, n[0],
-                                         n[1], n[2], dtype_name(t), plane * static_cast<std::uint64_t>(n[2])));
+    throw std::runtime_error(fmt::format("'{}' has {} bytes, expected {}x{}x{} {} = {} bytes",
+                                         src.file, size, n[0], n[1], n[2], dtype_name(t),
+                                         plane * static_cast<std::uint64_t>(n[2])));
   }
   Volume v({n[0], n[1], std::max<std::int64_t>(1, slab.z1 - slab.z0)}, t, src.max_bytes);
   in.seekg(static_cast<std::streamoff>(plane * static_cast<std::uint64_t>(slab.z0)));
-  in.read(static_cast<char*>(v.raw_bytes()), static_cast<std::streamsize>(plane * static_cast<std::uint64_t>(slab.z1 - slab.z0)));
+  in.read(static_cast<char*>(v.raw_bytes()),
+          static_cast<std::streamsize>(plane * static_cast<std::uint64_t>(slab.z1 - slab.z0)));
   if (!in) throw std::runtime_error(fmt::format("cannot read '{}'", src.file));
   return v;
 }
@@ -151,8 +157,9 @@ struct Brick {
 
 Brick load_brick(const VolumeSource& src, const MpiSession& s) {
   Brick b;
-  const bool raw = !src.file.empty() && !src.resample &&
-                   detect_format(src.file, src.format, src.dims[0] > 0 || src.dtype.has_value()) == "raw";
+  const bool raw =
+      !src.file.empty() && !src.resample &&
+      detect_format(src.file, src.format, src.dims[0] > 0 || src.dtype.has_value()) == "raw";
   if (raw) {
     Dims n = src.dims;
     std::optional<DType> t = src.dtype;
@@ -160,11 +167,14 @@ Brick load_brick(const VolumeSource& src, const MpiSession& s) {
     if (n[0] <= 0 && spec.found) n = spec.dims;
     if (!t && spec.found) t = spec.dtype;
     if (n[0] <= 0 || !t) {
-      throw std::invalid_argument(fmt::format("raw volume '{}': give --dims and --dtype (or an Open SciVis name)", src.file));
+      throw std::invalid_argument(fmt::format(
+          "raw volume '{}': give --dims and --dtype (or an Open SciVis name)", src.file));
     }
     b.dims = n;
     b.dtype = *t;
-    if (s.size() > n[2]) throw std::invalid_argument(fmt::format("{} ranks for {} z slices: at most one rank per slice", s.size(), n[2]));
+    if (s.size() > n[2])
+      throw std::invalid_argument(
+          fmt::format("{} ranks for {} z slices: at most one rank per slice", s.size(), n[2]));
     b.slab = slab_of(n, s.rank(), s.size());
     b.voxels = read_raw_slab(src, n, *t, b.slab);
   } else {
@@ -174,12 +184,15 @@ Brick load_brick(const VolumeSource& src, const MpiSession& s) {
     b.dims = whole.volume.dims();
     b.dtype = whole.volume.dtype();
     if (s.size() > b.dims[2]) {
-      throw std::invalid_argument(fmt::format("{} ranks for {} z slices: at most one rank per slice", s.size(), b.dims[2]));
+      throw std::invalid_argument(
+          fmt::format("{} ranks for {} z slices: at most one rank per slice", s.size(), b.dims[2]));
     }
     b.slab = slab_of(b.dims, s.rank(), s.size());
     const std::size_t plane = static_cast<std::size_t>(b.dims[0] * b.dims[1]) * dtype_size(b.dtype);
     b.voxels = Volume({b.dims[0], b.dims[1], b.slab.z1 - b.slab.z0}, b.dtype);
-    std::memcpy(b.voxels.raw_bytes(), static_cast<const char*>(whole.volume.raw_bytes()) + plane * static_cast<std::size_t>(b.slab.z0),
+    std::memcpy(b.voxels.raw_bytes(),
+                static_cast<const char*>(whole.volume.raw_bytes()) +
+                    plane * static_cast<std::size_t>(b.slab.z0),
                 plane * static_cast<std::size_t>(b.slab.z1 - b.slab.z0));
   }
   b.offset = b.slab.z0 * b.dims[0] * b.dims[1];
@@ -193,8 +206,8 @@ struct BrickCounts {
 
 // The global rays through the brick, into a partial ray image over the global rectangle.
 template <class T, bool Verify>
-void cast_brick_typed(const Brick& b, const View& view, const RenderParams& p, const T* voxels, RayImage& image,
-                      VisitCounts* visits, BrickCounts& counts) {
+void cast_brick_typed(const Brick& b, const View& view, const RenderParams& p, const T* voxels,
+                      RayImage& image, VisitCounts* visits, BrickCounts& counts) {
   const ThresholdTest<T> is_object(p.threshold);
   const ProjectionSetup setup(view, p);
   const std::int64_t w = view.w(), a1 = view.a1(), a2 = view.a2(), c = view.c();
@@ -257,8 +270,8 @@ void cast_brick_typed(const Brick& b, const View& view, const RenderParams& p, c
   for (std::uint64_t v : row_visits) counts.visits += v;
 }
 
-void cast_brick(const Brick& b, const View& view, const RenderParams& p, RayImage& image, VisitCounts* visits,
-                BrickCounts& counts) {
+void cast_brick(const Brick& b, const View& view, const RenderParams& p, RayImage& image,
+                VisitCounts* visits, BrickCounts& counts) {
   with_voxels(b.voxels, [&](const auto* voxels) {
     using T = std::remove_cv_t<std::remove_pointer_t<decltype(voxels)>>;
     if (visits != nullptr) {
@@ -270,7 +283,8 @@ void cast_brick(const Brick& b, const View& view, const RenderParams& p, RayImag
 }
 
 // Reduces the partial ray images onto rank 0. Returns the bytes this rank passed to MPI.
-std::uint64_t combine(RayImage& image, Projection p, std::vector<RayRecord>& records, const MpiSession& s) {
+std::uint64_t combine(RayImage& image, Projection p, std::vector<RayRecord>& records,
+                      const MpiSession& s) {
   const auto n = static_cast<int>(image.depth.size());
   if (p == Projection::xray) {
     if (!image.sum.empty()) {
@@ -285,7 +299,8 @@ std::uint64_t combine(RayImage& image, Projection p, std::vector<RayRecord>& rec
     return image.accum.size() * sizeof(double);
   }
   records.resize(static_cast<std::size_t>(n));
-  for (std::size_t i = 0; i < records.size(); ++i) records[i] = {image.depth[i], image.hit_x[i], image.value[i]};
+  for (std::size_t i = 0; i < records.size(); ++i)
+    records[i] = {image.depth[i], image.hit_x[i], image.value[i]};
   std::vector<RayRecord> out(s.rank() == 0 ? records.size() : 0);
   MPI_Op op;
   MPI_Op_create(p == Projection::mip ? &reduce_mip : &reduce_first_hit, /*commute=*/1, &op);
@@ -317,7 +332,8 @@ Counters global_counters(const View& view, const RayImage& image, const RenderPa
       const bool hit = projected_hit(image, i);
       c.rays_hit += hit ? 1 : 0;
       const bool stops = p.projection == Projection::first_hit && p.early_termination && hit;
-      c.visits_total += static_cast<std::uint64_t>(stops ? image.hit_x[i] - span.entry + 1 : span.length());
+      c.visits_total +=
+          static_cast<std::uint64_t>(stops ? image.hit_x[i] - span.entry + 1 : span.length());
     }
   }
   return c;
@@ -338,8 +354,11 @@ std::vector<RayRecord> reference_records(const Brick& b, const View& view, doubl
           const IVec3 q = view.normalize({x, y, z});
           const auto [k1, k2] = view.ray_of(q);
           const std::int64_t d = view.naive_depth(q);
-          RayRecord& r = ref[static_cast<std::size_t>((k1 - view.k1_min()) * view.k2_count() + (k2 - view.k2_min()))];
-          if (r.depth < 0 || d < r.depth) r = {static_cast<std::int32_t>(d), static_cast<std::int32_t>(q[0]), static_cast<float>(voxels[i])};
+          RayRecord& r = ref[static_cast<std::size_t>((k1 - view.k1_min()) * view.k2_count() +
+                                                      (k2 - view.k2_min()))];
+          if (r.depth < 0 || d < r.depth)
+            r = {static_cast<std::int32_t>(d), static_cast<std::int32_t>(q[0]),
+                 static_cast<float>(voxels[i])};
         }
       }
     }
@@ -363,7 +382,9 @@ MpiSession::MpiSession() {
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
 }
 
-MpiSession::~MpiSession() { MPI_Finalize(); }
+MpiSession::~MpiSession() {
+  MPI_Finalize();
+}
 
 MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
   MpiRenderResult result;
@@ -373,14 +394,20 @@ MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
   on_all_ranks(s, [&] {
     kernel = &find_kernel(job.kernel);
     if (kernel->name != "fr_ray") {
-      throw std::invalid_argument(fmt::format(
-          "under mpirun drc render casts fr_ray's rays through each rank's brick; --kernel {} runs in one process only", kernel->name));
+      throw std::invalid_argument(
+          fmt::format("under mpirun drc render casts fr_ray's rays through each rank's brick; "
+                      "--kernel {} runs in one process only",
+                      kernel->name));
     }
     if (params.projection == Projection::composite) {
-      throw std::invalid_argument("under mpirun the projections are first_hit, mip and xray (composite needs an ordered blend of the bricks)");
+      throw std::invalid_argument(
+          "under mpirun the projections are first_hit, mip and xray (composite needs an ordered "
+          "blend of the bricks)");
     }
     if (job.effects.normals == NormalMode::gradient && params.projection == Projection::first_hit) {
-      throw std::invalid_argument("under mpirun --normals gradient is not available (rank 0 holds no voxels): use forward or central");
+      throw std::invalid_argument(
+          "under mpirun --normals gradient is not available (rank 0 holds no voxels): use forward "
+          "or central");
     }
     check_kernel_projection(*kernel, params);
   });
@@ -397,11 +424,13 @@ MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
   on_all_ranks(s, [&] {
     view.emplace(brick.dims, job.direction);
     screen = make_screen(*view, job.screen_size, job.up);
-    const bool exact = params.projection == Projection::xray && brick.dtype != DType::f32 && params.attenuation == 0.0;
+    const bool exact = params.projection == Projection::xray && brick.dtype != DType::f32 &&
+                       params.attenuation == 0.0;
     image.reset(*view, static_cast<int>(params.projection), exact);
     if (job.repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
   });
-  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &load_s, &load_s, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
+  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &load_s, &load_s, 1, MPI_DOUBLE, MPI_MAX, 0,
+             MPI_COMM_WORLD);
 
   const Volume no_voxels;  // rank 0's image stages read no voxels (gradient normals refused)
   const KernelInput in{no_voxels, *view, screen, params, nullptr};
@@ -434,10 +463,14 @@ MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
   // Per-rank figures: the slowest cast, the visits every rank made, the bytes reduced.
   double cast_max = cast_s, reduce_max = reduce_s;
   std::uint64_t tested = counts.visits, bytes_sum = bytes;
-  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &cast_max, &cast_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
-  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &reduce_max, &reduce_max, 1, MPI_DOUBLE, MPI_MAX, 0, MPI_COMM_WORLD);
-  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &tested, &tested, 1, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
-  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &bytes_sum, &bytes_sum, 1, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
+  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &cast_max, &cast_max, 1, MPI_DOUBLE, MPI_MAX, 0,
+             MPI_COMM_WORLD);
+  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &reduce_max, &reduce_max, 1, MPI_DOUBLE, MPI_MAX, 0,
+             MPI_COMM_WORLD);
+  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &tested, &tested, 1, MPI_UINT64_T, MPI_SUM, 0,
+             MPI_COMM_WORLD);
+  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &bytes_sum, &bytes_sum, 1, MPI_UINT64_T, MPI_SUM, 0,
+             MPI_COMM_WORLD);
   std::vector<std::int64_t> slabs(2 * static_cast<std::size_t>(s.size()));
   const std::int64_t mine[2] = {brick.slab.z0, brick.slab.z1};
   MPI_Gather(mine, 2, MPI_INT64_T, slabs.data(), 2, MPI_INT64_T, 0, MPI_COMM_WORLD);
@@ -452,52 +485,72 @@ MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
     cast_brick(brick, *view, params, checked, &visits, verify_counts);
     std::uint64_t hist[4] = {0, 0, 0, 0};
     for (std::size_t i = 0; i < visits.size(); ++i) ++hist[std::min<std::uint16_t>(visits[i], 3)];
-    MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : hist, hist, 4, MPI_UINT64_T, MPI_SUM, 0, MPI_COMM_WORLD);
+    MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : hist, hist, 4, MPI_UINT64_T, MPI_SUM, 0,
+               MPI_COMM_WORLD);
     std::vector<RayRecord> ref = reference_records(brick, *view, params.threshold);
     std::vector<RayRecord> ref_all(s.rank() == 0 ? ref.size() : 0);
     MPI_Op op;
     MPI_Op_create(&reduce_first_hit, 1, &op);
-    MPI_Reduce(ref.data(), ref_all.data(), static_cast<int>(ref.size()), record_type(), op, 0, MPI_COMM_WORLD);
+    MPI_Reduce(ref.data(), ref_all.data(), static_cast<int>(ref.size()), record_type(), op, 0,
+               MPI_COMM_WORLD);
     MPI_Op_free(&op);
     double mass = 0;  // the volume's sum, for xray: the rays tile the volume
     with_voxels(brick.voxels, [&](const auto* v) {
-      for (std::uint64_t i = 0; i < brick.voxels.voxel_count(); ++i) mass += static_cast<double>(v[i]);
+      for (std::uint64_t i = 0; i < brick.voxels.voxel_count(); ++i)
+        mass += static_cast<double>(v[i]);
     });
-    MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &mass, &mass, 1, MPI_DOUBLE, MPI_SUM, 0, MPI_COMM_WORLD);
+    MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &mass, &mass, 1, MPI_DOUBLE, MPI_SUM, 0,
+               MPI_COMM_WORLD);
     if (s.rank() == 0) {
-      const std::uint64_t voxels = static_cast<std::uint64_t>(brick.dims[0] * brick.dims[1] * brick.dims[2]);
+      const std::uint64_t voxels =
+          static_cast<std::uint64_t>(brick.dims[0] * brick.dims[1] * brick.dims[2]);
       nlohmann::json& v = result.verification;
       v["histogram"] = {{"0", hist[0]}, {"1", hist[1]}, {"2", hist[2]}, {"3+", hist[3]}};
       v["no_repeats"] = hist[2] == 0 && hist[3] == 0;
       const bool all = params.projection != Projection::first_hit || !params.early_termination;
       if (all) {
         v["exactly_once"] = hist[1] == voxels && hist[0] == 0 && hist[2] == 0 && hist[3] == 0;
-        if (!v["exactly_once"].get<bool>()) result.first_bad = fmt::format("not every voxel visited exactly once across {} ranks: histogram 0:{} 1:{} 2:{} 3+:{}", s.size(), hist[0], hist[1], hist[2], hist[3]);
+        if (!v["exactly_once"].get<bool>())
+          result.first_bad = fmt::format(
+              "not every voxel visited exactly once across {} ranks: histogram 0:{} 1:{} 2:{} "
+              "3+:{}",
+              s.size(), hist[0], hist[1], hist[2], hist[3]);
       } else if (!v["no_repeats"].get<bool>()) {
-        result.first_bad = fmt::format("voxels visited more than once across {} ranks: 2:{} 3+:{}", s.size(), hist[2], hist[3]);
+        result.first_bad = fmt::format("voxels visited more than once across {} ranks: 2:{} 3+:{}",
+                                       s.size(), hist[2], hist[3]);
       }
       if (params.projection == Projection::first_hit) {
         bool same = true;
         for (std::size_t i = 0; i < ref_all.size() && same; ++i) {
-          same = ref_all[i].depth == image.depth[i] && (ref_all[i].depth < 0 || (ref_all[i].hit_x == image.hit_x[i] && ref_all[i].value == image.value[i]));
+          same = ref_all[i].depth == image.depth[i] &&
+                 (ref_all[i].depth < 0 ||
+                  (ref_all[i].hit_x == image.hit_x[i] && ref_all[i].value == image.value[i]));
           if (!same && result.first_bad.empty()) {
             const auto k1 = view->k1_min() + static_cast<std::int64_t>(i) / view->k2_count();
             const auto k2 = view->k2_min() + static_cast<std::int64_t>(i) % view->k2_count();
-            result.first_bad = fmt::format("fr_ray under MPI ({} ranks) {}: ray ({},{}) depth {} but the full-scan reference has {}",
-                                           s.size(), view->describe(), k1, k2, image.depth[i], ref_all[i].depth);
+            result.first_bad = fmt::format(
+                "fr_ray under MPI ({} ranks) {}: ray ({},{}) depth {} but the full-scan reference "
+                "has {}",
+                s.size(), view->describe(), k1, k2, image.depth[i], ref_all[i].depth);
           }
         }
         v["ray_image_exact"] = same;
       }
       if (params.projection == Projection::xray && params.attenuation == 0.0) {
         double total = 0;
-        for (std::size_t i = 0; i < image.depth.size(); ++i) total += image.sum.empty() ? image.accum[i] : static_cast<double>(image.sum[i]);
+        for (std::size_t i = 0; i < image.depth.size(); ++i)
+          total += image.sum.empty() ? image.accum[i] : static_cast<double>(image.sum[i]);
         v["mass_exact"] = std::fabs(total - mass) <= 1e-9 * std::max(1.0, std::fabs(mass));
         if (!v["mass_exact"].get<bool>() && result.first_bad.empty()) {
-          result.first_bad = fmt::format("xray under MPI: the ray sums add up to {} but the volume's voxels to {}", total, mass);
+          result.first_bad =
+              fmt::format("xray under MPI: the ray sums add up to {} but the volume's voxels to {}",
+                          total, mass);
         }
       }
-      v["checks"] = "visit histograms of every brick summed (bricks partition the voxels); first_hit: combined ray image == combined full-scan references of the bricks; xray: sum of ray sums == sum of voxels";
+      v["checks"] =
+          "visit histograms of every brick summed (bricks partition the voxels); first_hit: "
+          "combined ray image == combined full-scan references of the bricks; xray: sum of ray "
+          "sums == sum of voxels";
       result.verified = result.first_bad.empty();
       v["verified"] = result.verified;
     }
@@ -509,28 +562,39 @@ MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
   result.load_s = load_s;
   result.screen = screen;
   result.frame.counters = global_counters(*view, result.frame.rays, params);
-  const std::uint64_t record = params.projection == Projection::xray ? (image.sum.empty() ? sizeof(double) : sizeof(std::int64_t)) : sizeof(RayRecord);
+  const std::uint64_t record = params.projection == Projection::xray
+                                   ? (image.sum.empty() ? sizeof(double) : sizeof(std::int64_t))
+                                   : sizeof(RayRecord);
   const std::uint64_t image_bytes = static_cast<std::uint64_t>(view->ray_count()) * record;
   nlohmann::json slab_list = nlohmann::json::array();
-  for (int r = 0; r < s.size(); ++r) slab_list.push_back({slabs[2 * static_cast<std::size_t>(r)], slabs[2 * static_cast<std::size_t>(r) + 1]});
-  const std::uint64_t plane = static_cast<std::uint64_t>(brick.dims[0] * brick.dims[1]) * dtype_size(brick.dtype);
+  for (int r = 0; r < s.size(); ++r)
+    slab_list.push_back(
+        {slabs[2 * static_cast<std::size_t>(r)], slabs[2 * static_cast<std::size_t>(r) + 1]});
+  const std::uint64_t plane =
+      static_cast<std::uint64_t>(brick.dims[0] * brick.dims[1]) * dtype_size(brick.dtype);
   int levels = 0;
   while ((1 << levels) < s.size()) ++levels;
-  result.mpi = {{"ranks", s.size()},
-                {"decomposition", "slabs along original z, rank r owns [floor(r n2 / P), floor((r+1) n2 / P))"},
-                {"slabs_z", slab_list},
-                {"brick_bytes_max", plane * static_cast<std::uint64_t>((brick.dims[2] + s.size() - 1) / s.size())},
-                {"record_bytes", record},
-                {"ray_image_bytes", image_bytes},
-                {"bytes_passed_to_reduce", bytes_sum},
-                {"tree_levels", levels},
-                {"bytes_per_frame_tree_model", image_bytes * static_cast<std::uint64_t>(levels)},
-                {"visits_tested", tested},
-                {"visits_behind_hits", tested - result.frame.counters.visits_total},
-                {"cast_s_max", cast_max},
-                {"reduce_s_max", reduce_max},
-                {"finish_s", finish_s},
-                {"reduce", params.projection == Projection::xray ? "MPI_SUM" : (params.projection == Projection::mip ? "max value, ties min depth (user op)" : "min depth (user op)")}};
+  result.mpi = {
+      {"ranks", s.size()},
+      {"decomposition",
+       "slabs along original z, rank r owns [floor(r n2 / P), floor((r+1) n2 / P))"},
+      {"slabs_z", slab_list},
+      {"brick_bytes_max",
+       plane * static_cast<std::uint64_t>((brick.dims[2] + s.size() - 1) / s.size())},
+      {"record_bytes", record},
+      {"ray_image_bytes", image_bytes},
+      {"bytes_passed_to_reduce", bytes_sum},
+      {"tree_levels", levels},
+      {"bytes_per_frame_tree_model", image_bytes * static_cast<std::uint64_t>(levels)},
+      {"visits_tested", tested},
+      {"visits_behind_hits", tested - result.frame.counters.visits_total},
+      {"cast_s_max", cast_max},
+      {"reduce_s_max", reduce_max},
+      {"finish_s", finish_s},
+      {"reduce", params.projection == Projection::xray
+                     ? "MPI_SUM"
+                     : (params.projection == Projection::mip ? "max value, ties min depth (user op)"
+                                                             : "min depth (user op)")}};
   return result;
 }
 

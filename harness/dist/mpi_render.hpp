@@ -3,9 +3,9 @@
 // Each of the P ranks owns a slab of the volume along the original z axis, z in [z0, z1) with
 // z0 = floor(r * n2 / P), generated or read by that rank alone (raw files: only the slab's bytes
 // are read; every other source is made whole by the rank and cropped, so its peak memory is the
-// whole volume). It casts the GLOBAL FR rays of the view (harness/core/view.hpp: the same w, a1, a2,
-// c and k ranges as one process) through its slab only: each ray's span clipped to the slab
-// (a contiguous run of x, because the original z is monotonic along every ray) and walked with
+// whole volume). It casts the GLOBAL FR rays of the view (harness/core/view.hpp: the same w, a1,
+// a2, c and k ranges as one process) through its slab only: each ray's span clipped to the slab (a
+// contiguous run of x, because the original z is monotonic along every ray) and walked with
 // FrWalker from the clipped entry, so every voxel is tested by exactly one rank along exactly
 // one ray. The partial ray images are combined on rank 0 by MPI_Reduce with a user-defined
 // operation: first_hit keeps the record of minimal discrete depth (depth is strictly increasing
@@ -19,12 +19,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "harness/render/effects.hpp"
 #include "harness/core/kernel.hpp"
-#include "harness/render/render.hpp"
 #include "harness/core/screen.hpp"
-#include "harness/verify/verify.hpp"
 #include "harness/io/volume_source.hpp"
+#include "harness/render/effects.hpp"
+#include "harness/render/render.hpp"
+#include "harness/verify/verify.hpp"
 
 namespace drc {
 
@@ -63,13 +63,13 @@ struct MpiRenderResult {
   bool root = false;
   Dims dims{};
   DType dtype = DType::u8;
-  double load_s = 0;           // slowest rank's brick load
-  Frame frame;                 // the combined ray image, finished by finish_screen (rank 0)
+  double load_s = 0;  // slowest rank's brick load
+  Frame frame;        // the combined ray image, finished by finish_screen (rank 0)
   Screen screen;
   StageTimes stages;
   std::vector<double> frame_s;  // per timed frame, rank 0's wall clock from a barrier
   double first_frame_s = 0;
-  nlohmann::json mpi;          // ranks, slabs, bytes, per-phase seconds, visits tested
+  nlohmann::json mpi;  // ranks, slabs, bytes, per-phase seconds, visits tested
   bool verified = true;
   std::string first_bad;
   nlohmann::json verification;  // the visits block entries of --verify

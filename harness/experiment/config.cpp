@@ -1,13 +1,14 @@
 #include "harness/experiment/config.hpp"
 
-#include <cmath>
 #include <fmt/format.h>
+
+#include <cmath>
 #include <fstream>
 #include <optional>
 #include <set>
 
-#include "harness/scenes/generators.hpp"
 #include "harness/core/kernel.hpp"
+#include "harness/scenes/generators.hpp"
 #include "harness/scenes/scene.hpp"
 
 namespace drc {
@@ -24,7 +25,8 @@ std::vector<T> axis(const json& v, const std::string& path, Read&& read) {
   std::vector<T> out;
   if (v.is_array()) {
     if (v.empty()) throw ConfigError(path, "empty list");
-    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(read(v[i], fmt::format("{}/{}", path, i)));
+    for (std::size_t i = 0; i < v.size(); ++i)
+      out.push_back(read(v[i], fmt::format("{}/{}", path, i)));
   } else {
     out.push_back(read(v, path));
   }
@@ -94,7 +96,8 @@ std::vector<ViewSpec> read_views(const json& v, const std::string& path) {
         }
       }
     } else {
-      throw ConfigError(p, "a view is a preset name, [DX, DY, DZ] or {\"azimuth\": .., \"elevation\": ..}");
+      throw ConfigError(
+          p, "a view is a preset name, [DX, DY, DZ] or {\"azimuth\": .., \"elevation\": ..}");
     }
   };
   if (v.is_array() && !(v.size() == 3 && v[0].is_number())) {
@@ -138,7 +141,8 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
     if (n.has("threshold")) s.threshold = get_number(n.at("threshold"), n.path("threshold"));
     if (n.has("projection")) {
       try {
-        declared_projection = parse_projection(get_string(n.at("projection"), n.path("projection")));
+        declared_projection =
+            parse_projection(get_string(n.at("projection"), n.path("projection")));
       } catch (const std::invalid_argument& e) {
         throw ConfigError(n.path("projection"), e.what());
       }
@@ -174,16 +178,18 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
     }
     n.finish();
     if (s.source.scene.empty() == s.source.file.empty()) {
-      throw ConfigError(path, "a scene has exactly one of \"name\" (built-in) or \"file\" (raw volume)");
+      throw ConfigError(path,
+                        "a scene has exactly one of \"name\" (built-in) or \"file\" (raw volume)");
     }
     if (!s.source.file.empty()) {
       s.has_fixed_dims = true;
-      const bool raw = s.source.format == "raw" ||
-                       (s.source.format.empty() && s.source.file.size() > 4 &&
-                        s.source.file.substr(s.source.file.size() - 4) == ".raw");
+      const bool raw =
+          s.source.format == "raw" || (s.source.format.empty() && s.source.file.size() > 4 &&
+                                       s.source.file.substr(s.source.file.size() - 4) == ".raw");
       if (s.source.dims[0] == 0 && raw) {
         const RawSpec spec = parse_raw_name(s.source.file);
-        if (!spec.found) throw ConfigError(path, "a raw file needs \"dims\" or an Open SciVis name");
+        if (!spec.found)
+          throw ConfigError(path, "a raw file needs \"dims\" or an Open SciVis name");
         s.source.dims = spec.dims;
       }
     }
@@ -194,9 +200,11 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
     for (const auto& info : scene_table()) known = known || s.source.scene == info.name;
     if (!known) {
       std::string names;
-      for (const auto& info : scene_table()) names += (names.empty() ? "" : ", ") + std::string(info.name);
+      for (const auto& info : scene_table())
+        names += (names.empty() ? "" : ", ") + std::string(info.name);
       for (const auto& info : generator_table()) names += ", " + std::string(info.name);
-      throw ConfigError(path, fmt::format("unknown scene '{}': known scenes are {}", s.source.scene, names));
+      throw ConfigError(
+          path, fmt::format("unknown scene '{}': known scenes are {}", s.source.scene, names));
     }
   }
   if (s.label.empty()) s.label = s.source.scene.empty() ? s.source.file : s.source.scene;
@@ -204,7 +212,9 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
   return s;
 }
 
-bool kernel_is_rays(const std::string& name) { return find_kernel(name).space == IndexSpace::rays; }
+bool kernel_is_rays(const std::string& name) {
+  return find_kernel(name).space == IndexSpace::rays;
+}
 
 }  // namespace
 
@@ -299,7 +309,8 @@ Config parse_config(const json& j) {
   }
   if (!setup.has("scenes")) throw ConfigError("/setup/scenes", "required");
   const json& scenes = setup.at("scenes");
-  if (!scenes.is_array() || scenes.empty()) throw ConfigError("/setup/scenes", "expected a non-empty list");
+  if (!scenes.is_array() || scenes.empty())
+    throw ConfigError("/setup/scenes", "expected a non-empty list");
   for (std::size_t i = 0; i < scenes.size(); ++i) {
     cfg.scenes.push_back(read_scene(scenes[i], fmt::format("/setup/scenes/{}", i), seed));
   }
@@ -308,7 +319,8 @@ Config parse_config(const json& j) {
   if (root.has("timing")) {
     Node t(root.at("timing"), "/timing");
     if (t.has("repetitions")) {
-      cfg.timing.repetitions = static_cast<int>(get_int(t.at("repetitions"), "/timing/repetitions"));
+      cfg.timing.repetitions =
+          static_cast<int>(get_int(t.at("repetitions"), "/timing/repetitions"));
       if (cfg.timing.repetitions < 1 || cfg.timing.repetitions > 1000) {
         throw ConfigError("/timing/repetitions", "must be in [1, 1000]");
       }
@@ -339,15 +351,16 @@ Config parse_config(const json& j) {
   if (!root.has("sweep")) throw ConfigError("/sweep", "required");
   Node sw(root.at("sweep"), "/sweep");
   if (!sw.has("kernels")) throw ConfigError("/sweep/kernels", "required");
-  const auto kernels = axis<std::string>(sw.at("kernels"), "/sweep/kernels", [](const json& v, const std::string& p) {
-    const std::string name = get_string(v, p);
-    try {
-      find_kernel(name);
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError(p, e.what());
-    }
-    return name;
-  });
+  const auto kernels = axis<std::string>(sw.at("kernels"), "/sweep/kernels",
+                                         [](const json& v, const std::string& p) {
+                                           const std::string name = get_string(v, p);
+                                           try {
+                                             find_kernel(name);
+                                           } catch (const std::invalid_argument& e) {
+                                             throw ConfigError(p, e.what());
+                                           }
+                                           return name;
+                                         });
   bool all_files = true;
   for (const auto& s : cfg.scenes) all_files = all_files && s.has_fixed_dims;
   std::vector<Dims> dims_axis;
@@ -410,7 +423,8 @@ Config parse_config(const json& j) {
   // Projections: "scene" (the default) is each scene's declared or default projection.
   std::vector<std::optional<Projection>> projection_axis{std::nullopt};
   if (sw.has("projection")) {
-    projection_axis = axis<std::optional<Projection>>(sw.at("projection"), "/sweep/projection",
+    projection_axis = axis<std::optional<Projection>>(
+        sw.at("projection"), "/sweep/projection",
         [](const json& v, const std::string& p) -> std::optional<Projection> {
           const std::string name = get_string(v, p);
           if (name == "scene") return std::nullopt;
@@ -426,7 +440,8 @@ Config parse_config(const json& j) {
   TransferFunction transfer;  // empty: the default ramp over the volume (complete_params)
   if (sw.has("transfer_function")) {
     try {
-      transfer = parse_transfer_function(get_string(sw.at("transfer_function"), "/sweep/transfer_function"));
+      transfer = parse_transfer_function(
+          get_string(sw.at("transfer_function"), "/sweep/transfer_function"));
       transfer.check();
     } catch (const std::invalid_argument& e) {
       throw ConfigError("/sweep/transfer_function", e.what());
@@ -434,13 +449,14 @@ Config parse_config(const json& j) {
   }
   std::vector<Partitioner> partitioners{Partitioner::automatic};
   if (sw.has("partitioner")) {
-    partitioners = axis<Partitioner>(sw.at("partitioner"), "/sweep/partitioner", [](const json& v, const std::string& p) {
-      try {
-        return parse_partitioner(get_string(v, p));
-      } catch (const std::invalid_argument& e) {
-        throw ConfigError(p, e.what());
-      }
-    });
+    partitioners = axis<Partitioner>(sw.at("partitioner"), "/sweep/partitioner",
+                                     [](const json& v, const std::string& p) {
+                                       try {
+                                         return parse_partitioner(get_string(v, p));
+                                       } catch (const std::invalid_argument& e) {
+                                         throw ConfigError(p, e.what());
+                                       }
+                                     });
   }
   sw.finish();
   root.finish();
@@ -461,100 +477,136 @@ Config parse_config(const json& j) {
               for (auto g : grains) {
                 for (auto part : partitioners) {
                   for (bool early : earlies) {
-                    for (double thr : scene.threshold ? std::vector<double>{*scene.threshold} : thresholds) {
+                    for (double thr :
+                         scene.threshold ? std::vector<double>{*scene.threshold} : thresholds) {
                       const bool marches = kernel == "raymarch";
                       for (double step : marches ? steps : std::vector<double>{steps.front()}) {
                         for (bool refine : marches ? refines : std::vector<bool>{refines.front()}) {
-                         for (auto size : sizes) {
-                         for (const std::optional<Projection>& asked : projection_axis) {
-                         const Projection proj = asked.value_or(scene.projection);
-                         const ImageEffects fx_default = default_effects(proj);
-                         const auto& nms = normals_given ? normal_modes : std::vector<NormalMode>{fx_default.normals};
-                         const auto& shs = shading_given ? shadings : std::vector<Shading>{fx_default.shading};
-                         for (NormalMode nm : find_kernel(kernel).computes_normals ? std::vector<NormalMode>{nms.front()} : nms) {
-                         for (Warp wp : kernel_is_rays(kernel) ? warps : std::vector<Warp>{warps.front()}) {
-                         for (Shading sh : shs) {
-                         for (double mu : proj == Projection::xray ? attenuations : std::vector<double>{0.0}) {
-                         for (double opq : proj == Projection::composite ? opacities : std::vector<double>{opacities.front()}) {
-                         for (auto ss : kernel_is_rays(kernel) ? std::vector<std::int64_t>{1} : supersamples) {
-                          ImageEffects fx{nm, wp, sh};
-                          try {
-                            check_effects(fx, proj);
-                          } catch (const std::invalid_argument& e) {
-                            throw ConfigError(normals_given ? "/sweep/normals" : shading_given ? "/sweep/shading" : "/sweep/projection",
-                                              e.what());
-                          }
-                          Case c;
-                          c.params.projection = proj;
-                          c.params.attenuation = mu;
-                          c.params.opacity_threshold = opq;
-                          c.params.transfer = transfer;
-                          try {
-                            RenderParams checked = c.params;
-                            if (checked.transfer.points.empty()) checked.transfer = default_transfer_function(1.0);
-                            check_kernel_projection(find_kernel(kernel), checked);
-                          } catch (const std::invalid_argument& e) {
-                            throw ConfigError(asked ? "/sweep/projection" : "/sweep/kernels",
-                                              fmt::format("{} (scene {})", e.what(), scene.label));
-                          }
-                          c.effects = fx;
-                          c.size = static_cast<int>(size);
-                          c.supersample = static_cast<int>(ss);
-                          c.scene = si;
-                          c.dims = dims;
-                          c.kernel = kernel;
-                          c.view = view;
-                          c.precision = s;
-                          c.threads = static_cast<int>(th);
-                          c.grain = g;
-                          c.partitioner = part;
-                          c.params.early_termination = early;
-                          c.params.threshold = thr;
-                          c.params.step = step;
-                          c.params.refine = refine;
-                          c.id = fmt::format("{}|{}x{}x{}|{}|{}|S{}|t{}|g{}|{}|{}|thr{}",
-                                             scene.label, dims[0], dims[1], dims[2], kernel,
-                                             view.label, view.quantize ? s : 0, th, g,
-                                             partitioner_name(part), early ? "first_hit" : "visit_all",
-                                             thr);
-                          if (marches) c.id += fmt::format("|h{}|{}", step, refine ? "refine" : "norefine");
-                          if (size != 0) c.id += fmt::format("|px{}", size);
-                          const KernelInfo& info = find_kernel(kernel);
-                          if (nm != NormalMode::zbuffer_forward && !info.computes_normals) {
-                            c.id += fmt::format("|n{}", normal_mode_name(nm));
-                          }
-                          if (wp != Warp::nearest && info.space == IndexSpace::rays) {
-                            c.id += fmt::format("|w{}", warp_name(wp));
-                          }
-                          if (sh != Shading::lambert) c.id += fmt::format("|s{}", shading_name(sh));
-                          if (ss != 1) c.id += fmt::format("|ss{}", ss);
-                          if (proj != Projection::first_hit) c.id += fmt::format("|p{}", projection_name(proj));
-                          if (proj == Projection::xray && mu != 0.0) c.id += fmt::format("|mu{}", mu);
-                          if (proj == Projection::composite) c.id += fmt::format("|A{}", opq);
-                          if (dims[0] > 0) try {
-                            (void)View(dims, c.direction());
-                          } catch (const std::invalid_argument& e) {
-                            throw ConfigError("/sweep/views", fmt::format("{}: {}", view.label, e.what()));
-                          }
-                          // "scene" and the scene's projection named explicitly are one case.
-                          // /sweep/skip: fr_slice only (no other kernel skips empty space).
-                          for (std::size_t ki = 0; ki < (kernel == "fr_slice" ? skips.size() : 1); ++ki) {
-                            Case cs = c;
-                            cs.params.skip_bbox = skips[ki].first;
-                            cs.params.skip_bricks = skips[ki].second;
-                            if (!(cs.params.skip_bbox && cs.params.skip_bricks)) {
-                              cs.id += "|skip-" + skip_name(cs.params);
+                          for (auto size : sizes) {
+                            for (const std::optional<Projection>& asked : projection_axis) {
+                              const Projection proj = asked.value_or(scene.projection);
+                              const ImageEffects fx_default = default_effects(proj);
+                              const auto& nms = normals_given
+                                                    ? normal_modes
+                                                    : std::vector<NormalMode>{fx_default.normals};
+                              const auto& shs = shading_given
+                                                    ? shadings
+                                                    : std::vector<Shading>{fx_default.shading};
+                              for (NormalMode nm : find_kernel(kernel).computes_normals
+                                                       ? std::vector<NormalMode>{nms.front()}
+                                                       : nms) {
+                                for (Warp wp : kernel_is_rays(kernel)
+                                                   ? warps
+                                                   : std::vector<Warp>{warps.front()}) {
+                                  for (Shading sh : shs) {
+                                    for (double mu : proj == Projection::xray
+                                                         ? attenuations
+                                                         : std::vector<double>{0.0}) {
+                                      for (double opq :
+                                           proj == Projection::composite
+                                               ? opacities
+                                               : std::vector<double>{opacities.front()}) {
+                                        for (auto ss : kernel_is_rays(kernel)
+                                                           ? std::vector<std::int64_t>{1}
+                                                           : supersamples) {
+                                          ImageEffects fx{nm, wp, sh};
+                                          try {
+                                            check_effects(fx, proj);
+                                          } catch (const std::invalid_argument& e) {
+                                            throw ConfigError(normals_given   ? "/sweep/normals"
+                                                              : shading_given ? "/sweep/shading"
+                                                                              : "/sweep/projection",
+                                                              e.what());
+                                          }
+                                          Case c;
+                                          c.params.projection = proj;
+                                          c.params.attenuation = mu;
+                                          c.params.opacity_threshold = opq;
+                                          c.params.transfer = transfer;
+                                          try {
+                                            RenderParams checked = c.params;
+                                            if (checked.transfer.points.empty())
+                                              checked.transfer = default_transfer_function(1.0);
+                                            check_kernel_projection(find_kernel(kernel), checked);
+                                          } catch (const std::invalid_argument& e) {
+                                            throw ConfigError(
+                                                asked ? "/sweep/projection" : "/sweep/kernels",
+                                                fmt::format("{} (scene {})", e.what(),
+                                                            scene.label));
+                                          }
+                                          c.effects = fx;
+                                          c.size = static_cast<int>(size);
+                                          c.supersample = static_cast<int>(ss);
+                                          c.scene = si;
+                                          c.dims = dims;
+                                          c.kernel = kernel;
+                                          c.view = view;
+                                          c.precision = s;
+                                          c.threads = static_cast<int>(th);
+                                          c.grain = g;
+                                          c.partitioner = part;
+                                          c.params.early_termination = early;
+                                          c.params.threshold = thr;
+                                          c.params.step = step;
+                                          c.params.refine = refine;
+                                          c.id = fmt::format(
+                                              "{}|{}x{}x{}|{}|{}|S{}|t{}|g{}|{}|{}|thr{}",
+                                              scene.label, dims[0], dims[1], dims[2], kernel,
+                                              view.label, view.quantize ? s : 0, th, g,
+                                              partitioner_name(part),
+                                              early ? "first_hit" : "visit_all", thr);
+                                          if (marches)
+                                            c.id += fmt::format("|h{}|{}", step,
+                                                                refine ? "refine" : "norefine");
+                                          if (size != 0) c.id += fmt::format("|px{}", size);
+                                          const KernelInfo& info = find_kernel(kernel);
+                                          if (nm != NormalMode::zbuffer_forward &&
+                                              !info.computes_normals) {
+                                            c.id += fmt::format("|n{}", normal_mode_name(nm));
+                                          }
+                                          if (wp != Warp::nearest &&
+                                              info.space == IndexSpace::rays) {
+                                            c.id += fmt::format("|w{}", warp_name(wp));
+                                          }
+                                          if (sh != Shading::lambert)
+                                            c.id += fmt::format("|s{}", shading_name(sh));
+                                          if (ss != 1) c.id += fmt::format("|ss{}", ss);
+                                          if (proj != Projection::first_hit)
+                                            c.id += fmt::format("|p{}", projection_name(proj));
+                                          if (proj == Projection::xray && mu != 0.0)
+                                            c.id += fmt::format("|mu{}", mu);
+                                          if (proj == Projection::composite)
+                                            c.id += fmt::format("|A{}", opq);
+                                          if (dims[0] > 0) try {
+                                              (void)View(dims, c.direction());
+                                            } catch (const std::invalid_argument& e) {
+                                              throw ConfigError(
+                                                  "/sweep/views",
+                                                  fmt::format("{}: {}", view.label, e.what()));
+                                            }
+                                          // "scene" and the scene's projection named explicitly are
+                                          // one case. /sweep/skip: fr_slice only (no other kernel
+                                          // skips empty space).
+                                          for (std::size_t ki = 0;
+                                               ki < (kernel == "fr_slice" ? skips.size() : 1);
+                                               ++ki) {
+                                            Case cs = c;
+                                            cs.params.skip_bbox = skips[ki].first;
+                                            cs.params.skip_bricks = skips[ki].second;
+                                            if (!(cs.params.skip_bbox && cs.params.skip_bricks)) {
+                                              cs.id += "|skip-" + skip_name(cs.params);
+                                            }
+                                            if (case_ids.insert(cs.id).second)
+                                              cfg.cases.push_back(std::move(cs));
+                                          }
+                                        }
+                                      }
+                                    }
+                                  }
+                                }
+                              }
                             }
-                            if (case_ids.insert(cs.id).second) cfg.cases.push_back(std::move(cs));
                           }
-                         }
-                         }
-                         }
-                         }
-                         }
-                         }
-                         }
-                         }
                         }
                       }
                     }

@@ -11,18 +11,18 @@
 #include <string>
 #include <vector>
 
-#include "harness/render/effects.hpp"
-#include "harness/io/json_reader.hpp"
-#include "harness/render/render.hpp"
 #include "harness/core/views.hpp"
+#include "harness/io/json_reader.hpp"
 #include "harness/io/volume_source.hpp"
+#include "harness/render/effects.hpp"
+#include "harness/render/render.hpp"
 
 namespace drc {
 
 struct SceneSetup {
-  std::string label;   // unique name used in case ids
-  VolumeSource source; // dims filled per case
-  bool has_fixed_dims = false;  // raw files carry their own dims
+  std::string label;                // unique name used in case ids
+  VolumeSource source;              // dims filled per case
+  bool has_fixed_dims = false;      // raw files carry their own dims
   std::optional<double> threshold;  // overrides /sweep/threshold for this scene (iso-value)
   /// The projection the scene calls for: its "projection" key, else its kind's default
   /// (scene_default_projection: mip for clouds, xray for phantoms, first_hit for molecules/files).
@@ -31,9 +31,9 @@ struct SceneSetup {
 
 struct ViewSpec {
   std::string label;
-  IVec3 direction{};       // explicit integer direction, or quantized from `unit` with S
+  IVec3 direction{};  // explicit integer direction, or quantized from `unit` with S
   bool quantize = false;
-  Vec3 unit{};             // float direction for presets and azimuth/elevation views
+  Vec3 unit{};  // float direction for presets and azimuth/elevation views
 };
 
 struct TimingSpec {
@@ -49,14 +49,14 @@ struct Case {
   std::string kernel;
   ViewSpec view;
   std::int64_t precision = kDefaultPrecision;
-  int threads = 0;        // 0: all cores
+  int threads = 0;  // 0: all cores
   std::int64_t grain = 16;
   Partitioner partitioner = Partitioner::automatic;
   RenderParams params;
   ImageEffects effects;
-  int size = 0;           // screen width = height in pixels; 0: one pixel per voxel of the diagonal
-  int supersample = 1;    // per-pixel kernels: s x s rays per pixel, box-filtered
-  std::string id;         // stable key: resume skips cases whose id is in the results file
+  int size = 0;         // screen width = height in pixels; 0: one pixel per voxel of the diagonal
+  int supersample = 1;  // per-pixel kernels: s x s rays per pixel, box-filtered
+  std::string id;       // stable key: resume skips cases whose id is in the results file
   IVec3 direction() const;  // the integer direction actually used
 };
 
@@ -67,10 +67,11 @@ struct Config {
   std::vector<SceneSetup> scenes;
   std::vector<Case> cases;
   TimingSpec timing;
-  bool verify = true;      // run the shared verifier after each timed trial (untimed)
-  bool accuracy = false;   // compare each frame with the analytic truth (harness/verify/ground_truth.hpp)
+  bool verify = true;  // run the shared verifier after each timed trial (untimed)
+  bool accuracy =
+      false;  // compare each frame with the analytic truth (harness/verify/ground_truth.hpp)
   std::uint64_t verify_max_voxels = std::uint64_t{1} << 25;  // skip verification above this
-  nlohmann::json source;   // the config as read, recorded in the results file
+  nlohmann::json source;  // the config as read, recorded in the results file
 };
 
 /// Parses and validates; throws ConfigError (path + reason) on any problem.

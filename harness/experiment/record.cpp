@@ -1,13 +1,13 @@
 #include "harness/experiment/record.hpp"
 
+#include <fmt/format.h>
+#include <oneapi/tbb/version.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <fstream>
-#include <oneapi/tbb/version.h>
-#include <fmt/format.h>
 #include <thread>
 
 namespace drc {
@@ -43,18 +43,22 @@ nlohmann::json screen_json(const Screen& s) {
 }
 
 nlohmann::json counters_json(const Counters& c) {
-  return {{"rays", {{"rectangle", c.rays_rectangle}, {"crossing", c.rays_crossing}, {"hit", c.rays_hit}}},
+  return {{"rays",
+           {{"rectangle", c.rays_rectangle}, {"crossing", c.rays_crossing}, {"hit", c.rays_hit}}},
           {"visits", {{"total", c.visits_total}, {"skipped", c.visits_skipped}}}};
 }
 
 nlohmann::json time_json(const TimeSummary& t) {
-  return {{"median_s", t.median()}, {"min_s", t.min()}, {"max_s", t.max()},
-          {"repeat", t.seconds.size()}, {"all_s", t.seconds}};
+  return {{"median_s", t.median()},
+          {"min_s", t.min()},
+          {"max_s", t.max()},
+          {"repeat", t.seconds.size()},
+          {"all_s", t.seconds}};
 }
 
 void add_verification(nlohmann::json& visits, const VisitReport& r, bool early_termination) {
-  visits["histogram"] = {{"0", r.histogram[0]}, {"1", r.histogram[1]}, {"2", r.histogram[2]},
-                         {"3+", r.histogram[3]}};
+  visits["histogram"] = {
+      {"0", r.histogram[0]}, {"1", r.histogram[1]}, {"2", r.histogram[2]}, {"3+", r.histogram[3]}};
   if (r.skipped > 0) visits["skipped_checked"] = r.skipped;  // voxels skipped, each covered once
   if (r.checked_fr) {
     if (early_termination) {
@@ -112,17 +116,13 @@ nlohmann::json machine_context() {
 #else
   const char* build = "Debug";
 #endif
-  return {{"compiler", compiler},
-          {"build_type", build},
+  return {{"compiler", compiler},   {"build_type", build},
 #ifdef DRC_CXX_FLAGS
           {"flags", DRC_CXX_FLAGS},
 #endif
-          {"cpu", cpu_model()},
-          {"cores", std::thread::hardware_concurrency()},
-          {"caches", caches()},
-          {"tbb_version", TBB_VERSION_STRING},
-          {"host", host},
-          {"date", date}};
+          {"cpu", cpu_model()},     {"cores", std::thread::hardware_concurrency()},
+          {"caches", caches()},     {"tbb_version", TBB_VERSION_STRING},
+          {"host", host},           {"date", date}};
 }
 
 }  // namespace drc

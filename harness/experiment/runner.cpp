@@ -1,23 +1,23 @@
 #include "harness/experiment/runner.hpp"
 
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
 
+#include "harness/experiment/record.hpp"
+#include "harness/io/image_io.hpp"
 #include "harness/scenes/generators.hpp"
 #include "harness/verify/ground_truth.hpp"
-#include "harness/io/image_io.hpp"
 #include "harness/verify/metrics.hpp"
 #include "harness/verify/projection_verify.hpp"
-#include "harness/experiment/record.hpp"
 #include "harness/verify/verify.hpp"
 
 namespace drc {
@@ -87,7 +87,8 @@ json load_previous(const std::string& path, const std::string& experiment) {
 
 std::string safe_file_name(const std::string& id) {
   std::string s;
-  for (char c : id) s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.') ? c : '_';
+  for (char c : id)
+    s += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '.') ? c : '_';
   return s;
 }
 
@@ -99,8 +100,9 @@ std::optional<ScreenImage> truth_for(const SceneSetup& setup, const LoadedVolume
   static std::map<std::string, ScreenImage> cache;
   const IVec3& d = view.direction();
   const Dims& n = view.dims();
-  const std::string key = fmt::format("{}|{}|{}x{}x{}|{},{},{}|{}|{}", setup.label, setup.source.seed,
-                                      n[0], n[1], n[2], d[0], d[1], d[2], screen.width, threshold);
+  const std::string key =
+      fmt::format("{}|{}|{}x{}x{}|{},{},{}|{}|{}", setup.label, setup.source.seed, n[0], n[1], n[2],
+                  d[0], d[1], d[2], screen.width, threshold);
   if (auto it = cache.find(key); it != cache.end()) return it->second;
   std::optional<ScreenImage> truth;
   if (loaded.scene) {
@@ -147,7 +149,8 @@ ScreenImage box_downsample(const ScreenImage& fine, int s) {
       out.depth[o] = static_cast<float>(depth / hits);
       out.value[o] = static_cast<float>(value / hits);
       const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-      for (int a = 0; a < 3; ++a) out.normal[3 * o + a] = len > 0 ? static_cast<float>(n[a] / len) : 0.0f;
+      for (int a = 0; a < 3; ++a)
+        out.normal[3 * o + a] = len > 0 ? static_cast<float>(n[a] / len) : 0.0f;
     }
   }
   return out;
@@ -158,7 +161,9 @@ json results_context(const std::string& command_line) {
   const std::string src = DRC_SOURCE_DIR;
   const std::string commit = run_command("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
   ctx["git_commit"] = commit.empty() ? "unknown" : commit;
-  ctx["git_dirty"] = !run_command("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null").empty();
+  ctx["git_dirty"] =
+      !run_command("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null")
+           .empty();
   ctx["command_line"] = command_line;
   ctx["timing"] = "Google Benchmark, UseRealTime, one sample per repetition";
   return ctx;
@@ -169,7 +174,8 @@ void check_output_writable(const std::string& path) {
   std::error_code ec;
   const fs::path p(path);
   if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
-  if (fs::is_directory(p, ec)) throw ConfigError("/output", fmt::format("'{}' is a directory", path));
+  if (fs::is_directory(p, ec))
+    throw ConfigError("/output", fmt::format("'{}' is a directory", path));
   const std::string probe = path + ".tmp";
   {
     std::ofstream out(probe);
@@ -240,7 +246,8 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     const IVec3 dir = c.direction();
     const View view(volume.dims(), dir);
     const Screen base_screen = make_screen(view, c.size);
-    const Screen screen = c.supersample > 1 ? make_screen(view, base_screen.width * c.supersample) : base_screen;
+    const Screen screen =
+        c.supersample > 1 ? make_screen(view, base_screen.width * c.supersample) : base_screen;
     const ThreadLimit limit(c.threads);
     ParallelOptions parallel;
     parallel.grain = c.grain;
@@ -271,12 +278,13 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
 
     // The timed trial: Google Benchmark owns the loop.
     CollectingReporter reporter;
-    benchmark::internal::Benchmark* bench = benchmark::RegisterBenchmark(c.id.c_str(), [&](benchmark::State& state) {
-      for (auto _ : state) {
-        one_frame();
-        benchmark::DoNotOptimize(frame.counters);
-      }
-    });
+    benchmark::internal::Benchmark* bench =
+        benchmark::RegisterBenchmark(c.id.c_str(), [&](benchmark::State& state) {
+          for (auto _ : state) {
+            one_frame();
+            benchmark::DoNotOptimize(frame.counters);
+          }
+        });
     bench->UseRealTime()->Repetitions(config.timing.repetitions)->Unit(benchmark::kMillisecond);
     if (config.timing.min_time_s > 0) {
       bench->MinTime(config.timing.min_time_s)->MinWarmUpTime(config.timing.warmup_s);
@@ -319,22 +327,29 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     const json counts = counters_json(frame.counters);
     rec["rays"] = counts["rays"];
     rec["visits"] = counts["visits"];
-    rec["screen"] = {{"width", base_screen.width}, {"height", base_screen.height},
-                     {"pitch", base_screen.pitch}, {"supersample", c.supersample}};
+    rec["screen"] = {{"width", base_screen.width},
+                     {"height", base_screen.height},
+                     {"pitch", base_screen.pitch},
+                     {"supersample", c.supersample}};
     // What the frame simulated: the projection and only the stages that ran (each timed apart,
     // as of the last timed frame); a stage that was not requested has no entry.
     rec["effects"] = effects_json(params, c.effects, stages);
-    if (kernel.computes_normals && params.projection == Projection::first_hit) rec["effects"]["normals"] = "kernel";
+    if (kernel.computes_normals && params.projection == Projection::first_hit)
+      rec["effects"]["normals"] = "kernel";
     rec["stages_s"] = stages_json(stages);
     const ScreenImage& final_image = c.supersample > 1 ? shown : frame.screen;
     if (config.accuracy) {
-      const std::optional<ScreenImage> truth = truth_for(scene, loaded, view, base_screen, c.params.threshold);
+      const std::optional<ScreenImage> truth =
+          truth_for(scene, loaded, view, base_screen, c.params.threshold);
       if (truth) {
         const AccuracyMetrics m = compare_to_truth(final_image, *truth);
         rec["accuracy"] = metrics_json(m);
         if (!config.images_dir.empty()) {
-          const std::string png = (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + "_diff.png")).string();
-          write_png(png, Image8{truth->width, truth->height, 3, difference_rgb(final_image, *truth)});
+          const std::string png =
+              (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + "_diff.png"))
+                  .string();
+          write_png(png,
+                    Image8{truth->width, truth->height, 3, difference_rgb(final_image, *truth)});
           rec["images"]["difference"] = png;
         }
       } else {
@@ -349,26 +364,32 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
       const Frame checked = render_frame(kernel, in, parallel, &visits);
       const bool rays = kernel.space == IndexSpace::rays;
       const bool surface = params.projection == Projection::first_hit;
-      VisitReport report = rays && surface ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
-                                           : visit_histogram(visits);
-      std::string checks = rays ? "ray image == full-scan reference; visit set exact; counters of the verify pass == timed pass"
+      VisitReport report = rays && surface
+                               ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
+                               : visit_histogram(visits);
+      std::string checks = rays ? "ray image == full-scan reference; visit set exact; counters of "
+                                  "the verify pass == timed pass"
                                 : "visit histogram (holes and repeats measured, not asserted)";
       if (rays && !surface) {
-        const std::string bad = verify_projection(kernel, in, parallel, checked.rays, visits, report);
+        const std::string bad =
+            verify_projection(kernel, in, parallel, checked.rays, visits, report);
         if (!bad.empty() && report.first_bad.empty()) report.first_bad = bad;
         checks = projection_checks(params);
       }
       add_verification(rec["visits"], report, params.early_termination);
       const bool same_counters = checked.counters == frame.counters;
-      const bool ok = report.first_bad.empty() && (!rays || !surface || report.ok()) && same_counters;
+      const bool ok =
+          report.first_bad.empty() && (!rays || !surface || report.ok()) && same_counters;
       verdict = {{"ran", true}, {"ok", ok}, {"time_s", seconds_since(t0)}, {"checks", checks}};
       if (!report.first_bad.empty()) verdict["message"] = report.first_bad;
-      if (!same_counters) verdict["message"] = "counters of the verification pass differ from the timed pass";
+      if (!same_counters)
+        verdict["message"] = "counters of the verification pass differ from the timed pass";
       if (!ok) ++summary.verify_failures;
     }
     rec["verify"] = verdict;
     if (!config.images_dir.empty()) {
-      const std::string png = (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();
+      const std::string png =
+          (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();
       write_png(png, projection_image(final_image));
       rec["images"]["shade"] = png;
     }

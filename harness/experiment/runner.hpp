@@ -16,11 +16,12 @@ namespace drc {
 inline constexpr int kResultsSchemaVersion = 1;
 
 struct RunOptions {
-  bool force = false;              // rerun cases already in the results file
-  bool quiet = false;              // no progress on stderr
-  std::string command_line;        // recorded in the context block
+  bool force = false;                       // rerun cases already in the results file
+  bool quiet = false;                       // no progress on stderr
+  std::string command_line;                 // recorded in the context block
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT) to stop after the current case
-  nlohmann::json shard;            // context.shard of `drc run --shard` (harness/experiment/shard.hpp); null: unsharded
+  nlohmann::json
+      shard;  // context.shard of `drc run --shard` (harness/experiment/shard.hpp); null: unsharded
 };
 
 struct RunSummary {

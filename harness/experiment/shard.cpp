@@ -1,15 +1,16 @@
 #include "harness/experiment/shard.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <charconv>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <map>
 #include <stdexcept>
 
-#include "harness/io/image_io.hpp"
 #include "harness/experiment/runner.hpp"
+#include "harness/io/image_io.hpp"
 
 namespace drc {
 
@@ -27,8 +28,8 @@ bool parse_count(const std::string& s, std::int64_t& out) {
 }
 
 // The build fields every shard must share: results from different code or builds do not merge.
-constexpr const char* kSameBuild[] = {"git_commit", "git_dirty", "compiler", "flags", "build_type",
-                                      "tbb_version"};
+constexpr const char* kSameBuild[] = {"git_commit", "git_dirty",  "compiler",
+                                      "flags",      "build_type", "tbb_version"};
 // The fields that may differ from machine to machine (recorded per shard under merged_from).
 constexpr const char* kPerMachine[] = {"host", "cpu", "cores", "caches", "date", "command_line"};
 
@@ -39,13 +40,15 @@ Shard parse_shard(const std::string& spec) {
   Shard s;
   if (slash == std::string::npos || !parse_count(spec.substr(0, slash), s.index) ||
       !parse_count(spec.substr(slash + 1), s.count)) {
-    throw std::invalid_argument(
-        fmt::format("--shard '{}': expected I/N, two non-negative integers with I < N (e.g. 0/4)", spec));
-  }
-  if (s.count < 1) throw std::invalid_argument(fmt::format("--shard '{}': the shard count N must be >= 1", spec));
-  if (s.index >= s.count) {
     throw std::invalid_argument(fmt::format(
-        "--shard '{}': the shard index must be below the count (0 <= I < {}), got {}", spec, s.count, s.index));
+        "--shard '{}': expected I/N, two non-negative integers with I < N (e.g. 0/4)", spec));
+  }
+  if (s.count < 1)
+    throw std::invalid_argument(fmt::format("--shard '{}': the shard count N must be >= 1", spec));
+  if (s.index >= s.count) {
+    throw std::invalid_argument(
+        fmt::format("--shard '{}': the shard index must be below the count (0 <= I < {}), got {}",
+                    spec, s.count, s.index));
   }
   return s;
 }
@@ -54,7 +57,8 @@ std::string shard_output_path(const std::string& output, const Shard& shard) {
   std::filesystem::path p(output);
   const std::string ext = p.extension().string();
   const std::string stem = p.stem().string();
-  p.replace_filename(fmt::format("{}.shard-{}-of-{}{}", stem, shard.index, shard.count, ext.empty() ? ".json" : ext));
+  p.replace_filename(fmt::format("{}.shard-{}-of-{}{}", stem, shard.index, shard.count,
+                                 ext.empty() ? ".json" : ext));
   return p.string();
 }
 
@@ -70,7 +74,9 @@ void apply_shard(Config& config, Shard& shard) {
 }
 
 json shard_json(const Shard& shard) {
-  return {{"index", shard.index}, {"count", shard.count}, {"cases_total", shard.cases_total},
+  return {{"index", shard.index},
+          {"count", shard.count},
+          {"cases_total", shard.cases_total},
           {"rule", "case index in the expanded sweep mod count == index"}};
 }
 
@@ -81,9 +87,10 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
   for (std::size_t f = 0; f < shards.size(); ++f) {
     const json& d = shards[f];
     if (!d.is_object() || d.value("schema_version", -1) != kResultsSchemaVersion) {
-      fail(fmt::format("{}: schema_version {} (this drc reads {})", names[f],
-                       d.is_object() && d.contains("schema_version") ? d["schema_version"].dump() : "missing",
-                       kResultsSchemaVersion));
+      fail(fmt::format(
+          "{}: schema_version {} (this drc reads {})", names[f],
+          d.is_object() && d.contains("schema_version") ? d["schema_version"].dump() : "missing",
+          kResultsSchemaVersion));
     }
     for (const char* key : {"experiment", "context", "config", "cases"}) {
       if (!d.contains(key)) fail(fmt::format("{}: not a results file (no '{}')", names[f], key));
@@ -92,7 +99,8 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
     const json& ctx = d["context"];
     if (!ctx.is_object() || !ctx.contains("shard") || !ctx["shard"].is_object() ||
         !ctx["shard"].contains("index") || !ctx["shard"].contains("count")) {
-      fail(fmt::format("{}: not a shard file (no context.shard; made by drc run without --shard)", names[f]));
+      fail(fmt::format("{}: not a shard file (no context.shard; made by drc run without --shard)",
+                       names[f]));
     }
   }
   const json& first = shards[0];
@@ -101,8 +109,8 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
   for (std::size_t f = 0; f < shards.size(); ++f) {
     const json& d = shards[f];
     if (d["experiment"] != first["experiment"]) {
-      fail(fmt::format("{} is experiment {} but {} is {}", names[f], d["experiment"].dump(), names[0],
-                       first["experiment"].dump()));
+      fail(fmt::format("{} is experiment {} but {} is {}", names[f], d["experiment"].dump(),
+                       names[0], first["experiment"].dump()));
     }
     if (d["config"] != first["config"]) {
       fail(fmt::format("{} and {} were made from different configs", names[f], names[0]));
@@ -110,13 +118,16 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
     for (const char* key : kSameBuild) {
       const json a = d["context"].value(key, json()), b = first["context"].value(key, json());
       if (a != b) {
-        fail(fmt::format("{} and {} differ in context.{} ({} vs {}): results of different builds do not merge",
-                         names[f], names[0], key, a.dump(), b.dump()));
+        fail(fmt::format(
+            "{} and {} differ in context.{} ({} vs {}): results of different builds do not merge",
+            names[f], names[0], key, a.dump(), b.dump()));
       }
     }
     const json& sh = d["context"]["shard"];
     const std::int64_t n = sh["count"].get<std::int64_t>(), i = sh["index"].get<std::int64_t>();
-    if (n != count) fail(fmt::format("{} is shard {}/{} but {} is one of {} shards", names[f], i, n, names[0], count));
+    if (n != count)
+      fail(fmt::format("{} is shard {}/{} but {} is one of {} shards", names[f], i, n, names[0],
+                       count));
     if (i < 0 || i >= n) fail(fmt::format("{}: bad shard {}/{}", names[f], i, n));
     if (auto it = file_of_shard.find(i); it != file_of_shard.end()) {
       fail(fmt::format("shard {}/{} given twice: {} and {}", i, n, names[it->second], names[f]));
@@ -125,7 +136,8 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
   }
   for (std::int64_t i = 0; i < count; ++i) {
     if (!file_of_shard.count(i)) {
-      fail(fmt::format("shard {}/{} is missing (got {} of {} shard files)", i, count, shards.size(), count));
+      fail(fmt::format("shard {}/{} is missing (got {} of {} shard files)", i, count, shards.size(),
+                       count));
     }
   }
 
@@ -145,14 +157,16 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
     for (const json& rec : shards[f]["cases"]) {
       const std::string id = rec.is_object() ? rec.value("id", std::string()) : std::string();
       const auto it = case_index.find(id);
-      if (it == case_index.end()) fail(fmt::format("{}: case '{}' is not in the config's sweep", names[f], id));
+      if (it == case_index.end())
+        fail(fmt::format("{}: case '{}' is not in the config's sweep", names[f], id));
       const std::size_t k = it->second;
       if (merged[k] != nullptr) {
-        fail(fmt::format("case '{}' is in both {} and {} (overlapping shards)", id, names[from[k]], names[f]));
+        fail(fmt::format("case '{}' is in both {} and {} (overlapping shards)", id, names[from[k]],
+                         names[f]));
       }
       if (static_cast<std::int64_t>(k % static_cast<std::size_t>(count)) != i) {
-        fail(fmt::format("{}: case '{}' (sweep index {}) belongs to shard {}/{}, not {}/{}", names[f], id, k,
-                         k % static_cast<std::size_t>(count), count, i, count));
+        fail(fmt::format("{}: case '{}' (sweep index {}) belongs to shard {}/{}, not {}/{}",
+                         names[f], id, k, k % static_cast<std::size_t>(count), count, i, count));
       }
       merged[k] = &rec;
       from[k] = f;
@@ -165,9 +179,11 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
   }
   if (missing > 0) {
     const std::size_t shard = first_missing % static_cast<std::size_t>(count);
-    fail(fmt::format("{} of {} cases are missing, first '{}' of shard {}/{} ({}): finish it with drc run --shard {}/{}",
-                     missing, merged.size(), cfg.cases[first_missing].id, shard, count,
-                     names[file_of_shard[static_cast<std::int64_t>(shard)]], shard, count));
+    fail(
+        fmt::format("{} of {} cases are missing, first '{}' of shard {}/{} ({}): finish it with "
+                    "drc run --shard {}/{}",
+                    missing, merged.size(), cfg.cases[first_missing].id, shard, count,
+                    names[file_of_shard[static_cast<std::int64_t>(shard)]], shard, count));
   }
 
   json context = first["context"];
@@ -175,7 +191,9 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
   json sources = json::array();
   for (std::int64_t i = 0; i < count; ++i) {
     const std::size_t f = file_of_shard[i];
-    json s = {{"file", names[f]}, {"shard", shards[f]["context"]["shard"]}, {"cases", shards[f]["cases"].size()}};
+    json s = {{"file", names[f]},
+              {"shard", shards[f]["context"]["shard"]},
+              {"cases", shards[f]["cases"].size()}};
     for (const char* key : kPerMachine) s[key] = shards[f]["context"].value(key, json());
     sources.push_back(s);
   }

@@ -1,5 +1,6 @@
 #include "harness/io/image_io.hpp"
 
+#include <fmt/format.h>
 #include <png.h>
 
 #include <algorithm>
@@ -7,7 +8,6 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fmt/format.h>
 #include <fstream>
 #include <memory>
 #include <stdexcept>
@@ -22,7 +22,9 @@ struct FileCloser {
   }
 };
 
-std::string temp_path(const std::string& path) { return path + ".tmp"; }
+std::string temp_path(const std::string& path) {
+  return path + ".tmp";
+}
 
 void commit(const std::string& tmp, const std::string& path) {
   std::error_code ec;
@@ -38,7 +40,8 @@ void commit(const std::string& tmp, const std::string& path) {
 void write_png(const std::string& path, const Image8& image) {
   const std::string tmp = temp_path(path);
   std::unique_ptr<std::FILE, FileCloser> f(std::fopen(tmp.c_str(), "wb"));
-  if (!f) throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+  if (!f)
+    throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
@@ -97,7 +100,7 @@ void write_pfm(const std::string& path, int width, int height, const std::vector
     std::ofstream out(tmp, std::ios::binary);
     if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", path));
     out << "Pf\n" << width << ' ' << height << "\n-1.0\n";  // negative scale: little-endian
-    for (int y = height - 1; y >= 0; --y) {  // PFM stores the bottom row first
+    for (int y = height - 1; y >= 0; --y) {                 // PFM stores the bottom row first
       out.write(reinterpret_cast<const char*>(values.data() + static_cast<std::size_t>(y) * width),
                 static_cast<std::streamsize>(sizeof(float) * width));
     }
@@ -138,7 +141,8 @@ Image8 projection_image(const ScreenImage& s) {
   if (s.rgb.empty()) return shade_image(s);
   Image8 img{s.width, s.height, 3, std::vector<std::uint8_t>(s.rgb.size())};
   for (std::size_t i = 0; i < s.rgb.size(); ++i) {
-    img.pixels[i] = static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(s.rgb[i], 0.0f, 1.0f)));
+    img.pixels[i] =
+        static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(s.rgb[i], 0.0f, 1.0f)));
   }
   return img;
 }

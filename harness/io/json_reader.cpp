@@ -23,12 +23,14 @@ void JsonObject::finish() const {
 }
 
 std::string get_string(const json& v, const std::string& path) {
-  if (!v.is_string()) throw ConfigError(path, std::string("expected a string, got ") + v.type_name());
+  if (!v.is_string())
+    throw ConfigError(path, std::string("expected a string, got ") + v.type_name());
   return v.get<std::string>();
 }
 
 bool get_bool(const json& v, const std::string& path) {
-  if (!v.is_boolean()) throw ConfigError(path, std::string("expected true or false, got ") + v.type_name());
+  if (!v.is_boolean())
+    throw ConfigError(path, std::string("expected true or false, got ") + v.type_name());
   return v.get<bool>();
 }
 

@@ -1,16 +1,16 @@
 #include "harness/io/load_common.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <charconv>
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <fstream>
 #include <limits>
 
@@ -18,13 +18,16 @@ namespace drc {
 
 namespace {
 
-double gib(std::uint64_t bytes) { return static_cast<double>(bytes) / 1073741824.0; }
+double gib(std::uint64_t bytes) {
+  return static_cast<double>(bytes) / 1073741824.0;
+}
 
 template <class T>
 T load_sample(const std::byte* p, bool big_endian) {
-  using U = std::conditional_t<sizeof(T) == 1, std::uint8_t,
-            std::conditional_t<sizeof(T) == 2, std::uint16_t,
-            std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>>;
+  using U = std::conditional_t<
+      sizeof(T) == 1, std::uint8_t,
+      std::conditional_t<sizeof(T) == 2, std::uint16_t,
+                         std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>>;
   U u;
   std::memcpy(&u, p, sizeof(U));
   if constexpr (sizeof(U) > 1) {
@@ -100,16 +103,26 @@ void convert(const std::byte* data, std::size_t n, const SampleLayout& l, Volume
 template <class F>
 decltype(auto) with_sample_type(SampleType t, F&& f) {
   switch (t) {
-    case SampleType::i8: return f(std::int8_t{});
-    case SampleType::u8: return f(std::uint8_t{});
-    case SampleType::i16: return f(std::int16_t{});
-    case SampleType::u16: return f(std::uint16_t{});
-    case SampleType::i32: return f(std::int32_t{});
-    case SampleType::u32: return f(std::uint32_t{});
-    case SampleType::i64: return f(std::int64_t{});
-    case SampleType::u64: return f(std::uint64_t{});
-    case SampleType::f32: return f(float{});
-    case SampleType::f64: break;
+    case SampleType::i8:
+      return f(std::int8_t{});
+    case SampleType::u8:
+      return f(std::uint8_t{});
+    case SampleType::i16:
+      return f(std::int16_t{});
+    case SampleType::u16:
+      return f(std::uint16_t{});
+    case SampleType::i32:
+      return f(std::int32_t{});
+    case SampleType::u32:
+      return f(std::uint32_t{});
+    case SampleType::i64:
+      return f(std::int64_t{});
+    case SampleType::u64:
+      return f(std::uint64_t{});
+    case SampleType::f32:
+      return f(float{});
+    case SampleType::f64:
+      break;
   }
   return f(double{});
 }
@@ -147,11 +160,14 @@ bool is_gzip(ByteSpan b) {
   return b.size() >= 2 && b[0] == std::byte{0x1f} && b[1] == std::byte{0x8b};
 }
 
-Bytes gunzip(ByteSpan compressed, std::uint64_t max_bytes, std::optional<std::uint64_t> exact_size) {
+Bytes gunzip(ByteSpan compressed, std::uint64_t max_bytes,
+             std::optional<std::uint64_t> exact_size) {
   const std::uint64_t limit = exact_size ? *exact_size : max_bytes;
   if (limit > max_bytes) {
-    throw LoadError(fmt::format("decompressed data would need {:.3g} GiB, over the memory limit of "
-                                "{:.3g} GiB", gib(limit), gib(max_bytes)));
+    throw LoadError(
+        fmt::format("decompressed data would need {:.3g} GiB, over the memory limit of "
+                    "{:.3g} GiB",
+                    gib(limit), gib(max_bytes)));
   }
   Bytes out;
   if (exact_size) out.reserve(static_cast<std::size_t>(*exact_size));
@@ -181,8 +197,8 @@ Bytes gunzip(ByteSpan compressed, std::uint64_t max_bytes, std::optional<std::ui
     }
     if (out.size() + produced > out.capacity()) {
       // Grow geometrically but never past the limit.
-      out.reserve(static_cast<std::size_t>(
-          std::min<std::uint64_t>(limit, std::max<std::uint64_t>(2 * out.capacity(), out.size() + produced))));
+      out.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(
+          limit, std::max<std::uint64_t>(2 * out.capacity(), out.size() + produced))));
     }
     out.insert(out.end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(produced));
     const std::size_t consumed = fed - zs.avail_in;
@@ -195,8 +211,8 @@ Bytes gunzip(ByteSpan compressed, std::uint64_t max_bytes, std::optional<std::ui
       finished = true;
       break;
     }
-    if (rc == Z_BUF_ERROR || (rc == Z_OK && produced == 0 && zs.avail_in == 0 &&
-                              fed == compressed.size())) {
+    if (rc == Z_BUF_ERROR ||
+        (rc == Z_OK && produced == 0 && zs.avail_in == 0 && fed == compressed.size())) {
       if (zs.avail_in == 0 && fed == compressed.size()) break;  // input ended mid-stream
       continue;
     }
@@ -206,7 +222,8 @@ Bytes gunzip(ByteSpan compressed, std::uint64_t max_bytes, std::optional<std::ui
   if (!error.empty()) throw LoadError(error);
   if (!finished) throw LoadError("gzip data are truncated");
   if (exact_size && out.size() != *exact_size) {
-    throw LoadError(fmt::format("gzip data hold {} bytes but {} are expected", out.size(), *exact_size));
+    throw LoadError(
+        fmt::format("gzip data hold {} bytes but {} are expected", out.size(), *exact_size));
   }
   return out;
 }
@@ -230,16 +247,26 @@ Bytes gunzip_prefix(ByteSpan compressed, std::size_t n) {
 
 const char* sample_type_name(SampleType t) {
   switch (t) {
-    case SampleType::i8: return "int8";
-    case SampleType::u8: return "uint8";
-    case SampleType::i16: return "int16";
-    case SampleType::u16: return "uint16";
-    case SampleType::i32: return "int32";
-    case SampleType::u32: return "uint32";
-    case SampleType::i64: return "int64";
-    case SampleType::u64: return "uint64";
-    case SampleType::f32: return "float32";
-    case SampleType::f64: return "float64";
+    case SampleType::i8:
+      return "int8";
+    case SampleType::u8:
+      return "uint8";
+    case SampleType::i16:
+      return "int16";
+    case SampleType::u16:
+      return "uint16";
+    case SampleType::i32:
+      return "int32";
+    case SampleType::u32:
+      return "uint32";
+    case SampleType::i64:
+      return "int64";
+    case SampleType::u64:
+      return "uint64";
+    case SampleType::f32:
+      return "float32";
+    case SampleType::f64:
+      return "float64";
   }
   return "?";
 }
@@ -248,7 +275,9 @@ std::size_t sample_size(SampleType t) {
   return with_sample_type(t, [](auto x) { return sizeof(x); });
 }
 
-bool is_integer_sample(SampleType t) { return t != SampleType::f32 && t != SampleType::f64; }
+bool is_integer_sample(SampleType t) {
+  return t != SampleType::f32 && t != SampleType::f64;
+}
 
 Volume decode_samples(ByteSpan data, const Dims& dims, const SampleLayout& layout,
                       std::uint64_t max_bytes, std::vector<std::string>& notes,
@@ -276,13 +305,14 @@ Volume decode_samples(ByteSpan data, const Dims& dims, const SampleLayout& layou
   if (same) {
     target = *same;
   } else {
-    const ValueStats s =
-        with_sample_type(layout.type, [&](auto x) { return scan<decltype(x)>(data.data(), count, layout); });
-    const bool integral_source = is_integer_sample(layout.type) && s.all_integral && !s.any_nonfinite;
-    const std::string source = scaled ? fmt::format("{} scaled by {} + {}",
-                                                    sample_type_name(layout.type), layout.slope,
-                                                    layout.inter)
-                                      : std::string(sample_type_name(layout.type));
+    const ValueStats s = with_sample_type(
+        layout.type, [&](auto x) { return scan<decltype(x)>(data.data(), count, layout); });
+    const bool integral_source =
+        is_integer_sample(layout.type) && s.all_integral && !s.any_nonfinite;
+    const std::string source =
+        scaled ? fmt::format("{} scaled by {} + {}", sample_type_name(layout.type), layout.slope,
+                             layout.inter)
+               : std::string(sample_type_name(layout.type));
     const std::string range = s.lo <= s.hi ? fmt::format("values in [{}, {}]", s.lo, s.hi)
                                            : std::string("no finite values");
     if (integral_source && s.lo >= 0 && s.hi <= 255 && size == 1) {
@@ -296,8 +326,8 @@ Volume decode_samples(ByteSpan data, const Dims& dims, const SampleLayout& layou
       exact = (layout.type == SampleType::f32 && !scaled) ||
               (s.all_integral && std::max(std::fabs(s.lo), std::fabs(s.hi)) <= 16777216.0);
     }
-    note = fmt::format("{}: {} voxels stored as {} ({}, {})", what, source, dtype_name(target), range,
-                       exact ? "exact" : "rounded to the nearest float32");
+    note = fmt::format("{}: {} voxels stored as {} ({}, {})", what, source, dtype_name(target),
+                       range, exact ? "exact" : "rounded to the nearest float32");
   }
   Volume v(dims, target, max_bytes);
   with_sample_type(layout.type, [&](auto x) {

@@ -71,5 +71,4 @@ Volume decode_samples(ByteSpan data, const Dims& dims, const SampleLayout& layou
                       std::uint64_t max_bytes, std::vector<std::string>& notes,
                       const std::string& what);
 
-
 }  // namespace drc

@@ -1,9 +1,10 @@
 #include "harness/io/load_molecule.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
-#include <fmt/format.h>
 #include <limits>
 #include <set>
 #include <unordered_map>
@@ -12,23 +13,23 @@ namespace drc {
 
 namespace {
 
-constexpr double kDefaultVdw = 2.0;        // Å, for elements Bondi does not list
-constexpr double kBondTolerance = 0.45;    // Å added to the sum of covalent radii
+constexpr double kDefaultVdw = 2.0;      // Å, for elements Bondi does not list
+constexpr double kBondTolerance = 0.45;  // Å added to the sum of covalent radii
 constexpr double kBondValue = 120;
 
 // symbol, Z, Bondi van der Waals radius (0: not in his table), Cordero covalent radius, value.
 constexpr ElementInfo kElements[] = {
-    {"H", 1, 1.20, 0.31, 100},  {"He", 2, 1.40, 0.28, 150}, {"Li", 3, 1.82, 1.28, 150},
-    {"Be", 4, 0, 0.96, 150},    {"B", 5, 0, 0.84, 170},     {"C", 6, 1.70, 0.76, 200},
-    {"N", 7, 1.55, 0.71, 210},  {"O", 8, 1.52, 0.66, 220},  {"F", 9, 1.47, 0.57, 190},
+    {"H", 1, 1.20, 0.31, 100},   {"He", 2, 1.40, 0.28, 150},  {"Li", 3, 1.82, 1.28, 150},
+    {"Be", 4, 0, 0.96, 150},     {"B", 5, 0, 0.84, 170},      {"C", 6, 1.70, 0.76, 200},
+    {"N", 7, 1.55, 0.71, 210},   {"O", 8, 1.52, 0.66, 220},   {"F", 9, 1.47, 0.57, 190},
     {"Ne", 10, 1.54, 0.58, 150}, {"Na", 11, 2.27, 1.66, 160}, {"Mg", 12, 1.73, 1.41, 160},
-    {"Al", 13, 0, 1.21, 160},   {"Si", 14, 2.10, 1.11, 180}, {"P", 15, 1.80, 1.07, 230},
-    {"S", 16, 1.80, 1.05, 240}, {"Cl", 17, 1.75, 1.02, 190}, {"Ar", 18, 1.88, 1.06, 150},
-    {"K", 19, 2.75, 2.03, 160}, {"Ca", 20, 0, 1.76, 160},   {"Mn", 25, 0, 1.39, 250},
-    {"Fe", 26, 0, 1.32, 250},   {"Co", 27, 0, 1.26, 250},   {"Ni", 28, 1.63, 1.24, 250},
+    {"Al", 13, 0, 1.21, 160},    {"Si", 14, 2.10, 1.11, 180}, {"P", 15, 1.80, 1.07, 230},
+    {"S", 16, 1.80, 1.05, 240},  {"Cl", 17, 1.75, 1.02, 190}, {"Ar", 18, 1.88, 1.06, 150},
+    {"K", 19, 2.75, 2.03, 160},  {"Ca", 20, 0, 1.76, 160},    {"Mn", 25, 0, 1.39, 250},
+    {"Fe", 26, 0, 1.32, 250},    {"Co", 27, 0, 1.26, 250},    {"Ni", 28, 1.63, 1.24, 250},
     {"Cu", 29, 1.40, 1.32, 250}, {"Zn", 30, 1.39, 1.22, 250}, {"Ga", 31, 1.87, 1.22, 250},
     {"As", 33, 1.85, 1.19, 230}, {"Se", 34, 1.90, 1.20, 240}, {"Br", 35, 1.85, 1.20, 190},
-    {"Kr", 36, 2.02, 1.16, 150}, {"Mo", 42, 0, 1.54, 250},   {"Pd", 46, 1.63, 1.39, 250},
+    {"Kr", 36, 2.02, 1.16, 150}, {"Mo", 42, 0, 1.54, 250},    {"Pd", 46, 1.63, 1.39, 250},
     {"Ag", 47, 1.72, 1.45, 250}, {"Cd", 48, 1.58, 1.44, 250}, {"In", 49, 1.93, 1.42, 250},
     {"Sn", 50, 2.17, 1.39, 250}, {"Te", 52, 2.06, 1.38, 240}, {"I", 53, 1.98, 1.39, 190},
     {"Xe", 54, 2.16, 1.40, 150}, {"Pt", 78, 1.72, 1.36, 250}, {"Au", 79, 1.66, 1.36, 250},
@@ -49,7 +50,8 @@ const ElementInfo* find_element(const std::string& symbol) {
     const std::string s = e.symbol;
     if (s.size() == symbol.size() &&
         std::equal(s.begin(), s.end(), symbol.begin(), [](char a, char b) {
-          return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+          return std::tolower(static_cast<unsigned char>(a)) ==
+                 std::tolower(static_cast<unsigned char>(b));
         })) {
       return &e;
     }
@@ -102,10 +104,12 @@ LoadedVolume voxelize_molecule(const Molecule& m, const MoleculeGrid& g, std::ui
     info.push_back(e);
   }
   for (const auto& s : unknown) {
-    out.notes.push_back(fmt::format("{}: unknown element '{}': radius {} Å, no bonds", what, s, kDefaultVdw));
+    out.notes.push_back(
+        fmt::format("{}: unknown element '{}': radius {} Å, no bonds", what, s, kDefaultVdw));
   }
   for (const auto& s : defaulted) {
-    out.notes.push_back(fmt::format("{}: Bondi lists no radius for {}: {} Å", what, s, kDefaultVdw));
+    out.notes.push_back(
+        fmt::format("{}: Bondi lists no radius for {}: {} Å", what, s, kDefaultVdw));
   }
   auto vdw = [&](std::size_t i) {
     return (info[i]->vdw_radius > 0 ? info[i]->vdw_radius : kDefaultVdw) * g.radius_scale;
@@ -136,8 +140,10 @@ LoadedVolume voxelize_molecule(const Molecule& m, const MoleculeGrid& g, std::ui
     for (int a = 0; a < 3; ++a) {
       const double n = std::ceil(extent[a] * s) + 1;
       if (!(n < 1e9)) {
-        throw LoadError(fmt::format("{}: the molecule spans {:.4g} Å; at {:.4g} Å per voxel that is "
-                                    "past any memory limit", what, extent[a], 1 / s));
+        throw LoadError(
+            fmt::format("{}: the molecule spans {:.4g} Å; at {:.4g} Å per voxel that is "
+                        "past any memory limit",
+                        what, extent[a], 1 / s));
       }
       dims[a] = static_cast<std::int64_t>(n);
     }
@@ -146,7 +152,8 @@ LoadedVolume voxelize_molecule(const Molecule& m, const MoleculeGrid& g, std::ui
   const Vec3 centre{(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
   auto to_voxel = [&](const Vec3& p) {
     Vec3 v{};
-    for (int a = 0; a < 3; ++a) v[a] = (p[a] - centre[a]) * s + 0.5 * static_cast<double>(dims[a] - 1);
+    for (int a = 0; a < 3; ++a)
+      v[a] = (p[a] - centre[a]) * s + 0.5 * static_cast<double>(dims[a] - 1);
     return v;
   };
   Scene scene;
@@ -163,7 +170,8 @@ LoadedVolume voxelize_molecule(const Molecule& m, const MoleculeGrid& g, std::ui
     std::unordered_map<std::uint64_t, std::vector<std::size_t>> cells;
     auto key = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
       return (static_cast<std::uint64_t>(x & 0x1fffff) << 42) |
-             (static_cast<std::uint64_t>(y & 0x1fffff) << 21) | static_cast<std::uint64_t>(z & 0x1fffff);
+             (static_cast<std::uint64_t>(y & 0x1fffff) << 21) |
+             static_cast<std::uint64_t>(z & 0x1fffff);
     };
     auto cell_of = [&](const Vec3& p, int a) {
       return static_cast<std::int64_t>(std::floor((p[a] - lo[a]) / cell));
@@ -175,8 +183,10 @@ LoadedVolume voxelize_molecule(const Molecule& m, const MoleculeGrid& g, std::ui
       c.push_back(i);
       if (c.size() > kMaxPerCell) {
         // Piled-up atoms would make the bond search quadratic; no molecule looks like this.
-        throw LoadError(fmt::format("{}: more than {} atoms within {:.3g} Å of each other (duplicated "
-                                    "coordinates?); load without bonds", what, kMaxPerCell, cell));
+        throw LoadError(
+            fmt::format("{}: more than {} atoms within {:.3g} Å of each other (duplicated "
+                        "coordinates?); load without bonds",
+                        what, kMaxPerCell, cell));
       }
     }
     for (std::size_t i = 0; i < m.atoms.size(); ++i) {
@@ -191,9 +201,10 @@ LoadedVolume voxelize_molecule(const Molecule& m, const MoleculeGrid& g, std::ui
             for (std::size_t j : it->second) {
               if (j <= i || info[j]->covalent_radius == 0) continue;
               const double d = dist(p, m.atoms[j].position);
-              if (d > 0.1 && d < info[i]->covalent_radius + info[j]->covalent_radius + kBondTolerance) {
-                scene.cylinders.push_back({to_voxel(p), to_voxel(m.atoms[j].position),
-                                           g.bond_radius * s, kBondValue});
+              if (d > 0.1 &&
+                  d < info[i]->covalent_radius + info[j]->covalent_radius + kBondTolerance) {
+                scene.cylinders.push_back(
+                    {to_voxel(p), to_voxel(m.atoms[j].position), g.bond_radius * s, kBondValue});
               }
             }
           }

@@ -1,10 +1,11 @@
 #include "harness/io/load_nifti.hpp"
 
+#include <fmt/format.h>
+
 #include <bit>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
-#include <fmt/format.h>
 
 namespace drc {
 
@@ -12,19 +13,19 @@ namespace {
 
 // Byte offsets of the fields used, from nifti1.h's struct nifti_1_header.
 constexpr std::size_t kHeaderSize = 348;
-constexpr std::size_t kDim = 40;          // short dim[8]
-constexpr std::size_t kDatatype = 70;     // short
-constexpr std::size_t kBitpix = 72;       // short
-constexpr std::size_t kPixdim = 76;       // float pixdim[8]
-constexpr std::size_t kVoxOffset = 108;   // float
-constexpr std::size_t kSclSlope = 112;    // float
-constexpr std::size_t kSclInter = 116;    // float
-constexpr std::size_t kXyztUnits = 123;   // char
-constexpr std::size_t kQformCode = 252;   // short
-constexpr std::size_t kSformCode = 254;   // short
-constexpr std::size_t kQuatern = 256;     // float quatern_b, c, d, qoffset_x, y, z
-constexpr std::size_t kSrow = 280;        // float srow_x[4], srow_y[4], srow_z[4]
-constexpr std::size_t kMagic = 344;       // char magic[4]
+constexpr std::size_t kDim = 40;         // short dim[8]
+constexpr std::size_t kDatatype = 70;    // short
+constexpr std::size_t kBitpix = 72;      // short
+constexpr std::size_t kPixdim = 76;      // float pixdim[8]
+constexpr std::size_t kVoxOffset = 108;  // float
+constexpr std::size_t kSclSlope = 112;   // float
+constexpr std::size_t kSclInter = 116;   // float
+constexpr std::size_t kXyztUnits = 123;  // char
+constexpr std::size_t kQformCode = 252;  // short
+constexpr std::size_t kSformCode = 254;  // short
+constexpr std::size_t kQuatern = 256;    // float quatern_b, c, d, qoffset_x, y, z
+constexpr std::size_t kSrow = 280;       // float srow_x[4], srow_y[4], srow_z[4]
+constexpr std::size_t kMagic = 344;      // char magic[4]
 
 struct Reader {
   ByteSpan b;
@@ -34,8 +35,9 @@ struct Reader {
     using U = std::conditional_t<sizeof(T) == 2, std::uint16_t, std::uint32_t>;
     U u;
     std::memcpy(&u, b.data() + off, sizeof(U));
-    if (swap) u = sizeof(U) == 2 ? static_cast<U>(__builtin_bswap16(static_cast<std::uint16_t>(u)))
-                                 : static_cast<U>(__builtin_bswap32(static_cast<std::uint32_t>(u)));
+    if (swap)
+      u = sizeof(U) == 2 ? static_cast<U>(__builtin_bswap16(static_cast<std::uint16_t>(u)))
+                         : static_cast<U>(__builtin_bswap32(static_cast<std::uint32_t>(u)));
     return std::bit_cast<T>(u);
   }
 };
@@ -91,8 +93,8 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
   }
   if (bytes.empty()) throw LoadError(fmt::format("{}: the file is empty", what));
   if (bytes.size() < kHeaderSize) {
-    throw LoadError(fmt::format("{}: {} bytes, shorter than the 348-byte NIfTI-1 header (truncated)",
-                                what, bytes.size()));
+    throw LoadError(fmt::format(
+        "{}: {} bytes, shorter than the 348-byte NIfTI-1 header (truncated)", what, bytes.size()));
   }
   Reader r{bytes, false};
   const auto sizeof_hdr = r.get<std::int32_t>(0);
@@ -103,8 +105,8 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
       if (sizeof_hdr == 540 || swapped == 540) {
         throw LoadError(fmt::format("{}: a NIfTI-2 header; only NIfTI-1 is supported", what));
       }
-      throw LoadError(fmt::format("{}: not a NIfTI-1 file (sizeof_hdr is {}, not 348)", what,
-                                  sizeof_hdr));
+      throw LoadError(
+          fmt::format("{}: not a NIfTI-1 file (sizeof_hdr is {}, not 348)", what, sizeof_hdr));
     }
   }
   char magic[4];
@@ -112,8 +114,10 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
   const bool single = std::memcmp(magic, "n+1\0", 4) == 0;
   const bool pair = std::memcmp(magic, "ni1\0", 4) == 0;
   if (!single && !pair) {
-    throw LoadError(fmt::format("{}: no NIfTI-1 magic ('n+1' or 'ni1'); ANALYZE 7.5 headers are not "
-                                "supported", what));
+    throw LoadError(
+        fmt::format("{}: no NIfTI-1 magic ('n+1' or 'ni1'); ANALYZE 7.5 headers are not "
+                    "supported",
+                    what));
   }
   const int ndim = r.get<std::int16_t>(kDim);
   if (ndim < 1 || ndim > 7) {
@@ -126,14 +130,17 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
     if (i <= 3) {
       dims[static_cast<std::size_t>(i - 1)] = d;
     } else if (d != 1) {
-      throw LoadError(fmt::format("{}: dim[{}] = {}: {}-D data (time series or vectors) are not "
-                                  "supported, only 3-D volumes", what, i, d, ndim));
+      throw LoadError(
+          fmt::format("{}: dim[{}] = {}: {}-D data (time series or vectors) are not "
+                      "supported, only 3-D volumes",
+                      what, i, d, ndim));
     }
   }
   const int code = r.get<std::int16_t>(kDatatype);
   const NiftiType* t = find_type(code);
   if (!t) throw LoadError(fmt::format("{}: unknown datatype code {}", what, code));
-  if (!t->type) throw LoadError(fmt::format("{}: datatype {} is not supported (scalar only)", what, t->name));
+  if (!t->type)
+    throw LoadError(fmt::format("{}: datatype {} is not supported (scalar only)", what, t->name));
   const int bitpix = r.get<std::int16_t>(kBitpix);
   if (bitpix != static_cast<int>(8 * sample_size(*t->type))) {
     throw LoadError(fmt::format("{}: bitpix {} contradicts datatype {}", what, bitpix, t->name));
@@ -152,7 +159,8 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
   ByteSpan data_file = bytes;
   if (pair) {
     if (!opt.read_companion) {
-      throw LoadError(fmt::format("{}: the image file of this .hdr/.img pair cannot be read here", what));
+      throw LoadError(
+          fmt::format("{}: the image file of this .hdr/.img pair cannot be read here", what));
     }
     companion = opt.read_companion(img_name(opt.path), opt.max_bytes);
     if (is_gzip(companion)) companion = gunzip(companion, opt.max_bytes);
@@ -161,15 +169,17 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
     throw LoadError(fmt::format("{}: vox_offset {} lies inside the header", what, offset));
   }
   if (offset > data_file.size() || data_file.size() - offset < needed) {
-    throw LoadError(fmt::format("{}: {} bytes of data after vox_offset {} but {}x{}x{} {} need {} "
-                                "(truncated or lying header)", what,
-                                offset > data_file.size() ? 0 : data_file.size() - offset, offset,
-                                dims[0], dims[1], dims[2], t->name, needed));
+    throw LoadError(
+        fmt::format("{}: {} bytes of data after vox_offset {} but {}x{}x{} {} need {} "
+                    "(truncated or lying header)",
+                    what, offset > data_file.size() ? 0 : data_file.size() - offset, offset,
+                    dims[0], dims[1], dims[2], t->name, needed));
   }
   if (data_file.size() - offset > needed) {
-    throw LoadError(fmt::format("{}: {} bytes of data after vox_offset {} but {}x{}x{} {} need only "
-                                "{} (lying header)", what, data_file.size() - offset, offset,
-                                dims[0], dims[1], dims[2], t->name, needed));
+    throw LoadError(fmt::format(
+        "{}: {} bytes of data after vox_offset {} but {}x{}x{} {} need only "
+        "{} (lying header)",
+        what, data_file.size() - offset, offset, dims[0], dims[1], dims[2], t->name, needed));
   }
   SampleLayout layout;
   layout.type = *t->type;
@@ -179,9 +189,9 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
     layout.slope = slope;
     layout.inter = std::isfinite(inter) ? inter : 0.0;
   }
-  out.volume = decode_samples(data_file.subspan(static_cast<std::size_t>(offset),
-                                                static_cast<std::size_t>(needed)),
-                              dims, layout, opt.max_bytes, out.notes, what);
+  out.volume = decode_samples(
+      data_file.subspan(static_cast<std::size_t>(offset), static_cast<std::size_t>(needed)), dims,
+      layout, opt.max_bytes, out.notes, what);
 
   for (std::size_t a = 0; a < 3; ++a) {
     const float p = r.get<float>(kPixdim + 4 * (a + 1));
@@ -189,7 +199,9 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
   }
   static const std::string kUnits[8] = {"", "m", "mm", "um", "", "", "", ""};
   out.spacing_unit = kUnits[std::to_integer<int>(bytes[kXyztUnits]) & 7];
-  auto finite3 = [](const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); };
+  auto finite3 = [](const Vec3& v) {
+    return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+  };
   if (r.get<std::int16_t>(kSformCode) > 0) {
     std::array<Vec3, 3> axes{};
     Vec3 origin{};
@@ -205,19 +217,22 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
     }
   } else if (r.get<std::int16_t>(kQformCode) > 0) {
     // The standard's quaternion: a = sqrt(1 - b^2 - c^2 - d^2), qfac = pixdim[0] (-1 or 1).
-    const double b = r.get<float>(kQuatern), c = r.get<float>(kQuatern + 4), d = r.get<float>(kQuatern + 8);
+    const double b = r.get<float>(kQuatern), c = r.get<float>(kQuatern + 4),
+                 d = r.get<float>(kQuatern + 8);
     const double aa = 1.0 - (b * b + c * c + d * d);
     const double a = aa > 0 ? std::sqrt(aa) : 0.0;
     const double qfac = r.get<float>(kPixdim) < 0 ? -1.0 : 1.0;
-    const double R[3][3] = {{a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (b * d + a * c)},
-                            {2 * (b * c + a * d), a * a + c * c - b * b - d * d, 2 * (c * d - a * b)},
-                            {2 * (b * d - a * c), 2 * (c * d + a * b), a * a + d * d - c * c - b * b}};
+    const double R[3][3] = {
+        {a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (b * d + a * c)},
+        {2 * (b * c + a * d), a * a + c * c - b * b - d * d, 2 * (c * d - a * b)},
+        {2 * (b * d - a * c), 2 * (c * d + a * b), a * a + d * d - c * c - b * b}};
     std::array<Vec3, 3> axes{};
     for (std::size_t col = 0; col < 3; ++col) {
       const double s = out.spacing[col] * (col == 2 ? qfac : 1.0);
       for (std::size_t row = 0; row < 3; ++row) axes[col][row] = R[row][col] * s;
     }
-    const Vec3 origin{r.get<float>(kQuatern + 12), r.get<float>(kQuatern + 16), r.get<float>(kQuatern + 20)};
+    const Vec3 origin{r.get<float>(kQuatern + 12), r.get<float>(kQuatern + 16),
+                      r.get<float>(kQuatern + 20)};
     if (finite3(axes[0]) && finite3(axes[1]) && finite3(axes[2]) && finite3(origin)) {
       out.axes = axes;
       out.origin = origin;

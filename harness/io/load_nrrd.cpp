@@ -1,12 +1,13 @@
 #include "harness/io/load_nrrd.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <algorithm>
 #include <bit>
 #include <charconv>
 #include <cmath>
 #include <cstring>
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <limits>
 #include <map>
 
@@ -54,9 +55,18 @@ bool parse_double(const std::string& tok, double& v) {
   auto [ptr, ec] = std::from_chars(first, last, v);
   if (ec == std::errc() && ptr == last) return true;
   const std::string l = lower(tok);
-  if (l == "nan") { v = std::numeric_limits<double>::quiet_NaN(); return true; }
-  if (l == "inf" || l == "+inf") { v = std::numeric_limits<double>::infinity(); return true; }
-  if (l == "-inf") { v = -std::numeric_limits<double>::infinity(); return true; }
+  if (l == "nan") {
+    v = std::numeric_limits<double>::quiet_NaN();
+    return true;
+  }
+  if (l == "inf" || l == "+inf") {
+    v = std::numeric_limits<double>::infinity();
+    return true;
+  }
+  if (l == "-inf") {
+    v = -std::numeric_limits<double>::infinity();
+    return true;
+  }
   return false;
 }
 
@@ -70,26 +80,46 @@ bool parse_int(const std::string& tok, std::int64_t& v) {
 
 std::optional<SampleType> nrrd_type(const std::string& name) {
   static const std::map<std::string, SampleType> kTypes = {
-      {"signed char", SampleType::i8}, {"int8", SampleType::i8}, {"int8_t", SampleType::i8},
-      {"uchar", SampleType::u8}, {"unsigned char", SampleType::u8}, {"uint8", SampleType::u8},
+      {"signed char", SampleType::i8},
+      {"int8", SampleType::i8},
+      {"int8_t", SampleType::i8},
+      {"uchar", SampleType::u8},
+      {"unsigned char", SampleType::u8},
+      {"uint8", SampleType::u8},
       {"uint8_t", SampleType::u8},
-      {"short", SampleType::i16}, {"short int", SampleType::i16}, {"signed short", SampleType::i16},
-      {"signed short int", SampleType::i16}, {"int16", SampleType::i16}, {"int16_t", SampleType::i16},
-      {"ushort", SampleType::u16}, {"unsigned short", SampleType::u16},
-      {"unsigned short int", SampleType::u16}, {"uint16", SampleType::u16},
+      {"short", SampleType::i16},
+      {"short int", SampleType::i16},
+      {"signed short", SampleType::i16},
+      {"signed short int", SampleType::i16},
+      {"int16", SampleType::i16},
+      {"int16_t", SampleType::i16},
+      {"ushort", SampleType::u16},
+      {"unsigned short", SampleType::u16},
+      {"unsigned short int", SampleType::u16},
+      {"uint16", SampleType::u16},
       {"uint16_t", SampleType::u16},
-      {"int", SampleType::i32}, {"signed int", SampleType::i32}, {"int32", SampleType::i32},
+      {"int", SampleType::i32},
+      {"signed int", SampleType::i32},
+      {"int32", SampleType::i32},
       {"int32_t", SampleType::i32},
-      {"uint", SampleType::u32}, {"unsigned int", SampleType::u32}, {"uint32", SampleType::u32},
+      {"uint", SampleType::u32},
+      {"unsigned int", SampleType::u32},
+      {"uint32", SampleType::u32},
       {"uint32_t", SampleType::u32},
-      {"longlong", SampleType::i64}, {"long long", SampleType::i64},
-      {"long long int", SampleType::i64}, {"signed long long", SampleType::i64},
-      {"signed long long int", SampleType::i64}, {"int64", SampleType::i64},
+      {"longlong", SampleType::i64},
+      {"long long", SampleType::i64},
+      {"long long int", SampleType::i64},
+      {"signed long long", SampleType::i64},
+      {"signed long long int", SampleType::i64},
+      {"int64", SampleType::i64},
       {"int64_t", SampleType::i64},
-      {"ulonglong", SampleType::u64}, {"unsigned long long", SampleType::u64},
-      {"unsigned long long int", SampleType::u64}, {"uint64", SampleType::u64},
+      {"ulonglong", SampleType::u64},
+      {"unsigned long long", SampleType::u64},
+      {"unsigned long long int", SampleType::u64},
+      {"uint64", SampleType::u64},
       {"uint64_t", SampleType::u64},
-      {"float", SampleType::f32}, {"double", SampleType::f64},
+      {"float", SampleType::f32},
+      {"double", SampleType::f64},
   };
   // Inner runs of blanks count as one ("unsigned  char").
   std::string canon;
@@ -192,7 +222,9 @@ Bytes decode_text(ByteSpan data, SampleType type, std::uint64_t count, const std
   const std::string_view text = as_text(data);
   std::size_t pos = 0;
   std::uint64_t n = 0;
-  auto is_space = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == ','; };
+  auto is_space = [](char c) {
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == ',';
+  };
   while (true) {
     while (pos < text.size() && is_space(text[pos])) ++pos;
     if (pos == text.size()) break;
@@ -200,8 +232,8 @@ Bytes decode_text(ByteSpan data, SampleType type, std::uint64_t count, const std
     while (end < text.size() && !is_space(text[end])) ++end;
     const std::string tok(text.substr(pos, end - pos));
     if (n == count) {
-      throw LoadError(fmt::format("{}: text data hold more than the {} values the sizes give", what,
-                                  count));
+      throw LoadError(
+          fmt::format("{}: text data hold more than the {} values the sizes give", what, count));
     }
     double v = 0;
     if (!parse_double(tok, v)) {
@@ -210,16 +242,36 @@ Bytes decode_text(ByteSpan data, SampleType type, std::uint64_t count, const std
     std::byte* dst = out.data() + n * size;
     bool ok = false;
     switch (type) {
-      case SampleType::i8: ok = store_text_value<std::int8_t>(v, dst); break;
-      case SampleType::u8: ok = store_text_value<std::uint8_t>(v, dst); break;
-      case SampleType::i16: ok = store_text_value<std::int16_t>(v, dst); break;
-      case SampleType::u16: ok = store_text_value<std::uint16_t>(v, dst); break;
-      case SampleType::i32: ok = store_text_value<std::int32_t>(v, dst); break;
-      case SampleType::u32: ok = store_text_value<std::uint32_t>(v, dst); break;
-      case SampleType::i64: ok = store_text_value<std::int64_t>(v, dst); break;
-      case SampleType::u64: ok = store_text_value<std::uint64_t>(v, dst); break;
-      case SampleType::f32: ok = store_text_value<float>(v, dst); break;
-      case SampleType::f64: ok = store_text_value<double>(v, dst); break;
+      case SampleType::i8:
+        ok = store_text_value<std::int8_t>(v, dst);
+        break;
+      case SampleType::u8:
+        ok = store_text_value<std::uint8_t>(v, dst);
+        break;
+      case SampleType::i16:
+        ok = store_text_value<std::int16_t>(v, dst);
+        break;
+      case SampleType::u16:
+        ok = store_text_value<std::uint16_t>(v, dst);
+        break;
+      case SampleType::i32:
+        ok = store_text_value<std::int32_t>(v, dst);
+        break;
+      case SampleType::u32:
+        ok = store_text_value<std::uint32_t>(v, dst);
+        break;
+      case SampleType::i64:
+        ok = store_text_value<std::int64_t>(v, dst);
+        break;
+      case SampleType::u64:
+        ok = store_text_value<std::uint64_t>(v, dst);
+        break;
+      case SampleType::f32:
+        ok = store_text_value<float>(v, dst);
+        break;
+      case SampleType::f64:
+        ok = store_text_value<double>(v, dst);
+        break;
     }
     if (!ok) {
       throw LoadError(fmt::format("{}: text value '{}' does not fit {}", what, shown(tok),
@@ -229,7 +281,8 @@ Bytes decode_text(ByteSpan data, SampleType type, std::uint64_t count, const std
     pos = end;
   }
   if (n != count) {
-    throw LoadError(fmt::format("{}: text data hold {} values but the sizes give {}", what, n, count));
+    throw LoadError(
+        fmt::format("{}: text data hold {} values but the sizes give {}", what, n, count));
   }
   return out;
 }
@@ -251,14 +304,15 @@ Bytes decode_hex(ByteSpan data, std::uint64_t bytes, const std::string& what) {
       continue;
     }
     if (out.size() == bytes) {
-      throw LoadError(fmt::format("{}: hex data hold more than the {} bytes expected", what, bytes));
+      throw LoadError(
+          fmt::format("{}: hex data hold more than the {} bytes expected", what, bytes));
     }
     out.push_back(static_cast<std::byte>(half * 16 + v));
     half = -1;
   }
   if (half >= 0 || out.size() != bytes) {
-    throw LoadError(fmt::format("{}: hex data hold {} bytes but {} are expected", what, out.size(),
-                                bytes));
+    throw LoadError(
+        fmt::format("{}: hex data hold {} bytes but {} are expected", what, out.size(), bytes));
   }
   return out;
 }
@@ -273,7 +327,8 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
   NrrdHeader h;
   h.version = text[7] - '0';
   std::size_t pos = text.find('\n');
-  if (pos == std::string_view::npos) throw LoadError(fmt::format("{}: NRRD header has no fields", what));
+  if (pos == std::string_view::npos)
+    throw LoadError(fmt::format("{}: NRRD header has no fields", what));
   ++pos;
   bool have_type = false, have_dimension = false, have_encoding = false, have_endian = false;
   bool have_sizes = false, blank_found = false;
@@ -297,12 +352,13 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
     if (line[0] == '#') continue;
     const auto colon_space = line.find(": ");
     const auto colon_eq = line.find(":=");
-    if (colon_eq != std::string::npos && (colon_space == std::string::npos || colon_eq < colon_space)) {
+    if (colon_eq != std::string::npos &&
+        (colon_space == std::string::npos || colon_eq < colon_space)) {
       continue;  // key:=value pair, free text for applications
     }
     if (colon_space == std::string::npos) {
-      throw LoadError(fmt::format("{}: NRRD header line {} '{}' is not 'field: value'", what, line_no,
-                                  shown(line)));
+      throw LoadError(fmt::format("{}: NRRD header line {} '{}' is not 'field: value'", what,
+                                  line_no, shown(line)));
     }
     const std::string field = lower(trim(line.substr(0, colon_space)));
     const std::string value = trim(line.substr(colon_space + 2));
@@ -313,7 +369,8 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
     if (field == "type") {
       const auto t = nrrd_type(value);
       if (!t) {
-        throw LoadError(fmt::format("{}: unsupported type '{}' (scalar types only)", where, shown(value)));
+        throw LoadError(
+            fmt::format("{}: unsupported type '{}' (scalar types only)", where, shown(value)));
       }
       h.type = *t;
       have_type = true;
@@ -326,7 +383,8 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
       for (const auto& tok : split_ws(value)) {
         std::int64_t s = 0;
         if (!parse_int(tok, s) || s < 1) {
-          throw LoadError(fmt::format("{}: size '{}' is not a positive integer", where, shown(tok)));
+          throw LoadError(
+              fmt::format("{}: size '{}' is not a positive integer", where, shown(tok)));
         }
         h.sizes.push_back(s);
         if (h.sizes.size() > 16) throw LoadError(fmt::format("{}: more than 16 sizes", where));
@@ -334,13 +392,19 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
       have_sizes = true;
     } else if (field == "encoding") {
       const std::string e = lower(value);
-      if (e == "raw") h.encoding = "raw";
-      else if (e == "gzip" || e == "gz") h.encoding = "gzip";
-      else if (e == "text" || e == "txt" || e == "ascii") h.encoding = "text";
-      else if (e == "hex") h.encoding = "hex";
+      if (e == "raw")
+        h.encoding = "raw";
+      else if (e == "gzip" || e == "gz")
+        h.encoding = "gzip";
+      else if (e == "text" || e == "txt" || e == "ascii")
+        h.encoding = "text";
+      else if (e == "hex")
+        h.encoding = "hex";
       else if (e == "bzip2" || e == "bz2") {
-        throw LoadError(fmt::format("{}: bzip2 encoding is not supported (recompress with "
-                                    "'unu save -e gzip')", where));
+        throw LoadError(
+            fmt::format("{}: bzip2 encoding is not supported (recompress with "
+                        "'unu save -e gzip')",
+                        where));
       } else {
         throw LoadError(fmt::format("{}: unknown encoding '{}'", where, shown(value)));
       }
@@ -359,14 +423,16 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
           throw LoadError(fmt::format("{}: bad spacing '{}'", where, shown(tok)));
         }
         h.spacings.push_back(s);
-        if (h.spacings.size() > 16) throw LoadError(fmt::format("{}: more than 16 spacings", where));
+        if (h.spacings.size() > 16)
+          throw LoadError(fmt::format("{}: more than 16 spacings", where));
       }
     } else if (field == "space directions") {
       for (const auto& tok : split_vectors(value)) {
         bool none = false;
         auto v = parse_vector(tok, where, none);
         h.directions.push_back(v);
-        if (h.directions.size() > 16) throw LoadError(fmt::format("{}: more than 16 vectors", where));
+        if (h.directions.size() > 16)
+          throw LoadError(fmt::format("{}: more than 16 vectors", where));
       }
     } else if (field == "space origin") {
       bool none = false;
@@ -376,7 +442,8 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
     } else if (field == "space dimension") {
       std::int64_t sd = 0;
       if (!parse_int(value, sd) || sd != 3) {
-        throw LoadError(fmt::format("{}: only 3-D space is supported, got '{}'", where, shown(value)));
+        throw LoadError(
+            fmt::format("{}: only 3-D space is supported, got '{}'", where, shown(value)));
       }
     } else if (field == "space units") {
       for (const auto& tok : split_ws(value)) {
@@ -388,7 +455,8 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
       const auto toks = split_ws(value);
       if (toks.empty()) throw LoadError(fmt::format("{}: empty", where));
       if (toks[0] == "LIST" || (toks.size() > 1 && value.find('%') != std::string::npos)) {
-        throw LoadError(fmt::format("{}: multi-file data ('{}') is not supported", where, shown(value)));
+        throw LoadError(
+            fmt::format("{}: multi-file data ('{}') is not supported", where, shown(value)));
       }
       h.data_file = value;
     } else if (field == "line skip" || field == "lineskip") {
@@ -405,7 +473,8 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
     }
   }
   if (!have_type) throw LoadError(fmt::format("{}: NRRD header has no 'type' field", what));
-  if (!have_dimension) throw LoadError(fmt::format("{}: NRRD header has no 'dimension' field", what));
+  if (!have_dimension)
+    throw LoadError(fmt::format("{}: NRRD header has no 'dimension' field", what));
   if (!have_sizes) throw LoadError(fmt::format("{}: NRRD header has no 'sizes' field", what));
   if (!have_encoding) throw LoadError(fmt::format("{}: NRRD header has no 'encoding' field", what));
   const auto dim = static_cast<std::size_t>(dimension);
@@ -429,12 +498,15 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
     throw LoadError(fmt::format("{}: 'byte skip: -1' is only allowed with raw encoding", what));
   }
   if (h.data_file.empty() && !blank_found) {
-    throw LoadError(fmt::format("{}: NRRD header has neither a 'data file' nor a blank line before "
-                                "attached data (truncated?)", what));
+    throw LoadError(
+        fmt::format("{}: NRRD header has neither a 'data file' nor a blank line before "
+                    "attached data (truncated?)",
+                    what));
   }
   if (h.spacings.empty()) h.spacings.assign(dim, std::numeric_limits<double>::quiet_NaN());
   if (h.directions.empty()) h.directions.assign(dim, std::nullopt);
-  if (!units.empty() && std::all_of(units.begin(), units.end(), [&](auto& u) { return u == units[0]; })) {
+  if (!units.empty() &&
+      std::all_of(units.begin(), units.end(), [&](auto& u) { return u == units[0]; })) {
     h.ignored.push_back("space units=" + units[0]);
   }
   return h;
@@ -487,8 +559,8 @@ LoadedVolume parse_nrrd(ByteSpan bytes, const LoadOptions& opt) {
     data = bytes.subspan(h.data_offset);
   } else {
     if (!opt.read_companion) {
-      throw LoadError(fmt::format("{}: detached data file '{}' cannot be read here", what,
-                                  shown(h.data_file)));
+      throw LoadError(
+          fmt::format("{}: detached data file '{}' cannot be read here", what, shown(h.data_file)));
     }
     companion = opt.read_companion(h.data_file, opt.max_bytes);
     data = companion;
@@ -499,20 +571,22 @@ LoadedVolume parse_nrrd(ByteSpan bytes, const LoadOptions& opt) {
   if (h.encoding == "raw") {
     if (h.byte_skip == -1) {
       if (data.size() < needed) {
-        throw LoadError(fmt::format("{}: data hold {} bytes but the sizes need {}", what, data.size(),
-                                    needed));
+        throw LoadError(
+            fmt::format("{}: data hold {} bytes but the sizes need {}", what, data.size(), needed));
       }
       data = data.subspan(data.size() - needed);
     } else {
       if (static_cast<std::uint64_t>(h.byte_skip) > data.size()) {
-        throw LoadError(fmt::format("{}: byte skip {} passes the end of the data", what, h.byte_skip));
+        throw LoadError(
+            fmt::format("{}: byte skip {} passes the end of the data", what, h.byte_skip));
       }
       data = data.subspan(static_cast<std::size_t>(h.byte_skip));
     }
     if (data.size() != needed) {
-      throw LoadError(fmt::format("{}: data hold {} bytes but {} {} need {} (truncated or lying "
-                                  "header)", what, data.size(),
-                                  fmt::join(h.sizes, "x"), sample_type_name(h.type), needed));
+      throw LoadError(fmt::format(
+          "{}: data hold {} bytes but {} {} need {} (truncated or lying "
+          "header)",
+          what, data.size(), fmt::join(h.sizes, "x"), sample_type_name(h.type), needed));
     }
   } else if (h.encoding == "gzip") {
     // needed and the skip are each below 2^63: the sum cannot wrap.
@@ -525,13 +599,15 @@ LoadedVolume parse_nrrd(ByteSpan bytes, const LoadOptions& opt) {
     data = ByteSpan(decoded).subspan(static_cast<std::size_t>(h.byte_skip));
   } else if (h.encoding == "hex") {
     if (static_cast<std::uint64_t>(h.byte_skip) > data.size()) {
-      throw LoadError(fmt::format("{}: byte skip {} passes the end of the data", what, h.byte_skip));
+      throw LoadError(
+          fmt::format("{}: byte skip {} passes the end of the data", what, h.byte_skip));
     }
     decoded = decode_hex(data.subspan(static_cast<std::size_t>(h.byte_skip)), needed, what);
     data = decoded;
   } else {  // text
     if (static_cast<std::uint64_t>(h.byte_skip) > data.size()) {
-      throw LoadError(fmt::format("{}: byte skip {} passes the end of the data", what, h.byte_skip));
+      throw LoadError(
+          fmt::format("{}: byte skip {} passes the end of the data", what, h.byte_skip));
     }
     decoded = decode_text(data.subspan(static_cast<std::size_t>(h.byte_skip)), h.type, count, what);
     data = decoded;

@@ -25,14 +25,14 @@ struct NrrdHeader {
   std::vector<std::int64_t> sizes;
   std::string encoding;  // raw, gzip, text, hex (canonical names)
   bool big_endian = false;
-  std::vector<double> spacings;                  // per axis; NaN where not given
-  std::vector<std::optional<Vec3>> directions;   // per axis; nullopt for "none"
+  std::vector<double> spacings;                 // per axis; NaN where not given
+  std::vector<std::optional<Vec3>> directions;  // per axis; nullopt for "none"
   std::optional<Vec3> origin;
-  std::string space;                             // e.g. right-anterior-superior
-  std::string data_file;                         // empty: attached
+  std::string space;      // e.g. right-anterior-superior
+  std::string data_file;  // empty: attached
   std::int64_t line_skip = 0, byte_skip = 0;
-  std::size_t data_offset = 0;                   // attached: first byte after the blank line
-  std::vector<std::string> ignored;              // fields read but not used
+  std::size_t data_offset = 0;       // attached: first byte after the blank line
+  std::vector<std::string> ignored;  // fields read but not used
 };
 
 /// Parses the header only. Throws LoadError naming `what` on a malformed or unsupported header.

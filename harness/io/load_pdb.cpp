@@ -1,9 +1,10 @@
 #include "harness/io/load_pdb.hpp"
 
+#include <fmt/format.h>
+
 #include <cctype>
 #include <charconv>
 #include <cmath>
-#include <fmt/format.h>
 #include <string_view>
 
 namespace drc {
@@ -82,8 +83,8 @@ Molecule parse_pdb(ByteSpan bytes, const std::string& what, bool keep_water) {
     if (record == "END") break;
     if (record != "ATOM" && record != "HETATM") continue;
     if (line.size() < 54) {
-      throw LoadError(fmt::format("{}: line {}: {} record has {} columns, coordinates need 54", what,
-                                  line_no, record, line.size()));
+      throw LoadError(fmt::format("{}: line {}: {} record has {} columns, coordinates need 54",
+                                  what, line_no, record, line.size()));
     }
     const char altloc = line[16];
     if (altloc != ' ' && altloc != 'A' && altloc != '1') {
@@ -122,7 +123,8 @@ Molecule parse_pdb(ByteSpan bytes, const std::string& what, bool keep_water) {
     m.atoms.push_back(std::move(atom));
   }
   if (waters > 0) {
-    m.notes.push_back(fmt::format("{}: dropped {} water atoms (--param water=1 keeps them)", what, waters));
+    m.notes.push_back(
+        fmt::format("{}: dropped {} water atoms (--param water=1 keeps them)", what, waters));
   }
   if (altlocs > 0) {
     m.notes.push_back(fmt::format("{}: dropped {} alternate-location atoms", what, altlocs));

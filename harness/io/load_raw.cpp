@@ -1,18 +1,19 @@
 #include "harness/io/load_raw.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fmt/format.h>
 
 namespace drc {
 
 Volume parse_raw(ByteSpan bytes, const Dims& dims, DType type, std::uint64_t max_bytes,
                  const std::string& what) {
   check_budget(dims, dtype_size(type), max_bytes, what);
-  const std::uint64_t needed = static_cast<std::uint64_t>(dims[0]) * static_cast<std::uint64_t>(dims[1]) *
+  const std::uint64_t needed = static_cast<std::uint64_t>(dims[0]) *
+                               static_cast<std::uint64_t>(dims[1]) *
                                static_cast<std::uint64_t>(dims[2]) * dtype_size(type);
   if (bytes.size() != needed) {
     throw LoadError(fmt::format("{}: {} bytes but {}x{}x{} {} need {}", what, bytes.size(), dims[0],
@@ -28,22 +29,24 @@ std::string open_scivis_name(const std::string& stem, const Volume& v) {
   return fmt::format("{}_{}x{}x{}_{}.raw", stem, d[0], d[1], d[2], dtype_name(v.dtype()));
 }
 
-std::string raw_output_path(const std::string& out, const std::string& input_stem, const Volume& v) {
+std::string raw_output_path(const std::string& out, const std::string& input_stem,
+                            const Volume& v) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(out, ec)) return (fs::path(out) / open_scivis_name(input_stem, v)).string();
   const fs::path p(out);
   const std::string name = p.filename().string();
   if (name.size() < 5 || name.compare(name.size() - 4, 4, ".raw") != 0) {
-    throw std::invalid_argument(fmt::format("output '{}' must end in .raw (or be a directory)", out));
+    throw std::invalid_argument(
+        fmt::format("output '{}' must end in .raw (or be a directory)", out));
   }
   const RawSpec spec = parse_raw_name(name);
   if (spec.found) {
     if (spec.dims != v.dims() || spec.dtype != v.dtype()) {
-      throw std::invalid_argument(fmt::format(
-          "output name '{}' says {}x{}x{} {} but the volume is {}x{}x{} {}", name, spec.dims[0],
-          spec.dims[1], spec.dims[2], dtype_name(spec.dtype), v.dims()[0], v.dims()[1], v.dims()[2],
-          dtype_name(v.dtype())));
+      throw std::invalid_argument(
+          fmt::format("output name '{}' says {}x{}x{} {} but the volume is {}x{}x{} {}", name,
+                      spec.dims[0], spec.dims[1], spec.dims[2], dtype_name(spec.dtype), v.dims()[0],
+                      v.dims()[1], v.dims()[2], dtype_name(v.dtype())));
     }
     return out;
   }
@@ -60,11 +63,13 @@ void write_raw_file(const Volume& v, const std::string& path, bool force) {
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (!f) throw std::runtime_error(fmt::format("cannot write '{}': {}", tmp, std::strerror(errno)));
   const std::size_t n = v.byte_size();
-  const bool ok = std::fwrite(v.raw_bytes(), 1, n, f) == n && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+  const bool ok =
+      std::fwrite(v.raw_bytes(), 1, n, f) == n && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
   const int err = errno;
   if (std::fclose(f) != 0 || !ok) {
     fs::remove(tmp, ec);
-    throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(ok ? errno : err)));
+    throw std::runtime_error(
+        fmt::format("cannot write '{}': {}", path, std::strerror(ok ? errno : err)));
   }
   fs::rename(tmp, path, ec);
   if (ec) {

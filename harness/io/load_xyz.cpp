@@ -1,9 +1,10 @@
 #include "harness/io/load_xyz.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
-#include <fmt/format.h>
 #include <string_view>
 
 namespace drc {
@@ -61,8 +62,8 @@ Molecule parse_xyz(ByteSpan bytes, const std::string& what) {
   std::int64_t count = 0;
   {
     auto [ptr, ec] = std::from_chars(head[0].data(), head[0].data() + head[0].size(), count);
-    if (ec != std::errc() || ptr != head[0].data() + head[0].size() || head.size() != 1 || count < 1 ||
-        count > kMaxAtoms) {
+    if (ec != std::errc() || ptr != head[0].data() + head[0].size() || head.size() != 1 ||
+        count < 1 || count > kMaxAtoms) {
       throw LoadError(fmt::format("{}: line {}: '{}' is not an atom count in 1..{}", what, line_no,
                                   printable(line), kMaxAtoms));
     }
@@ -70,18 +71,20 @@ Molecule parse_xyz(ByteSpan bytes, const std::string& what) {
   Molecule m;
   if (!next_line(line)) throw LoadError(fmt::format("{}: truncated after the atom count", what));
   std::size_t b = line.find_first_not_of(" \t");
-  if (b != std::string_view::npos) m.name = std::string(line.substr(b, std::min<std::size_t>(line.size() - b, 64)));
+  if (b != std::string_view::npos)
+    m.name = std::string(line.substr(b, std::min<std::size_t>(line.size() - b, 64)));
   // The count is refused above past kMaxAtoms; reserve only what the file can hold.
-  m.atoms.reserve(static_cast<std::size_t>(std::min<std::int64_t>(count, static_cast<std::int64_t>(text.size() / 8 + 1))));
+  m.atoms.reserve(static_cast<std::size_t>(
+      std::min<std::int64_t>(count, static_cast<std::int64_t>(text.size() / 8 + 1))));
   for (std::int64_t i = 0; i < count; ++i) {
     if (!next_line(line)) {
-      throw LoadError(fmt::format("{}: {} atoms announced, the file ends after {} (truncated)", what,
-                                  count, i));
+      throw LoadError(fmt::format("{}: {} atoms announced, the file ends after {} (truncated)",
+                                  what, count, i));
     }
     const auto f = fields(line);
     if (f.size() < 4) {
-      throw LoadError(fmt::format("{}: line {}: '{}' is not 'element x y z'", what, line_no,
-                                  printable(line)));
+      throw LoadError(
+          fmt::format("{}: line {}: '{}' is not 'element x y z'", what, line_no, printable(line)));
     }
     Atom atom;
     std::int64_t z = 0;
@@ -102,7 +105,8 @@ Molecule parse_xyz(ByteSpan bytes, const std::string& what) {
       if (*first == '+') ++first;
       auto [ptr, ec] = std::from_chars(first, last, v);
       if (ec != std::errc() || ptr != last || !std::isfinite(v) || std::fabs(v) > kMaxCoordinate) {
-        throw LoadError(fmt::format("{}: line {}: bad coordinate '{}'", what, line_no, printable(tok)));
+        throw LoadError(
+            fmt::format("{}: line {}: bad coordinate '{}'", what, line_no, printable(tok)));
       }
       atom.position[static_cast<std::size_t>(a)] = v;
     }

@@ -1,8 +1,9 @@
 #include "harness/io/resample.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <stdexcept>
 #include <vector>
 
@@ -48,9 +49,12 @@ std::vector<std::vector<Tap>> axis_taps(std::int64_t n_in, std::int64_t n_out, R
 
 const char* filter_name(ResampleFilter f) {
   switch (f) {
-    case ResampleFilter::nearest: return "nearest";
-    case ResampleFilter::trilinear: return "trilinear";
-    case ResampleFilter::box: return "box";
+    case ResampleFilter::nearest:
+      return "nearest";
+    case ResampleFilter::trilinear:
+      return "trilinear";
+    case ResampleFilter::box:
+      return "box";
   }
   return "?";
 }
@@ -94,7 +98,8 @@ Volume resample(const Volume& in, const Dims& out_dims, ResampleFilter filter,
 std::optional<Scene> resample_scene(const Scene& scene, const Dims& in_dims, const Dims& out_dims) {
   const double s = static_cast<double>(out_dims[0]) / static_cast<double>(in_dims[0]);
   for (int a = 1; a < 3; ++a) {
-    if (static_cast<double>(out_dims[a]) / static_cast<double>(in_dims[a]) != s) return std::nullopt;
+    if (static_cast<double>(out_dims[a]) / static_cast<double>(in_dims[a]) != s)
+      return std::nullopt;
   }
   auto map = [&](const Vec3& p) {
     return Vec3{(p[0] + 0.5) * s - 0.5, (p[1] + 0.5) * s - 0.5, (p[2] + 0.5) * s - 0.5};

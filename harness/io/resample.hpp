@@ -11,8 +11,8 @@
 #include <optional>
 #include <string>
 
-#include "harness/scenes/scene.hpp"
 #include "harness/core/volume.hpp"
+#include "harness/scenes/scene.hpp"
 
 namespace drc {
 

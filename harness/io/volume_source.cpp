@@ -1,15 +1,15 @@
 #include "harness/io/volume_source.hpp"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <algorithm>
 #include <charconv>
 #include <filesystem>
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <fstream>
 #include <stdexcept>
 #include <vector>
 
-#include "harness/scenes/generators.hpp"
 #include "harness/io/load_common.hpp"
 #include "harness/io/load_molecule.hpp"
 #include "harness/io/load_nifti.hpp"
@@ -17,6 +17,7 @@
 #include "harness/io/load_pdb.hpp"
 #include "harness/io/load_raw.hpp"
 #include "harness/io/load_xyz.hpp"
+#include "harness/scenes/generators.hpp"
 
 namespace drc {
 
@@ -35,8 +36,8 @@ std::vector<std::int64_t> parse_ints(const std::string& s, const char* what) {
     if (!tok.empty() && *first == '+') ++first;
     auto [ptr, ec] = std::from_chars(first, last, v);
     if (tok.empty() || ec != std::errc() || ptr != last) {
-      throw std::invalid_argument(fmt::format("bad {} '{}': expected integers separated by commas",
-                                              what, s));
+      throw std::invalid_argument(
+          fmt::format("bad {} '{}': expected integers separated by commas", what, s));
     }
     out.push_back(v);
     pos = end + 1;
@@ -67,7 +68,8 @@ IVec3 parse_direction(const std::string& s) {
     throw std::invalid_argument(fmt::format("bad direction '{}': expected DX,DY,DZ", s));
   }
   const auto v = parse_ints(s, "direction");
-  if (v.size() != 3) throw std::invalid_argument(fmt::format("bad direction '{}': expected DX,DY,DZ", s));
+  if (v.size() != 3)
+    throw std::invalid_argument(fmt::format("bad direction '{}': expected DX,DY,DZ", s));
   return {v[0], v[1], v[2]};
 }
 
@@ -91,8 +93,8 @@ std::string VolumeSource::describe() const {
   }
   for (const auto& [k, v] : params) out += fmt::format(" {}={}", k, v);
   if (resample) {
-    out += fmt::format(" resampled to {}x{}x{} ({})", (*resample)[0], (*resample)[1], (*resample)[2],
-                       filter_name(filter));
+    out += fmt::format(" resampled to {}x{}x{} ({})", (*resample)[0], (*resample)[1],
+                       (*resample)[2], filter_name(filter));
   }
   return out;
 }
@@ -146,9 +148,12 @@ std::string format_from_content(const Bytes& head) {
   if (t.rfind("NRRD000", 0) == 0) return "nrrd";
   if (head.size() >= 348) {
     const auto* b = reinterpret_cast<const unsigned char*>(head.data());
-    const std::uint32_t le = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
-    const std::uint32_t be = b[3] | (b[2] << 8) | (b[1] << 16) | (static_cast<std::uint32_t>(b[0]) << 24);
-    if ((le == 348 || be == 348) && (t.substr(344, 3) == "n+1" || t.substr(344, 3) == "ni1")) return "nifti";
+    const std::uint32_t le =
+        b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
+    const std::uint32_t be =
+        b[3] | (b[2] << 8) | (b[1] << 16) | (static_cast<std::uint32_t>(b[0]) << 24);
+    if ((le == 348 || be == 348) && (t.substr(344, 3) == "n+1" || t.substr(344, 3) == "ni1"))
+      return "nifti";
   }
   // Text: PDB records, or an XYZ atom count followed by a comment and "El x y z".
   std::vector<std::string_view> lines;
@@ -165,7 +170,8 @@ std::string format_from_content(const Bytes& head) {
     }
   }
   std::size_t first = 0;
-  while (first < lines.size() && lines[first].find_first_not_of(" \t\r") == std::string_view::npos) ++first;
+  while (first < lines.size() && lines[first].find_first_not_of(" \t\r") == std::string_view::npos)
+    ++first;
   if (first + 2 < lines.size()) {
     const auto l = lines[first];
     const auto b = l.find_first_not_of(" \t");
@@ -239,11 +245,13 @@ LoadedVolume load_file(const VolumeSource& source) {
   const bool raw_hints = source.dims[0] > 0 || source.dtype.has_value();
   const std::string format = detect_format(source.file, source.format, raw_hints);
   if (source.dtype && format != "raw") {
-    throw std::invalid_argument(fmt::format("--dtype applies to raw files; '{}' is {}", source.file, format));
+    throw std::invalid_argument(
+        fmt::format("--dtype applies to raw files; '{}' is {}", source.file, format));
   }
   if (source.dims[0] > 0 && (format == "nrrd" || format == "nifti")) {
     throw std::invalid_argument(fmt::format(
-        "--dims does not apply to {} files, which carry their own dims; use --resample X,Y,Z", format));
+        "--dims does not apply to {} files, which carry their own dims; use --resample X,Y,Z",
+        format));
   }
   LoadedVolume out;
   const std::string what = fmt::format("{} '{}'", format, source.file);
@@ -292,7 +300,8 @@ LoadedVolume load_file(const VolumeSource& source) {
 
 }  // namespace
 
-std::string detect_format(const std::string& path, const std::string& forced, bool raw_hints_given) {
+std::string detect_format(const std::string& path, const std::string& forced,
+                          bool raw_hints_given) {
   if (!forced.empty()) {
     for (const auto& f : formats_table()) {
       if (forced == f.name) return forced;
@@ -304,22 +313,26 @@ std::string detect_format(const std::string& path, const std::string& forced, bo
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw std::invalid_argument(fmt::format("cannot open '{}': no such file", path));
   }
-  const std::string by_name = format_from_extension(std::filesystem::path(path).filename().string());
+  const std::string by_name =
+      format_from_extension(std::filesystem::path(path).filename().string());
   if (!by_name.empty()) return by_name;
   Bytes head = read_head(path, 4096);
-  if (head.empty() && !raw_hints_given) throw std::invalid_argument(fmt::format("'{}' is empty", path));
+  if (head.empty() && !raw_hints_given)
+    throw std::invalid_argument(fmt::format("'{}' is empty", path));
   if (is_gzip(head)) head = gunzip_prefix(read_head(path, 1 << 20), 4096);
   const std::string by_content = format_from_content(head);
   if (!by_content.empty()) return by_content;
   if (raw_hints_given) return "raw";
   throw std::invalid_argument(fmt::format(
       "cannot tell the format of '{}' from its name or content: give --format raw, nrrd, nifti, "
-      "pdb or xyz (raw also needs --dims and --dtype)", path));
+      "pdb or xyz (raw also needs --dims and --dtype)",
+      path));
 }
 
 LoadedVolume load_volume(const VolumeSource& source) {
   if (source.scene.empty() == source.file.empty()) {
-    throw std::invalid_argument("give exactly one of a scene (--scene) or a volume file (--volume)");
+    throw std::invalid_argument(
+        "give exactly one of a scene (--scene) or a volume file (--volume)");
   }
   LoadedVolume out = source.scene.empty() ? load_file(source) : load_builtin(source);
   if (source.resample) {
@@ -329,7 +342,8 @@ LoadedVolume load_volume(const VolumeSource& source) {
     if (out.scene) {
       out.scene = resample_scene(*out.scene, from, to);
       if (!out.scene) {
-        out.notes.push_back("resampled with different scales per axis: the analytic scene is dropped");
+        out.notes.push_back(
+            "resampled with different scales per axis: the analytic scene is dropped");
       }
     }
     for (int a = 0; a < 3; ++a) {
@@ -337,8 +351,8 @@ LoadedVolume load_volume(const VolumeSource& source) {
       out.spacing[a] *= r;
       for (auto& c : out.axes[a]) c *= r;
     }
-    out.notes.push_back(fmt::format("resampled {}x{}x{} to {}x{}x{} ({})", from[0], from[1], from[2],
-                                    to[0], to[1], to[2], filter_name(source.filter)));
+    out.notes.push_back(fmt::format("resampled {}x{}x{} to {}x{}x{} ({})", from[0], from[1],
+                                    from[2], to[0], to[1], to[2], filter_name(source.filter)));
   }
   if (source.on_note) {
     for (const auto& n : out.notes) source.on_note(n);

@@ -14,17 +14,17 @@
 #include <string>
 #include <vector>
 
+#include "harness/core/volume.hpp"
 #include "harness/io/resample.hpp"
 #include "harness/scenes/scene.hpp"
-#include "harness/core/volume.hpp"
 
 namespace drc {
 
 struct VolumeSource {
-  std::string scene;        // built-in scene or generator name, or empty
-  std::string file;         // volume file path, or empty
-  std::string format;       // raw, nrrd, nifti, pdb, xyz; empty: detect
-  Dims dims{0, 0, 0};       // scene dims, raw dims (0: from the file name), molecule grid dims
+  std::string scene;           // built-in scene or generator name, or empty
+  std::string file;            // volume file path, or empty
+  std::string format;          // raw, nrrd, nifti, pdb, xyz; empty: detect
+  Dims dims{0, 0, 0};          // scene dims, raw dims (0: from the file name), molecule grid dims
   std::optional<DType> dtype;  // raw only; from the file name when absent
   std::uint64_t seed = 1;
   std::uint64_t max_bytes = Volume::kDefaultMaxBytes;
@@ -42,8 +42,8 @@ struct LoadedVolume {
   Volume volume;
   std::optional<Scene> scene;  // analytic form of a built-in scene or a molecule, in voxel units
   std::string format;          // "scene", "generator", "raw", "nrrd", "nifti", "pdb", "xyz"
-  Vec3 spacing{1, 1, 1};       // voxel size along x, y, z (file units: mm for NIfTI, Å for molecules)
-  std::string spacing_unit;    // "mm", "Å", ... or empty when the file does not say
+  Vec3 spacing{1, 1, 1};  // voxel size along x, y, z (file units: mm for NIfTI, Å for molecules)
+  std::string spacing_unit;  // "mm", "Å", ... or empty when the file does not say
   /// Index axis i maps to world vector axes[i] (NRRD space directions, NIfTI sform/qform when
   /// present; spacing along the identity otherwise). Recorded, not applied: the ray caster works
   /// in index space.
@@ -65,8 +65,7 @@ const std::vector<FormatInfo>& formats_table();
 
 /// The format of a file: `forced` if not empty (checked), else by extension, else by content.
 /// Throws std::invalid_argument when none applies.
-std::string detect_format(const std::string& path, const std::string& forced,
-                          bool raw_hints_given);
+std::string detect_format(const std::string& path, const std::string& forced, bool raw_hints_given);
 
 /// Parses "N" (cube) or "X,Y,Z" (also "XxYxZ"); throws std::invalid_argument otherwise.
 Dims parse_dims(const std::string& s);

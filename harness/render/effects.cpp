@@ -1,11 +1,13 @@
 #include "harness/render/effects.hpp"
-#include "harness/core/kernel.hpp"
 
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <stdexcept>
+
+#include "harness/core/kernel.hpp"
 
 namespace drc {
 
@@ -34,19 +36,28 @@ Shading parse_shading(const std::string& s) {
 
 const char* normal_mode_name(NormalMode m) {
   switch (m) {
-    case NormalMode::none: return "none";
-    case NormalMode::zbuffer_forward: return "forward";
-    case NormalMode::zbuffer_central: return "central";
-    case NormalMode::gradient: return "gradient";
+    case NormalMode::none:
+      return "none";
+    case NormalMode::zbuffer_forward:
+      return "forward";
+    case NormalMode::zbuffer_central:
+      return "central";
+    case NormalMode::gradient:
+      return "gradient";
   }
   return "?";
 }
-const char* warp_name(Warp w) { return w == Warp::nearest ? "nearest" : "bilinear"; }
+const char* warp_name(Warp w) {
+  return w == Warp::nearest ? "nearest" : "bilinear";
+}
 const char* shading_name(Shading s) {
   switch (s) {
-    case Shading::none: return "none";
-    case Shading::lambert: return "lambert";
-    case Shading::grey: return "grey";
+    case Shading::none:
+      return "none";
+    case Shading::lambert:
+      return "lambert";
+    case Shading::grey:
+      return "grey";
   }
   return "?";
 }
@@ -91,16 +102,22 @@ Projection parse_projection(const std::string& s) {
 
 const char* projection_name(Projection p) {
   switch (p) {
-    case Projection::first_hit: return "first_hit";
-    case Projection::mip: return "mip";
-    case Projection::xray: return "xray";
-    case Projection::composite: return "composite";
+    case Projection::first_hit:
+      return "first_hit";
+    case Projection::mip:
+      return "mip";
+    case Projection::xray:
+      return "xray";
+    case Projection::composite:
+      return "composite";
   }
   return "?";
 }
 
 std::array<double, 4> TransferFunction::operator()(double v) const {
-  const auto rgba = [](const TransferPoint& p) { return std::array<double, 4>{p.r, p.g, p.b, p.alpha}; };
+  const auto rgba = [](const TransferPoint& p) {
+    return std::array<double, 4>{p.r, p.g, p.b, p.alpha};
+  };
   if (points.empty()) return {0, 0, 0, 0};
   if (v <= points.front().value) return rgba(points.front());
   for (std::size_t i = 1; i < points.size(); ++i) {
@@ -122,8 +139,8 @@ void TransferFunction::check() const {
     const TransferPoint& p = points[i];
     for (double c : {p.r, p.g, p.b, p.alpha}) {
       if (!(c >= 0.0 && c <= 1.0)) {
-        throw std::invalid_argument(fmt::format(
-            "transfer function point {}: colour and alpha must lie in [0, 1]", i));
+        throw std::invalid_argument(
+            fmt::format("transfer function point {}: colour and alpha must lie in [0, 1]", i));
       }
     }
     if (i > 0 && !(points[i - 1].value <= p.value)) {
@@ -141,14 +158,16 @@ TransferFunction default_transfer_function(double vmax) {
            {m, 1.0, 0.95, 0.85, 0.5}}};
 }
 
-nlohmann::json effects_json(const RenderParams& params, const ImageEffects& e, const StageTimes& ran) {
+nlohmann::json effects_json(const RenderParams& params, const ImageEffects& e,
+                            const StageTimes& ran) {
   nlohmann::json j;
   j["projection"] = projection_name(params.projection);
   if (params.projection == Projection::xray) j["attenuation"] = params.attenuation;
   if (params.projection == Projection::composite) {
     j["opacity_threshold"] = params.opacity_threshold;
     nlohmann::json points = nlohmann::json::array();
-    for (const TransferPoint& p : params.transfer.points) points.push_back({p.value, p.r, p.g, p.b, p.alpha});
+    for (const TransferPoint& p : params.transfer.points)
+      points.push_back({p.value, p.r, p.g, p.b, p.alpha});
     j["transfer_function"] = points;
   }
   if (ran.normals_ran) j["normals"] = normal_mode_name(e.normals);
@@ -193,7 +212,8 @@ TransferFunction parse_transfer_function(const std::string& s) {
                     &consumed) != 5 ||
         consumed != static_cast<int>(item.size())) {
       throw std::invalid_argument(fmt::format(
-          "bad transfer function point '{}': expected value:r:g:b:alpha (';' between points)", item));
+          "bad transfer function point '{}': expected value:r:g:b:alpha (';' between points)",
+          item));
     }
     tf.points.push_back(p);
     start = end + 1;

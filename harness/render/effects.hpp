@@ -55,7 +55,8 @@ ImageEffects default_effects(Projection p);
 
 /// The record of what a frame simulated: the projection (and its parameters) and each stage that
 /// ran; a stage that did not run has no entry.
-nlohmann::json effects_json(const RenderParams& params, const ImageEffects& e, const StageTimes& ran);
+nlohmann::json effects_json(const RenderParams& params, const ImageEffects& e,
+                            const StageTimes& ran);
 /// Seconds of each stage that ran (no entry for the others).
 nlohmann::json stages_json(const StageTimes& t);
 

@@ -1,14 +1,15 @@
 #include "harness/render/render.hpp"
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
 #include <fmt/format.h>
 #include <oneapi/tbb/blocked_range2d.h>
 #include <oneapi/tbb/enumerable_thread_specific.h>
 #include <oneapi/tbb/global_control.h>
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/partitioner.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <stdexcept>
 
 #include "harness/core/projection.hpp"
@@ -19,7 +20,9 @@ namespace {
 StageInvocations g_stage_invocations;
 }  // namespace
 
-const StageInvocations& stage_invocations() { return g_stage_invocations; }
+const StageInvocations& stage_invocations() {
+  return g_stage_invocations;
+}
 void reset_stage_invocations() {
   g_stage_invocations.normals = 0;
   g_stage_invocations.warp = 0;
@@ -29,11 +32,14 @@ void reset_stage_invocations() {
 void check_kernel_projection(const KernelInfo& kernel, const RenderParams& params) {
   if ((kernel.projections & projection_bit(params.projection)) == 0) {
     std::string served;
-    for (Projection p : {Projection::first_hit, Projection::mip, Projection::xray, Projection::composite}) {
-      if (kernel.projections & projection_bit(p)) served += (served.empty() ? "" : ", ") + std::string(projection_name(p));
+    for (Projection p :
+         {Projection::first_hit, Projection::mip, Projection::xray, Projection::composite}) {
+      if (kernel.projections & projection_bit(p))
+        served += (served.empty() ? "" : ", ") + std::string(projection_name(p));
     }
     throw std::invalid_argument(fmt::format("kernel {} cannot compute projection {}: it serves {}",
-                                            kernel.name, projection_name(params.projection), served));
+                                            kernel.name, projection_name(params.projection),
+                                            served));
   }
   if (params.projection == Projection::xray && !(params.attenuation >= 0.0)) {
     throw std::invalid_argument("xray attenuation must be >= 0");
@@ -56,9 +62,12 @@ Partitioner parse_partitioner(const std::string& s) {
 
 const char* partitioner_name(Partitioner p) {
   switch (p) {
-    case Partitioner::automatic: return "auto";
-    case Partitioner::simple: return "simple";
-    case Partitioner::fixed: return "static";
+    case Partitioner::automatic:
+      return "auto";
+    case Partitioner::simple:
+      return "simple";
+    case Partitioner::fixed:
+      return "static";
   }
   return "?";
 }
@@ -85,8 +94,8 @@ void prepare_frame(const KernelInfo& kernel, const View& view, const Screen& scr
 void prepare_frame(const KernelInfo& kernel, const KernelInput& in, Frame& frame) {
   prepare_frame(kernel, in.view, in.screen, frame);
   if (kernel.space == IndexSpace::rays && in.params.projection != Projection::first_hit) {
-    const bool exact = in.params.projection == Projection::xray && in.volume.dtype() != DType::f32 &&
-                       in.params.attenuation == 0.0;
+    const bool exact = in.params.projection == Projection::xray &&
+                       in.volume.dtype() != DType::f32 && in.params.attenuation == 0.0;
     frame.rays.reset(in.view, static_cast<int>(in.params.projection), exact);
   }
 }
@@ -121,9 +130,15 @@ void cast(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions
     kernel.run(in, tile, buffers, per_thread.local());
   };
   switch (parallel.partitioner) {
-    case Partitioner::automatic: tbb::parallel_for(range, body, tbb::auto_partitioner()); break;
-    case Partitioner::simple: tbb::parallel_for(range, body, tbb::simple_partitioner()); break;
-    case Partitioner::fixed: tbb::parallel_for(range, body, tbb::static_partitioner()); break;
+    case Partitioner::automatic:
+      tbb::parallel_for(range, body, tbb::auto_partitioner());
+      break;
+    case Partitioner::simple:
+      tbb::parallel_for(range, body, tbb::simple_partitioner());
+      break;
+    case Partitioner::fixed:
+      tbb::parallel_for(range, body, tbb::static_partitioner());
+      break;
   }
   counters = {};
   for (const Counters& c : per_thread) counters += c;
@@ -131,11 +146,15 @@ void cast(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions
 
 namespace {
 
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+Vec3 sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
 Vec3 cross(const Vec3& a, const Vec3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 
 // Unit normal facing the viewer from two tangent differences; -u if they are degenerate.
 Vec3 facing_normal(const Vec3& da, const Vec3& db, const Vec3& u) {
@@ -158,8 +177,7 @@ Vec3 facing_normal_from(const Vec3& g, const Vec3& u) {
 // Tangent along one grid axis by a forward difference, backward at a hole or border; zero if
 // neither neighbour has a surface point.
 template <class PointAt>
-Vec3 tangent(PointAt&& point_at, std::int64_t r, std::int64_t c, std::int64_t dr,
-             std::int64_t dc) {
+Vec3 tangent(PointAt&& point_at, std::int64_t r, std::int64_t c, std::int64_t dr, std::int64_t dc) {
   Vec3 here{}, there{};
   if (!point_at(r, c, here)) return {0, 0, 0};
   if (point_at(r + dr, c + dc, there)) return sub(there, here);
@@ -192,7 +210,8 @@ Vec3 zbuffer_point(const View& view, std::int64_t k1, std::int64_t k2, std::int6
   const double dq = w * static_cast<double>(q[0]) + a1 * static_cast<double>(q[1]) +
                     a2 * static_cast<double>(q[2]);
   const double s = (dq + a1 * static_cast<double>(k1) + a2 * static_cast<double>(k2)) * w / len2;
-  const double qn[3] = {s, a1 * s / w - static_cast<double>(k1), a2 * s / w - static_cast<double>(k2)};
+  const double qn[3] = {s, a1 * s / w - static_cast<double>(k1),
+                        a2 * s / w - static_cast<double>(k2)};
   Vec3 p{};
   const auto& ax = view.axes();
   for (int i = 0; i < 3; ++i) {
@@ -212,7 +231,8 @@ std::array<double, 2> ray_coordinates(const View& view, const Vec3& p) {
     q[i] = sg[a] > 0 ? p[a] : static_cast<double>(n[a] - 1) - p[a];
   }
   const double w = static_cast<double>(view.w());
-  return {static_cast<double>(view.a1()) * q[0] / w - q[1], static_cast<double>(view.a2()) * q[0] / w - q[2]};
+  return {static_cast<double>(view.a1()) * q[0] / w - q[1],
+          static_cast<double>(view.a2()) * q[0] / w - q[2]};
 }
 
 std::array<std::int64_t, 2> nearest_ray(const View& view, const Vec3& p) {
@@ -290,10 +310,12 @@ void shade_grey(ScreenImage& s) {
 double projection_value(const RayImage& img, Projection p, std::size_t ri) {
   switch (p) {
     case Projection::first_hit:
-    case Projection::mip: return img.depth[ri] >= 0 ? img.value[ri] : 0.0;
+    case Projection::mip:
+      return img.depth[ri] >= 0 ? img.value[ri] : 0.0;
     case Projection::xray:
       return img.sum.empty() ? img.accum[ri] : static_cast<double>(img.sum[ri]);
-    case Projection::composite: return img.rgba[4 * ri + 3];
+    case Projection::composite:
+      return img.rgba[4 * ri + 3];
   }
   return 0.0;
 }
@@ -331,7 +353,9 @@ void warp_projection(const View& view, const Screen& screen, const RayImage& img
         for (int d1 = 0; d1 < 2; ++d1) {
           for (int d2 = 0; d2 < 2; ++d2) {
             std::size_t ri = 0;
-            if (!in_rect(static_cast<std::int64_t>(f1) + d1, static_cast<std::int64_t>(f2) + d2, ri)) continue;
+            if (!in_rect(static_cast<std::int64_t>(f1) + d1, static_cast<std::int64_t>(f2) + d2,
+                         ri))
+              continue;
             const double wt = (d1 ? w1 : 1 - w1) * (d2 ? w2 : 1 - w2);
             value += wt * projection_value(img, p, ri);
             if (colour) {
@@ -344,7 +368,8 @@ void warp_projection(const View& view, const Screen& screen, const RayImage& img
       s.hit[i] = value > 0 ? 1 : 0;
       s.shade[i] = colour ? static_cast<float>(value) : (value > 0 ? 1.0f : 0.0f);
       if (colour) {
-        for (int a = 0; a < 3; ++a) s.rgb[3 * i + a] = static_cast<float>(std::clamp(rgb[a], 0.0, 1.0));
+        for (int a = 0; a < 3; ++a)
+          s.rgb[3 * i + a] = static_cast<float>(std::clamp(rgb[a], 0.0, 1.0));
       }
     }
   }
@@ -387,7 +412,8 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
         for (std::int64_t c = 0; c < img.cols; ++c) {
           const std::size_t i = static_cast<std::size_t>(r * img.cols + c);
           if (img.depth[i] < 0) continue;
-          const IVec3 voxel = view.denormalize(view.voxel_at(r + img.k1_min, c + img.k2_min, img.hit_x[i]));
+          const IVec3 voxel =
+              view.denormalize(view.voxel_at(r + img.k1_min, c + img.k2_min, img.hit_x[i]));
           const Vec3 n = estimate_normal(effects.normals, point_at, r, c, in.volume, voxel, u);
           for (int a = 0; a < 3; ++a) ray_normal[3 * i + a] = static_cast<float>(n[a]);
         }
@@ -397,64 +423,66 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
     // Stage 2: the geometric correction onto the screen.
     t0 = Clock::now();
     if (in.params.projection == Projection::first_hit) {
-    ++g_stage_invocations.warp;
-    local.warp_ran = true;
-    auto ray_depth = [&](std::size_t ri, std::int64_t k1, std::int64_t k2) {
-      const IVec3 voxel = view.denormalize(view.voxel_at(k1, k2, img.hit_x[ri]));
-      return view.continuous_depth({static_cast<double>(voxel[0]), static_cast<double>(voxel[1]),
-                                    static_cast<double>(voxel[2])});
-    };
-    for (int y = 0; y < screen.height; ++y) {
-      for (int x = 0; x < screen.width; ++x) {
-        const Vec3 p = screen.pixel_center(x, y);
-        const std::size_t i = s.at(x, y);
-        if (effects.warp == Warp::nearest) {
-          const auto [k1, k2] = nearest_ray(view, p);
-          const std::int64_t r = k1 - img.k1_min, c = k2 - img.k2_min;
-          if (r < 0 || r >= img.rows || c < 0 || c >= img.cols) continue;
-          const std::size_t ri = static_cast<std::size_t>(r * img.cols + c);
-          if (img.depth[ri] < 0) continue;
-          s.hit[i] = 1;
-          s.shade[i] = 1.0f;
-          s.depth[i] = static_cast<float>(ray_depth(ri, k1, k2));
-          s.value[i] = img.value[ri];
-          if (!ray_normal.empty()) {
-            for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = ray_normal[3 * ri + a];
-          }
-          continue;
-        }
-        const auto [k1f, k2f] = ray_coordinates(view, p);
-        const double f1 = std::floor(k1f), f2 = std::floor(k2f);
-        const double w1 = k1f - f1, w2 = k2f - f2;
-        double wsum = 0, depth = 0, value = 0;
-        Vec3 n{0, 0, 0};
-        for (int d1 = 0; d1 < 2; ++d1) {
-          for (int d2 = 0; d2 < 2; ++d2) {
-            const auto k1 = static_cast<std::int64_t>(f1) + d1, k2 = static_cast<std::int64_t>(f2) + d2;
+      ++g_stage_invocations.warp;
+      local.warp_ran = true;
+      auto ray_depth = [&](std::size_t ri, std::int64_t k1, std::int64_t k2) {
+        const IVec3 voxel = view.denormalize(view.voxel_at(k1, k2, img.hit_x[ri]));
+        return view.continuous_depth({static_cast<double>(voxel[0]), static_cast<double>(voxel[1]),
+                                      static_cast<double>(voxel[2])});
+      };
+      for (int y = 0; y < screen.height; ++y) {
+        for (int x = 0; x < screen.width; ++x) {
+          const Vec3 p = screen.pixel_center(x, y);
+          const std::size_t i = s.at(x, y);
+          if (effects.warp == Warp::nearest) {
+            const auto [k1, k2] = nearest_ray(view, p);
             const std::int64_t r = k1 - img.k1_min, c = k2 - img.k2_min;
             if (r < 0 || r >= img.rows || c < 0 || c >= img.cols) continue;
             const std::size_t ri = static_cast<std::size_t>(r * img.cols + c);
             if (img.depth[ri] < 0) continue;
-            const double wt = (d1 ? w1 : 1 - w1) * (d2 ? w2 : 1 - w2);
-            wsum += wt;
-            depth += wt * ray_depth(ri, k1, k2);
-            value += wt * img.value[ri];
+            s.hit[i] = 1;
+            s.shade[i] = 1.0f;
+            s.depth[i] = static_cast<float>(ray_depth(ri, k1, k2));
+            s.value[i] = img.value[ri];
             if (!ray_normal.empty()) {
-              for (int a = 0; a < 3; ++a) n[a] += wt * ray_normal[3 * ri + a];
+              for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = ray_normal[3 * ri + a];
+            }
+            continue;
+          }
+          const auto [k1f, k2f] = ray_coordinates(view, p);
+          const double f1 = std::floor(k1f), f2 = std::floor(k2f);
+          const double w1 = k1f - f1, w2 = k2f - f2;
+          double wsum = 0, depth = 0, value = 0;
+          Vec3 n{0, 0, 0};
+          for (int d1 = 0; d1 < 2; ++d1) {
+            for (int d2 = 0; d2 < 2; ++d2) {
+              const auto k1 = static_cast<std::int64_t>(f1) + d1,
+                         k2 = static_cast<std::int64_t>(f2) + d2;
+              const std::int64_t r = k1 - img.k1_min, c = k2 - img.k2_min;
+              if (r < 0 || r >= img.rows || c < 0 || c >= img.cols) continue;
+              const std::size_t ri = static_cast<std::size_t>(r * img.cols + c);
+              if (img.depth[ri] < 0) continue;
+              const double wt = (d1 ? w1 : 1 - w1) * (d2 ? w2 : 1 - w2);
+              wsum += wt;
+              depth += wt * ray_depth(ri, k1, k2);
+              value += wt * img.value[ri];
+              if (!ray_normal.empty()) {
+                for (int a = 0; a < 3; ++a) n[a] += wt * ray_normal[3 * ri + a];
+              }
             }
           }
+          if (wsum < 0.5) continue;
+          s.hit[i] = 1;
+          s.shade[i] = 1.0f;
+          s.depth[i] = static_cast<float>(depth / wsum);
+          s.value[i] = static_cast<float>(value / wsum);
+          const double len = std::sqrt(dot(n, n));
+          const Vec3 nn =
+              len > 0 ? Vec3{n[0] / len, n[1] / len, n[2] / len} : Vec3{-u[0], -u[1], -u[2]};
+          for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = static_cast<float>(nn[a]);
         }
-        if (wsum < 0.5) continue;
-        s.hit[i] = 1;
-        s.shade[i] = 1.0f;
-        s.depth[i] = static_cast<float>(depth / wsum);
-        s.value[i] = static_cast<float>(value / wsum);
-        const double len = std::sqrt(dot(n, n));
-        const Vec3 nn = len > 0 ? Vec3{n[0] / len, n[1] / len, n[2] / len} : Vec3{-u[0], -u[1], -u[2]};
-        for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = static_cast<float>(nn[a]);
       }
-    }
-    local.warp_s = elapsed_s(t0);
+      local.warp_s = elapsed_s(t0);
     }
   } else if (!kernel.computes_normals && effects.normals != NormalMode::none) {
     ++g_stage_invocations.normals;
@@ -475,7 +503,9 @@ void finish_screen(const KernelInfo& kernel, const KernelInput& in, Frame& frame
         Vec3 hitp{};
         point_at(y, x, hitp);
         // Pixel grid: rows are y, columns x; the tangent pair is (d/dx, d/dy).
-        auto swapped = [&](std::int64_t r, std::int64_t c, Vec3& out) { return point_at(c, r, out); };
+        auto swapped = [&](std::int64_t r, std::int64_t c, Vec3& out) {
+          return point_at(c, r, out);
+        };
         const Vec3 n = estimate_normal(effects.normals, swapped, x, y, in.volume,
                                        nearest_voxel(in.volume, hitp), u);
         for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = static_cast<float>(n[a]);
@@ -505,7 +535,8 @@ void complete_params(RenderParams& params, const Volume& volume) {
   if (params.projection != Projection::composite || !params.transfer.points.empty()) return;
   double top = 0;
   with_voxels(volume, [&](const auto* v) {
-    for (std::uint64_t i = 0; i < volume.voxel_count(); ++i) top = std::max(top, static_cast<double>(v[i]));
+    for (std::uint64_t i = 0; i < volume.voxel_count(); ++i)
+      top = std::max(top, static_cast<double>(v[i]));
   });
   params.transfer = default_transfer_function(top);
 }

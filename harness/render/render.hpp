@@ -1,14 +1,14 @@
 // Running a kernel over its index space on oneTBB, and the image stages after it (normals,
 // geometric correction onto the screen, Lambert shading with a headlight).
 #pragma once
-#include <memory>
 #include <oneapi/tbb/global_control.h>
+
+#include <memory>
 #include <string>
 
-#include "harness/render/effects.hpp"
 #include "harness/core/frame.hpp"
 #include "harness/core/kernel.hpp"
-
+#include "harness/render/effects.hpp"
 
 namespace drc {
 
@@ -81,7 +81,8 @@ std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volum
                                            const View& view, const RenderParams& params);
 
 /// cast + finish_screen. If `in.prepared` is null and the kernel has a preparation, it is run
-/// first (untimed callers only; timed callers prepare once and pass it in). `visits` non-null selects the kernels' verification path.
+/// first (untimed callers only; timed callers prepare once and pass it in). `visits` non-null
+/// selects the kernels' verification path.
 Frame render_frame(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions& parallel,
                    VisitCounts* visits = nullptr, const ImageEffects& effects = {},
                    StageTimes* times = nullptr);

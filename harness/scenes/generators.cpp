@@ -1,9 +1,10 @@
 #include "harness/scenes/generators.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fmt/format.h>
 #include <numbers>
 #include <stdexcept>
 
@@ -21,9 +22,9 @@ double unit_coord(std::int64_t i, std::int64_t n) {
 
 struct Ellipsoid {
   double modified, original;  // contrasts (Toft's modified, Shepp & Logan's)
-  double a, b, c;              // semi-axes
-  double x0, y0, z0;           // centre
-  double phi, theta, psi;      // Euler angles, degrees
+  double a, b, c;             // semi-axes
+  double x0, y0, z0;          // centre
+  double phi, theta, psi;     // Euler angles, degrees
 };
 
 // Kak & Slaney's ellipses with the third axis and z-centres of the 3-D phantom.
@@ -56,7 +57,9 @@ double lattice(std::int64_t x, std::int64_t y, std::int64_t z, std::uint64_t sal
   return static_cast<double>(h >> 11) * 0x1.0p-53;
 }
 
-double fade(double t) { return t * t * t * (t * (t * 6 - 15) + 10); }
+double fade(double t) {
+  return t * t * t * (t * (t * 6 - 15) + 10);
+}
 
 double value_noise(double x, double y, double z, std::uint64_t salt) {
   const double fx = std::floor(x), fy = std::floor(y), fz = std::floor(z);
@@ -104,7 +107,8 @@ Volume make_cloud(const Dims& dims, std::uint64_t seed, ParamReader& p, std::uin
         double sum = 0, amp = 1, f = base;
         for (int o = 0; o < octaves; ++o) {
           sum += amp * value_noise(static_cast<double>(x) * f, static_cast<double>(y) * f,
-                                   static_cast<double>(z) * f, seed * 64 + static_cast<std::uint64_t>(o));
+                                   static_cast<double>(z) * f,
+                                   seed * 64 + static_cast<std::uint64_t>(o));
           amp *= gain;
           f *= 2;
         }
@@ -116,14 +120,15 @@ Volume make_cloud(const Dims& dims, std::uint64_t seed, ParamReader& p, std::uin
   const auto k = static_cast<std::size_t>(std::llround(fill * static_cast<double>(n)));
   if (k == 0) return v;
   std::vector<float> sorted = noise;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k - 1), sorted.end(),
-                   std::greater<float>());
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k - 1),
+                   sorted.end(), std::greater<float>());
   const float q = sorted[k - 1];  // the k-th largest: exactly k voxels are >= q, ties aside
   const float top = *std::max_element(noise.begin(), noise.end());
   auto* d = v.data<std::uint8_t>();
   for (std::size_t j = 0; j < n; ++j) {
     if (noise[j] < q) continue;
-    d[j] = top > q ? static_cast<std::uint8_t>(1 + std::lround(254.0 * (noise[j] - q) / (top - q))) : 255;
+    d[j] = top > q ? static_cast<std::uint8_t>(1 + std::lround(254.0 * (noise[j] - q) / (top - q)))
+                   : 255;
   }
   return v;
 }
@@ -145,9 +150,10 @@ double shepp_logan(double x, double y, double z, bool modified) {
     const double cth = std::cos(e.theta * deg), sth = std::sin(e.theta * deg);
     const double cpsi = std::cos(e.psi * deg), spsi = std::sin(e.psi * deg);
     // The z-x-z Euler rotation of phantom3d, applied about the ellipsoid's centre.
-    const double R[3][3] = {{cpsi * cphi - cth * sphi * spsi, cpsi * sphi + cth * cphi * spsi, spsi * sth},
-                            {-spsi * cphi - cth * sphi * cpsi, -spsi * sphi + cth * cphi * cpsi, cpsi * sth},
-                            {sth * sphi, -sth * cphi, cth}};
+    const double R[3][3] = {
+        {cpsi * cphi - cth * sphi * spsi, cpsi * sphi + cth * cphi * spsi, spsi * sth},
+        {-spsi * cphi - cth * sphi * cpsi, -spsi * sphi + cth * cphi * cpsi, cpsi * sth},
+        {sth * sphi, -sth * cphi, cth}};
     const double p[3] = {x - e.x0, y - e.y0, z - e.z0};
     double q[3];
     for (int r = 0; r < 3; ++r) q[r] = R[r][0] * p[0] + R[r][1] * p[1] + R[r][2] * p[2];
@@ -160,20 +166,30 @@ double shepp_logan(double x, double y, double z, bool modified) {
 
 const std::vector<GeneratorInfo>& generator_table() {
   static const std::vector<GeneratorInfo> table = {
-      {"marschner_lobb", "Marschner-Lobb test signal, float32 in [0,1]; iso 0.5 (--threshold 0.5)",
+      {"marschner_lobb",
+       "Marschner-Lobb test signal, float32 in [0,1]; iso 0.5 (--threshold 0.5)",
        {{"fm", "6", "frequency f_M of the radial ripple"}, {"alpha", "0.25", "ripple weight"}}},
-      {"shepp_logan", "3-D Shepp-Logan head phantom (10 ellipsoids), float32; skull 1, brain 0.2",
+      {"shepp_logan",
+       "3-D Shepp-Logan head phantom (10 ellipsoids), float32; skull 1, brain 0.2",
        {{"variant", "modified", "modified (Toft's contrasts) or original (Shepp & Logan's)"}}},
-      {"checkerboard", "cubes of cell voxels alternating lo and hi (Kim, Wittenbrink & Pang)",
-       {{"cell", "8", "cube edge in voxels"}, {"lo", "0", "value of even cubes"},
-        {"hi", "255", "value of odd cubes"}, {"dtype", "uint8", "uint8, uint16 or float32"}}},
-      {"ramp", "linear ramp lo..hi along an axis (Kim, Wittenbrink & Pang)",
-       {{"axis", "x", "x, y, z or diagonal"}, {"lo", "0", "value at the first voxel"},
-        {"hi", "255", "value at the last voxel"}, {"dtype", "uint8", "uint8, uint16 or float32"}}},
-      {"cloud", "value-noise fBm cloud, a fraction fill of the voxels >= 1, uint8; random from the seed",
+      {"checkerboard",
+       "cubes of cell voxels alternating lo and hi (Kim, Wittenbrink & Pang)",
+       {{"cell", "8", "cube edge in voxels"},
+        {"lo", "0", "value of even cubes"},
+        {"hi", "255", "value of odd cubes"},
+        {"dtype", "uint8", "uint8, uint16 or float32"}}},
+      {"ramp",
+       "linear ramp lo..hi along an axis (Kim, Wittenbrink & Pang)",
+       {{"axis", "x", "x, y, z or diagonal"},
+        {"lo", "0", "value at the first voxel"},
+        {"hi", "255", "value at the last voxel"},
+        {"dtype", "uint8", "uint8, uint16 or float32"}}},
+      {"cloud",
+       "value-noise fBm cloud, a fraction fill of the voxels >= 1, uint8; random from the seed",
        {{"fill", "0.3", "fraction of voxels >= 1 (exact up to ties)"},
         {"frequency", "4", "noise cells across the longest axis at the first octave"},
-        {"octaves", "5", "fBm octaves"}, {"gain", "0.5", "amplitude ratio between octaves"}}},
+        {"octaves", "5", "fBm octaves"},
+        {"gain", "0.5", "amplitude ratio between octaves"}}},
   };
   return table;
 }
@@ -187,7 +203,8 @@ const GeneratorInfo* find_generator(const std::string& name) {
 
 Volume generate(const std::string& name, const Dims& dims, std::uint64_t seed,
                 const std::map<std::string, std::string>& params, std::uint64_t max_bytes) {
-  if (!find_generator(name)) throw std::invalid_argument(fmt::format("unknown generator '{}'", name));
+  if (!find_generator(name))
+    throw std::invalid_argument(fmt::format("unknown generator '{}'", name));
   ParamReader p(params, name);
   if (name == "cloud") return make_cloud(dims, seed, p, max_bytes);
   if (name == "marschner_lobb") {
@@ -196,7 +213,8 @@ Volume generate(const std::string& name, const Dims& dims, std::uint64_t seed,
     p.finish();
     Volume v(dims, DType::f32, max_bytes);
     fill_volume(v, [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      return marschner_lobb(unit_coord(x, dims[0]), unit_coord(y, dims[1]), unit_coord(z, dims[2]), fm, alpha);
+      return marschner_lobb(unit_coord(x, dims[0]), unit_coord(y, dims[1]), unit_coord(z, dims[2]),
+                            fm, alpha);
     });
     return v;
   }
@@ -205,7 +223,8 @@ Volume generate(const std::string& name, const Dims& dims, std::uint64_t seed,
     p.finish();
     Volume v(dims, DType::f32, max_bytes);
     fill_volume(v, [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-      return shepp_logan(unit_coord(x, dims[0]), unit_coord(y, dims[1]), unit_coord(z, dims[2]), modified);
+      return shepp_logan(unit_coord(x, dims[0]), unit_coord(y, dims[1]), unit_coord(z, dims[2]),
+                         modified);
     });
     return v;
   }

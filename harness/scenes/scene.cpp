@@ -1,8 +1,9 @@
 #include "harness/scenes/scene.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-#include <fmt/format.h>
 #include <random>
 #include <stdexcept>
 
@@ -12,11 +13,21 @@ namespace {
 
 constexpr double kPhi = 1.6180339887498948482;
 
-Vec3 add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-Vec3 scale(const Vec3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+Vec3 add(const Vec3& a, const Vec3& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+Vec3 sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+Vec3 scale(const Vec3& a, double s) {
+  return {a[0] * s, a[1] * s, a[2] * s};
+}
+double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+double norm(const Vec3& a) {
+  return std::sqrt(dot(a, a));
+}
 
 // Molecule in model units: atoms and bonds, before fitting to the volume.
 struct Model {
@@ -105,10 +116,12 @@ Scene fit(const std::string& name, const Model& m, const Dims& dims) {
                0.5 * static_cast<double>(dims[2] - 1)};
   Scene scene;
   scene.name = name;
-  for (const auto& a : m.atoms) scene.spheres.push_back({add(c, scale(a.center, s)), a.radius * s, a.value});
+  for (const auto& a : m.atoms)
+    scene.spheres.push_back({add(c, scale(a.center, s)), a.radius * s, a.value});
   for (auto [i, j] : m.bonds) {
-    scene.cylinders.push_back({add(c, scale(m.atoms[i].center, s)), add(c, scale(m.atoms[j].center, s)),
-                               m.bond_radius * s, m.bond_value});
+    scene.cylinders.push_back({add(c, scale(m.atoms[i].center, s)),
+                               add(c, scale(m.atoms[j].center, s)), m.bond_radius * s,
+                               m.bond_value});
   }
   return scene;
 }
@@ -137,7 +150,8 @@ Scene random_spheres(const Dims& dims, std::uint64_t seed) {
 const std::vector<SceneInfo>& scene_table() {
   static const std::vector<SceneInfo> table = {
       {"c60", "buckminsterfullerene: 60 atoms on a truncated icosahedron, 90 bonds (paper Fig. 4)"},
-      {"molecule", "a molecule-like cluster of ~34 atoms with bonds, random from the seed (Fig. 3)"},
+      {"molecule",
+       "a molecule-like cluster of ~34 atoms with bonds, random from the seed (Fig. 3)"},
       {"spheres", "24 random spheres of varied size and value, random from the seed"},
   };
   return table;
@@ -182,7 +196,8 @@ Volume voxelize(const Scene& scene, const Dims& dims) {
     }
     const Vec3 axis = sub(c.b, c.a);
     const double len2 = dot(axis, axis);
-    box(lo, hi,
+    box(
+        lo, hi,
         [&](const Vec3& p) {
           const Vec3 ap = sub(p, c.a);
           const double t = len2 > 0 ? dot(ap, axis) / len2 : 0.0;
@@ -194,7 +209,8 @@ Volume voxelize(const Scene& scene, const Dims& dims) {
   }
   for (const Sphere& s : scene.spheres) {
     const Vec3 r{s.radius, s.radius, s.radius};
-    box(sub(s.center, r), add(s.center, r),
+    box(
+        sub(s.center, r), add(s.center, r),
         [&](const Vec3& p) {
           const Vec3 d = sub(p, s.center);
           return dot(d, d) <= s.radius * s.radius;

@@ -34,7 +34,9 @@ Int floor_div(const Int& a, const Int& b) {  // b > 0
   return q;
 }
 
-bool divisible(const Int& a, const Int& b) { return mpz_divisible_p(a.get_mpz_t(), b.get_mpz_t()) != 0; }
+bool divisible(const Int& a, const Int& b) {
+  return mpz_divisible_p(a.get_mpz_t(), b.get_mpz_t()) != 0;
+}
 
 std::int64_t to_i64(const Int& v) {
   if (!v.fits_slong_p()) throw std::logic_error("exact_traversal: voxel index out of range");
@@ -232,7 +234,8 @@ TraversalMismatch& TraversalMismatch::operator+=(const TraversalMismatch& o) {
   return *this;
 }
 
-TraversalMismatch compare_traversal(const ExactTraversal& exact, const std::vector<IVec3>& visited) {
+TraversalMismatch compare_traversal(const ExactTraversal& exact,
+                                    const std::vector<IVec3>& visited) {
   TraversalMismatch m;
   m.rays = 1;
   const std::vector<IVec3> d = sorted_unique(visited);

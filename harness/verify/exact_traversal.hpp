@@ -25,9 +25,10 @@
 // products per ray. Every finite float and double is a dyadic rational, so the kernels' own
 // inputs convert without loss (rational_ray).
 #pragma once
+#include <gmpxx.h>
+
 #include <array>
 #include <cstdint>
-#include <gmpxx.h>
 #include <vector>
 
 #include "harness/core/view.hpp"
@@ -46,10 +47,10 @@ struct RationalRay {
 RationalRay rational_ray(const Vec3& origin, const Vec3& direction);
 
 struct ExactTraversal {
-  bool crossed = false;          // the ray meets the closed box in a segment of positive length
-  std::vector<IVec3> interior;   // in order of travel
-  std::vector<IVec3> boundary;   // in order of travel (two sides of a face at once: sorted)
-  std::vector<IVec3> touched;    // sorted
+  bool crossed = false;         // the ray meets the closed box in a segment of positive length
+  std::vector<IVec3> interior;  // in order of travel
+  std::vector<IVec3> boundary;  // in order of travel (two sides of a face at once: sorted)
+  std::vector<IVec3> touched;   // sorted
   std::size_t positive_length() const { return interior.size() + boundary.size(); }
 };
 

@@ -9,15 +9,15 @@
 #include <functional>
 
 #include "harness/core/frame.hpp"
-#include "harness/scenes/scene.hpp"
 #include "harness/core/screen.hpp"
+#include "harness/scenes/scene.hpp"
 
 namespace drc {
 
 struct TruthHit {
   bool hit = false;
-  double t = -1;      // distance from the pixel centre along u == continuous depth
-  Vec3 normal{};      // unit, facing the viewer
+  double t = -1;  // distance from the pixel centre along u == continuous depth
+  Vec3 normal{};  // unit, facing the viewer
   double value = 0;
 };
 
@@ -29,13 +29,14 @@ TruthHit intersect_scene(const Scene& scene, const Vec3& o, const Vec3& u);
 ScreenImage ground_truth(const Scene& scene, const View& view, const Screen& screen);
 
 /// Voxel coordinates of an N0xN1xN2 sampling (voxel centres on integers) to the cube [-1, 1]^3:
-/// p_i -> -1 + 2 p_i / (N_i - 1), the mapping harness/scenes/generators.cpp samples marschner_lobb with.
+/// p_i -> -1 + 2 p_i / (N_i - 1), the mapping harness/scenes/generators.cpp samples marschner_lobb
+/// with.
 Vec3 marschner_lobb_coords(const Dims& dims, const Vec3& p);
 
 /// Truth for a continuous field f (voxel coordinates) with iso-value `iso`: samples each ray every
-/// `sample_step` voxels inside the volume box [-1/2, n - 1/2]^3 and bisects the first crossing; normal from the
-/// central-difference gradient of f (the box face's normal where a ray enters the box already
-/// inside the iso-surface).
+/// `sample_step` voxels inside the volume box [-1/2, n - 1/2]^3 and bisects the first crossing;
+/// normal from the central-difference gradient of f (the box face's normal where a ray enters the
+/// box already inside the iso-surface).
 ScreenImage ground_truth_field(const std::function<double(const Vec3&)>& f, double iso,
                                const View& view, const Screen& screen, double sample_step = 0.02);
 

@@ -1,25 +1,26 @@
 #include "harness/verify/hard_cases.hpp"
 
+#include <fmt/format.h>
+#include <oneapi/tbb/task_arena.h>
+#include <oneapi/tbb/task_scheduler_observer.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <bit>
 #include <cfenv>
 #include <cmath>
 #include <csignal>
 #include <cstring>
-#include <fmt/format.h>
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <oneapi/tbb/task_arena.h>
-#include <oneapi/tbb/task_scheduler_observer.h>
 #include <set>
 #include <stdexcept>
-#include <unistd.h>
 
-#include "harness/io/json_reader.hpp"
-#include "harness/verify/pixel_verify.hpp"
-#include "harness/render/render.hpp"
 #include "harness/core/screen.hpp"
+#include "harness/io/json_reader.hpp"
+#include "harness/render/render.hpp"
+#include "harness/verify/pixel_verify.hpp"
 #include "harness/verify/verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
 
@@ -36,7 +37,8 @@ using Obj = JsonObject;  // harness/io/json_reader.hpp
 
 const json& get_array(const json& v, const std::string& path, std::size_t size = 0) {
   if (!v.is_array()) throw ConfigError(path, "expected a list, got " + v.dump());
-  if (size != 0 && v.size() != size) throw ConfigError(path, fmt::format("expected {} entries", size));
+  if (size != 0 && v.size() != size)
+    throw ConfigError(path, fmt::format("expected {} entries", size));
   return v;
 }
 IVec3 get_ivec3(const json& v, const std::string& path) {
@@ -50,7 +52,8 @@ Vec3 get_vec3(const json& v, const std::string& path) {
 }
 
 std::vector<IVec3> signed_permutations(const IVec3& m) {
-  static constexpr int kPerm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  static constexpr int kPerm[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                      {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   std::vector<IVec3> out;
   std::set<IVec3> seen;
   for (const auto& perm : kPerm) {
@@ -84,7 +87,8 @@ HardVolumeSpec read_volume(const json& v, const std::string& path, const Dims& d
       const IVec3 b = get_ivec3(list[i], p);
       std::array<int, 3> c{};
       for (int a = 0; a < 3; ++a) {
-        if (b[a] != 0 && b[a] != 1) throw ConfigError(p, "a corner is [bx, by, bz] with bits 0 or 1");
+        if (b[a] != 0 && b[a] != 1)
+          throw ConfigError(p, "a corner is [bx, by, bz] with bits 0 or 1");
         c[a] = static_cast<int>(b[a]);
       }
       s.corners.push_back(c);
@@ -166,7 +170,8 @@ HardCase read_case(const json& v, const std::string& path) {
   if (o.has("mirror48")) {
     const IVec3 m = get_ivec3(o.at("mirror48"), o.path("mirror48"));
     if (m[0] <= 0 || m[1] < 0 || m[2] < 0 || m[1] > m[0] || m[2] > m[0]) {
-      throw ConfigError(o.path("mirror48"), "mirror48 magnitudes need m0 > 0 and m0 >= m1, m2 >= 0");
+      throw ConfigError(o.path("mirror48"),
+                        "mirror48 magnitudes need m0 > 0 and m0 >= m1, m2 >= 0");
     }
     c.mirror48 = std::array<std::int64_t, 3>{m[0], m[1], m[2]};
   }
@@ -183,7 +188,8 @@ HardCase read_case(const json& v, const std::string& path) {
       if (sign != 1 && sign != -1) throw ConfigError(s.path("sign"), "sign is 1 or -1");
       lim.sign = static_cast<int>(sign);
       const json& minor = get_array(s.at("minor"), s.path("minor"), 2);
-      for (int k = 0; k < 2; ++k) read_minor(minor[k], fmt::format("{}/{}", s.path("minor"), k), lim, k);
+      for (int k = 0; k < 2; ++k)
+        read_minor(minor[k], fmt::format("{}/{}", s.path("minor"), k), lim, k);
       s.finish();
       c.setup_limits.push_back(lim);
     }
@@ -198,9 +204,12 @@ HardCase read_case(const json& v, const std::string& path) {
       ref.message = get_string(r.at("message"), r.path("message"));
       if (r.has("space")) {
         const std::string s = get_string(r.at("space"), r.path("space"));
-        if (s == "rays") ref.space = IndexSpace::rays;
-        else if (s == "pixels") ref.space = IndexSpace::pixels;
-        else throw ConfigError(r.path("space"), "space is rays or pixels");
+        if (s == "rays")
+          ref.space = IndexSpace::rays;
+        else if (s == "pixels")
+          ref.space = IndexSpace::pixels;
+        else
+          throw ConfigError(r.path("space"), "space is rays or pixels");
       }
       r.finish();
       c.refusals.push_back(ref);
@@ -265,7 +274,8 @@ std::vector<VolumeVariant> volume_variants(const HardCase& c) {
   return out;
 }
 
-constexpr int kPlacements[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+constexpr int kPlacements[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
+                                   {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
 
 IVec3 limit_direction(const HardCase& c, const HardSetupLimit& lim, std::int64_t w) {
   IVec3 d{};
@@ -278,7 +288,9 @@ IVec3 limit_direction(const HardCase& c, const HardSetupLimit& lim, std::int64_t
   return d;
 }
 
-std::string dir_str(const IVec3& d) { return fmt::format("({},{},{})", d[0], d[1], d[2]); }
+std::string dir_str(const IVec3& d) {
+  return fmt::format("({},{},{})", d[0], d[1], d[2]);
+}
 std::string vec_str(const Vec3& v) {
   return fmt::format("({:a},{:a},{:a})", v[0], v[1], v[2]);  // hex floats: exact, replayable
 }
@@ -329,7 +341,9 @@ class FpScope {
 // the traps, and loses them when it leaves.
 class TrapObserver : public tbb::task_scheduler_observer {
  public:
-  explicit TrapObserver(tbb::task_arena& arena) : tbb::task_scheduler_observer(arena) { observe(true); }
+  explicit TrapObserver(tbb::task_arena& arena) : tbb::task_scheduler_observer(arena) {
+    observe(true);
+  }
   ~TrapObserver() override { observe(false); }
   void on_scheduler_entry(bool) override {
     std::feclearexcept(FE_ALL_EXCEPT);
@@ -353,7 +367,9 @@ struct Recorder {
   }
 };
 
-bool finite3(const float* v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
+bool finite3(const float* v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
 
 std::string bad_ray_image(const RayImage& r) {
   for (std::size_t i = 0; i < r.depth.size(); ++i) {
@@ -385,7 +401,8 @@ std::string bad_screen(const ScreenImage& s) {
 
 template <class T>
 bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
-  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
 }
 bool same_screen(const ScreenImage& a, const ScreenImage& b) {
   return a.width == b.width && a.height == b.height && same_bits(a.hit, b.hit) &&
@@ -478,7 +495,8 @@ void trace_ray(ViewRun& run, Recorder& rec, const KernelInput& in, const Vec3& o
     set_fp_breadcrumb(rec.context + ", " + what);
     run.kernel.trace(in, origin, direction, tr);
     const int raised = fp.raised();
-    rec.check(Invariant::fp, raised == 0, [&] { return what + ": the trace raised" + fp_names(raised); });
+    rec.check(Invariant::fp, raised == 0,
+              [&] { return what + ": the trace raised" + fp_names(raised); });
   }
   bool finite = std::isfinite(tr.depth) && std::isfinite(tr.t_enter) && std::isfinite(tr.t_exit);
   for (double t : tr.t) finite = finite && std::isfinite(t);
@@ -523,7 +541,8 @@ void trace_ray(ViewRun& run, Recorder& rec, const KernelInput& in, const Vec3& o
 
 std::string view_context(const KernelInfo& k, const HardCase& c, const HardView& v) {
   const Dims& n = v.volume->dims();
-  return fmt::format("kernel {} case {} {} dims {}x{}x{}", k.name, c.name, v.label, n[0], n[1], n[2]);
+  return fmt::format("kernel {} case {} {} dims {}x{}x{}", k.name, c.name, v.label, n[0], n[1],
+                     n[2]);
 }
 
 struct RayImages {
@@ -545,7 +564,8 @@ std::optional<RayImages> run_ray_view(ViewRun& run, const HardView& hv, int scre
     params.threshold = run.config.threshold;
     params.early_termination = early;
     const KernelInput in{volume, view, screen, params};
-    Recorder rec{run.result, view_context(kernel, run.hc, hv) + (early ? " first-hit" : " visit-all")};
+    Recorder rec{run.result,
+                 view_context(kernel, run.hc, hv) + (early ? " first-hit" : " visit-all")};
     const Frame f1 = threads1(kernel, in, nullptr, rec, run.mode, "1 thread");
     const std::string bad_rays = bad_ray_image(f1.rays), bad_pixels = bad_screen(f1.screen);
     rec.check(Invariant::finite, bad_rays.empty() && bad_pixels.empty(),
@@ -563,9 +583,11 @@ std::optional<RayImages> run_ray_view(ViewRun& run, const HardView& hv, int scre
     // visit-all mode exactly n0 n1 n2.
     const bool all = !early || !kernel.honours_early_termination;
     rec.check(Invariant::steps,
-              report.histogram[2] + report.histogram[3] == 0 && f1.counters.visits_total <= voxels &&
+              report.histogram[2] + report.histogram[3] == 0 &&
+                  f1.counters.visits_total <= voxels &&
                   (!all || !kernel.exactly_once ||
-                   f1.counters.visits_total + f1.counters.visits_skipped == voxels),  // skipped: proven empty
+                   f1.counters.visits_total + f1.counters.visits_skipped ==
+                       voxels),  // skipped: proven empty
               [&] {
                 return fmt::format("{} tests for {} voxels, {} voxels tested twice or more",
                                    f1.counters.visits_total, voxels,
@@ -578,8 +600,9 @@ std::optional<RayImages> run_ray_view(ViewRun& run, const HardView& hv, int scre
     }
     const std::string replay = compare_ray_images(f1.rays, fv.rays, "timed vs verify path");
     rec.check(Invariant::replay, replay.empty() && f1.counters == fv.counters, [&] {
-      return replay.empty() ? "counters " + counters_str(f1.counters) + " vs " + counters_str(fv.counters)
-                            : replay;
+      return replay.empty()
+                 ? "counters " + counters_str(f1.counters) + " vs " + counters_str(fv.counters)
+                 : replay;
     });
     if (kernel.name != reference.name) {
       const Frame ff = threads1(reference, in, nullptr, rec, run.mode, "full_scan");
@@ -589,12 +612,15 @@ std::optional<RayImages> run_ray_view(ViewRun& run, const HardView& hv, int scre
       rec.check(Invariant::full_scan,
                 diff.empty() && a.rays_rectangle == b.rays_rectangle &&
                     a.rays_crossing == b.rays_crossing && a.rays_hit == b.rays_hit,
-                [&] { return diff.empty() ? counters_str(a) + " vs full_scan " + counters_str(b) : diff; });
+                [&] {
+                  return diff.empty() ? counters_str(a) + " vs full_scan " + counters_str(b) : diff;
+                });
     }
     const Frame f2 = threads2(kernel, in, run.config.grain, rec, run.mode);
     const std::string tdiff = compare_ray_images(f1.rays, f2.rays, "threads 1 vs 2");
     rec.check(Invariant::threads,
-              tdiff.empty() && f1.counters == f2.counters && same_screen(f1.screen, f2.screen), [&] {
+              tdiff.empty() && f1.counters == f2.counters && same_screen(f1.screen, f2.screen),
+              [&] {
                 return tdiff.empty() ? "counters " + counters_str(f1.counters) + " vs " +
                                            counters_str(f2.counters) + " or the screen differ"
                                      : tdiff;
@@ -616,7 +642,8 @@ void run_pixel_view(ViewRun& run, const HardView& hv, int screen_width) {
     params.threshold = run.config.threshold;
     params.early_termination = early;
     const KernelInput in{volume, view, screen, params};
-    Recorder rec{run.result, view_context(kernel, run.hc, hv) + (early ? " first-hit" : " visit-all")};
+    Recorder rec{run.result,
+                 view_context(kernel, run.hc, hv) + (early ? " first-hit" : " visit-all")};
     const Frame f1 = threads1(kernel, in, nullptr, rec, run.mode, "1 thread");
     const std::string bad = bad_screen(f1.screen);
     rec.check(Invariant::finite, bad.empty(), [&] { return bad; });
@@ -631,8 +658,8 @@ void run_pixel_view(ViewRun& run, const HardView& hv, int screen_width) {
     const Frame f2 = threads2(kernel, in, run.config.grain, rec, run.mode);
     rec.check(Invariant::threads, f1.counters == f2.counters && same_screen(f1.screen, f2.screen),
               [&] {
-                return "counters " + counters_str(f1.counters) + " vs " + counters_str(f2.counters) +
-                       " or the screen images differ";
+                return "counters " + counters_str(f1.counters) + " vs " +
+                       counters_str(f2.counters) + " or the screen images differ";
               });
     if (early || kernel.trace == nullptr) continue;
     // Every pixel's ray, walked to its exit, against the exact traversal; then from far behind.
@@ -715,26 +742,30 @@ void check_mirror(ViewRun& run, const std::vector<HardView>& views,
           }
           const std::size_t i = a.at(k1, k2), j = b.at(ck[1], ck[2]);
           if (a.depth[i] != b.depth[j] || a.hit_x[i] != b.hit_x[j] ||
-              std::bit_cast<std::uint32_t>(a.value[i]) != std::bit_cast<std::uint32_t>(b.value[j])) {
-            bad = fmt::format("ray ({},{}) depth {} hit_x {} value {}, canonical ray ({},{}) depth "
-                              "{} hit_x {} value {}",
-                              k1, k2, a.depth[i], a.hit_x[i], a.value[i], ck[1], ck[2], b.depth[j],
-                              b.hit_x[j], b.value[j]);
+              std::bit_cast<std::uint32_t>(a.value[i]) !=
+                  std::bit_cast<std::uint32_t>(b.value[j])) {
+            bad = fmt::format(
+                "ray ({},{}) depth {} hit_x {} value {}, canonical ray ({},{}) depth "
+                "{} hit_x {} value {}",
+                k1, k2, a.depth[i], a.hit_x[i], a.value[i], ck[1], ck[2], b.depth[j], b.hit_x[j],
+                b.value[j]);
           }
         }
       }
-      rec.check(Invariant::mirror, sizes && bad.empty() && same_but_skipping(got.counters[mode], ci.counters[mode]), [&] {
-        if (!sizes) {
-          return fmt::format("w, a1, a2 = {}, {}, {} for canonical magnitudes ({},{},{}) and "
-                             "rectangle {}x{} vs {}x{}",
-                             view.w(), view.a1(), view.a2(), m[0], m[1], m[2], a.rows, a.cols,
-                             b.rows, b.cols);
-        }
-        return (mode ? "first-hit: " : "visit-all: ") +
-               (bad.empty() ? "counters " + counters_str(got.counters[mode]) + " vs canonical " +
-                                  counters_str(ci.counters[mode])
-                            : bad);
-      });
+      rec.check(
+          Invariant::mirror,
+          sizes && bad.empty() && same_but_skipping(got.counters[mode], ci.counters[mode]), [&] {
+            if (!sizes) {
+              return fmt::format(
+                  "w, a1, a2 = {}, {}, {} for canonical magnitudes ({},{},{}) and "
+                  "rectangle {}x{} vs {}x{}",
+                  view.w(), view.a1(), view.a2(), m[0], m[1], m[2], a.rows, a.cols, b.rows, b.cols);
+            }
+            return (mode ? "first-hit: " : "visit-all: ") +
+                   (bad.empty() ? "counters " + counters_str(got.counters[mode]) +
+                                      " vs canonical " + counters_str(ci.counters[mode])
+                                : bad);
+          });
     }
   }
 }
@@ -789,7 +820,8 @@ HardCaseConfig parse_hard_cases(const json& j) {
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const std::string p = fmt::format("/cases/{}", i);
     HardCase hc = read_case(cases[i], p);
-    if (!names.insert(hc.name).second) throw ConfigError(p + "/name", "duplicate case name " + hc.name);
+    if (!names.insert(hc.name).second)
+      throw ConfigError(p + "/name", "duplicate case name " + hc.name);
     if (hc.screen == 0) hc.screen = c.screen;
     c.cases.push_back(std::move(hc));
   }
@@ -810,7 +842,8 @@ HardCaseConfig load_hard_cases(const std::string& path) {
   try {
     return parse_hard_cases(j);
   } catch (const ConfigError& e) {
-    throw ConfigError(e.path(), std::string(e.what()).substr(e.path().size() + 2) + " (in " + path + ")");
+    throw ConfigError(e.path(),
+                      std::string(e.what()).substr(e.path().size() + 2) + " (in " + path + ")");
   }
 }
 
@@ -829,11 +862,13 @@ std::vector<HardView> expand_views(const HardCase& c) {
     }
     for (const HardSetupLimit& lim : c.setup_limits) {
       const IVec3 d = limit_direction(c, lim, setup_limit_w(c.dims, lim.major_axis));
-      views.push_back({v.label + "set-up limit w_max, dir " + dir_str(d), v.volume, d, std::nullopt});
+      views.push_back(
+          {v.label + "set-up limit w_max, dir " + dir_str(d), v.volume, d, std::nullopt});
     }
     for (const HardRefusal& rf : c.refusals) {
       if (!rf.space) continue;
-      const IndexSpace other = *rf.space == IndexSpace::rays ? IndexSpace::pixels : IndexSpace::rays;
+      const IndexSpace other =
+          *rf.space == IndexSpace::rays ? IndexSpace::pixels : IndexSpace::rays;
       views.push_back({v.label + "dir " + dir_str(rf.direction) + " (refused by the other space)",
                        v.volume, rf.direction, other});
     }
@@ -877,9 +912,9 @@ std::vector<HardView> expand_views(const HardCase& c) {
 }
 
 const char* invariant_name(Invariant i) {
-  static constexpr const char* kNames[] = {"finite", "bounds", "steps",     "threads", "fp",
-                                           "replay", "exactly-once", "= full_scan", "mirror",
-                                           "refusal"};
+  static constexpr const char* kNames[] = {"finite", "bounds", "steps",        "threads",
+                                           "fp",     "replay", "exactly-once", "= full_scan",
+                                           "mirror", "refusal"};
   return kNames[static_cast<int>(i)];
 }
 
@@ -978,8 +1013,9 @@ KernelCaseResult run_hard_case(const HardCaseConfig& config, const HardCase& c,
     const int M = lim.major_axis;
     const Dims& n = c.dims;
     const std::int64_t S = n[M] + 2 * n[M == 0 ? 1 : 0] + 2 * n[M == 2 ? 1 : 2] + 4;
-    const bool tight = static_cast<__int128>(w) * S < static_cast<__int128>(kMaxSetupMagnitude) &&
-                       static_cast<__int128>(w + 1) * S >= static_cast<__int128>(kMaxSetupMagnitude);
+    const bool tight =
+        static_cast<__int128>(w) * S < static_cast<__int128>(kMaxSetupMagnitude) &&
+        static_cast<__int128>(w + 1) * S >= static_cast<__int128>(kMaxSetupMagnitude);
     bool accepted_ok = false;
     std::string why;
     try {
@@ -989,8 +1025,9 @@ KernelCaseResult run_hard_case(const HardCaseConfig& config, const HardCase& c,
       why = e.what();
     }
     rec.check(Invariant::refusal, tight && accepted_ok, [&] {
-      return fmt::format("w_max = {} with X + 2Y + 2Z + 4 = {}: {}", w, S,
-                         tight ? "dir " + dir_str(accepted) + " not accepted: " + why : "not tight");
+      return fmt::format(
+          "w_max = {} with X + 2Y + 2Z + 4 = {}: {}", w, S,
+          tight ? "dir " + dir_str(accepted) + " not accepted: " + why : "not tight");
     });
     std::string message;
     try {
@@ -998,8 +1035,8 @@ KernelCaseResult run_hard_case(const HardCaseConfig& config, const HardCase& c,
     } catch (const std::invalid_argument& e) {
       message = e.what();
     }
-    rec.check(Invariant::refusal, message.find("overflows the 64-bit FR set-up") != std::string::npos,
-              [&] {
+    rec.check(Invariant::refusal,
+              message.find("overflows the 64-bit FR set-up") != std::string::npos, [&] {
                 return "dir " + dir_str(refused) +
                        (message.empty() ? " was accepted" : " refused with '" + message + "'");
               });
@@ -1025,7 +1062,8 @@ KernelCaseResult run_hard_case(const HardCaseConfig& config, const HardCase& c,
       const Vec3& u = ray.direction;
       const double m = std::max({std::fabs(u[0]), std::fabs(u[1]), std::fabs(u[2])});
       const Vec3 v{u[0] / m, u[1] / m, u[2] / m};
-      const double s = config.far_origin_distance / std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      const double s =
+          config.far_origin_distance / std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
       const Vec3 of{ray.origin[0] - s * v[0], ray.origin[1] - s * v[1], ray.origin[2] - s * v[2]};
       const RationalRay intended = rational_ray(ray.origin, ray.direction);
       trace_ray(run, rec, in, of, u, &intended, result.explicit_far,
@@ -1053,9 +1091,12 @@ std::string figure(const TraversalMismatch& m) {
 std::string escape(std::string s) {
   std::string out;
   for (char ch : s) {
-    if (ch == '|') out += "\\|";
-    else if (ch == '\n') out += ' ';
-    else out += ch;
+    if (ch == '|')
+      out += "\\|";
+    else if (ch == '\n')
+      out += ' ';
+    else
+      out += ch;
   }
   return out;
 }
@@ -1067,24 +1108,26 @@ std::string hard_cases_markdown(const HardCaseConfig& config,
                                 const std::string& command) {
   std::string md;
   md += "# Hard cases: every kernel on every case (issue 6)\n\n";
-  md += fmt::format("Regenerate with `{}` (the same runner as the ctest suite "
-                    "`tests/hard_cases_test.cpp`, harness/verify/hard_cases.cpp). {}\n\n",
-                    command, config.description);
-  md += fmt::format("Harness built with: `{}`; __FAST_MATH__ {}. Here floating-point exceptions "
-                    "are tested by their flags after each single-thread kernel call; the ctest "
-                    "suite traps them (feenableexcept FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW), "
-                    "also in the oneTBB workers of the 2-thread run.\n\n",
-                    harness_compile_flags(), harness_built_with_fast_math() ? "defined" : "not defined");
+  md += fmt::format(
+      "Regenerate with `{}` (the same runner as the ctest suite "
+      "`tests/hard_cases_test.cpp`, harness/verify/hard_cases.cpp). {}\n\n",
+      command, config.description);
+  md += fmt::format(
+      "Harness built with: `{}`; __FAST_MATH__ {}. Here floating-point exceptions "
+      "are tested by their flags after each single-thread kernel call; the ctest "
+      "suite traps them (feenableexcept FE_INVALID | FE_DIVBYZERO | FE_OVERFLOW), "
+      "also in the oneTBB workers of the 2-thread run.\n\n",
+      harness_compile_flags(), harness_built_with_fast_math() ? "defined" : "not defined");
   std::set<std::string> kernels;
   bool all_ok = true;
   for (const auto& r : results) {
     kernels.insert(r.kernel);
     all_ok = all_ok && r.ok();
   }
-  md += fmt::format("**Verdict: {}** ({} case x kernel runs, {} kernels).\n\n",
-                    all_ok ? "every invariant holds for every kernel on every case"
-                           : "FAILURES (see below)",
-                    results.size(), kernels.size());
+  md += fmt::format(
+      "**Verdict: {}** ({} case x kernel runs, {} kernels).\n\n",
+      all_ok ? "every invariant holds for every kernel on every case" : "FAILURES (see below)",
+      results.size(), kernels.size());
   md += "## Invariants\n\n";
   for (int i = 0; i < kInvariantCount; ++i) {
     const auto inv = static_cast<Invariant>(i);
@@ -1092,7 +1135,8 @@ std::string hard_cases_markdown(const HardCaseConfig& config,
   }
   md += "\nA cell is `pass N` (N checks, all passed), `FAIL f/N`, or — (does not apply).\n\n";
   md += "| case | kernel | views |";
-  for (int i = 0; i < kInvariantCount; ++i) md += fmt::format(" {} |", invariant_name(static_cast<Invariant>(i)));
+  for (int i = 0; i < kInvariantCount; ++i)
+    md += fmt::format(" {} |", invariant_name(static_cast<Invariant>(i)));
   md += "\n|---|---|---:|";
   for (int i = 0; i < kInvariantCount; ++i) md += "---|";
   md += "\n";
@@ -1106,30 +1150,33 @@ std::string hard_cases_markdown(const HardCaseConfig& config,
     for (int i = 0; i < kInvariantCount; ++i) {
       const auto& inv = r.invariants[static_cast<std::size_t>(i)];
       if (inv.failed) {
-        failures += fmt::format("- {} / {} / {}: {}\n", r.case_name, r.kernel,
-                                invariant_name(static_cast<Invariant>(i)), escape(inv.first_failure));
+        failures +=
+            fmt::format("- {} / {} / {}: {}\n", r.case_name, r.kernel,
+                        invariant_name(static_cast<Invariant>(i)), escape(inv.first_failure));
       }
     }
   }
   if (!failures.empty()) md += "\n### First failure of each failing cell\n\n" + failures;
 
   md += "\n## The float DDA against the exact reference\n\n";
-  md += "Reference: harness/exact_traversal (GMP rationals), the voxels the real ray meets with "
-        "positive length. Each cell is `missed / extra (missed interior, extra untouched)`: "
-        "missed = reference voxels the walk did not visit, extra = visited voxels outside the "
-        "reference; in parentheses the part no 6-connected walk is forced into (a skipped voxel "
-        "the ray crosses inside, a visited voxel the ray never meets). The rest is geometry: at "
-        "an exact edge or corner crossing a 6-connected walk passes through a voxel the ray only "
-        "touches in a point (extra), and a ray lying in a face has voxels of positive length on "
-        "both sides, the walk takes one (missed). *own* compares with the exact line of the "
-        "kernel's own inputs (rounded to its scalar type): the error of the traversal "
-        "arithmetic. *intended* compares with the harness's double ray (for far origins, the ray "
-        "as it was before its origin was moved back): input rounding included.\n\n";
-  md += fmt::format("Ray sets: *near* = every pixel ray of every view (origin on the screen, "
-                    "the near plane of the bounding sphere), walked to its exit; *far* = the "
-                    "same rays started {:g} voxels further back; *explicit* = the case's listed "
-                    "rays; *explicit far* = those from {:g} voxels back.\n\n",
-                    config.far_origin_distance, config.far_origin_distance);
+  md +=
+      "Reference: harness/exact_traversal (GMP rationals), the voxels the real ray meets with "
+      "positive length. Each cell is `missed / extra (missed interior, extra untouched)`: "
+      "missed = reference voxels the walk did not visit, extra = visited voxels outside the "
+      "reference; in parentheses the part no 6-connected walk is forced into (a skipped voxel "
+      "the ray crosses inside, a visited voxel the ray never meets). The rest is geometry: at "
+      "an exact edge or corner crossing a 6-connected walk passes through a voxel the ray only "
+      "touches in a point (extra), and a ray lying in a face has voxels of positive length on "
+      "both sides, the walk takes one (missed). *own* compares with the exact line of the "
+      "kernel's own inputs (rounded to its scalar type): the error of the traversal "
+      "arithmetic. *intended* compares with the harness's double ray (for far origins, the ray "
+      "as it was before its origin was moved back): input rounding included.\n\n";
+  md += fmt::format(
+      "Ray sets: *near* = every pixel ray of every view (origin on the screen, "
+      "the near plane of the bounding sphere), walked to its exit; *far* = the "
+      "same rays started {:g} voxels further back; *explicit* = the case's listed "
+      "rays; *explicit far* = those from {:g} voxels back.\n\n",
+      config.far_origin_distance, config.far_origin_distance);
   std::vector<std::string> traversal;
   for (const auto& k : kernels) {
     for (const auto& r : results) {
@@ -1155,7 +1202,8 @@ std::string hard_cases_markdown(const HardCaseConfig& config,
       for (const auto& k : traversal) {
         for (const auto& r : results) {
           if (r.kernel != k || r.case_name != hc.name) continue;
-          const std::optional<TraversalFigures>* f[] = {&r.near, &r.far, &r.explicit_rays, &r.explicit_far};
+          const std::optional<TraversalFigures>* f[] = {&r.near, &r.far, &r.explicit_rays,
+                                                        &r.explicit_far};
           if (!*f[set]) {
             row += " — | — |";
             continue;
@@ -1173,10 +1221,12 @@ std::string hard_cases_markdown(const HardCaseConfig& config,
       if (any) md += fmt::format("| {} | {} | {} |{}\n", hc.name, kSets[set], count, row);
     }
   }
-  md += "\nTotals over all cases; *wrong rays* = rays with a difference not forced by geometry (a "
-        "skipped interior voxel or an untouched voxel visited), *differing* = any difference:\n\n";
-  md += "| kernel | rays | count | own | own wrong rays | own differing | intended | intended wrong "
-        "rays | intended differing |\n";
+  md +=
+      "\nTotals over all cases; *wrong rays* = rays with a difference not forced by geometry (a "
+      "skipped interior voxel or an untouched voxel visited), *differing* = any difference:\n\n";
+  md +=
+      "| kernel | rays | count | own | own wrong rays | own differing | intended | intended wrong "
+      "rays | intended differing |\n";
   md += "|---|---|---:|---|---:|---:|---|---:|---:|\n";
   for (const auto& k : traversal) {
     for (int set = 0; set < 4; ++set) {
@@ -1196,7 +1246,9 @@ std::string hard_cases_markdown(const HardCaseConfig& config,
   return md;
 }
 
-int trapped_fp_exceptions() { return kTrapped; }
+int trapped_fp_exceptions() {
+  return kTrapped;
+}
 
 void run_two_threads(FpMode mode, const std::function<void()>& body) {
   const ThreadLimit two(2);

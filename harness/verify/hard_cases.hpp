@@ -17,7 +17,8 @@
 //   cases[]:
 //     name, proves         unique identifier ([A-Za-z0-9_]); what the case demonstrates
 //     dims                 [X, Y, Z]
-//     volume               {"kind": "empty" | "full" | "random" (fill, seed) | "voxel" (at: [x,y,z])
+//     volume               {"kind": "empty" | "full" | "random" (fill, seed) | "voxel" (at:
+//     [x,y,z])
 //                          | "corners" (corners: [[bx,by,bz], ...], one view set per corner, the
 //                          voxel at b_i ? n_i - 1 : 0 the only object)}
 //     directions           [[dx,dy,dz] | {"signed_permutations": [a,b,c]} (every distinct
@@ -29,7 +30,8 @@
 //                          accepted |d_major|, runs every invariant, w_max + 1 must be refused.
 //                          A minor entry is an integer or "w-K" / "-w+K" (relative to w_max).
 //     refused              [{"direction": [..], "space": "rays" | "pixels" (optional: only that
-//                          index space refuses; the other one runs the view), "message": substring}]
+//                          index space refuses; the other one runs the view), "message":
+//                          substring}]
 //     rays                 [{"label", "origin": [x,y,z], "direction": [x,y,z]}]: explicit real rays
 //                          replayed through every kernel with a trace hook (KernelInfo::trace) in
 //                          its own scalar type; -0.0 and denormals are written as JSON numbers
@@ -45,8 +47,8 @@
 #include <string>
 #include <vector>
 
-#include "harness/verify/exact_traversal.hpp"
 #include "harness/core/kernel.hpp"
+#include "harness/verify/exact_traversal.hpp"
 
 namespace drc {
 
@@ -54,7 +56,7 @@ struct HardVolumeSpec {
   std::string kind = "random";  // empty | full | random | voxel | corners
   double fill = 0.1;
   std::uint64_t seed = 1;
-  IVec3 at{};                           // voxel
+  IVec3 at{};                               // voxel
   std::vector<std::array<int, 3>> corners;  // corners: end per axis (0: index 0, 1: n - 1)
 };
 
@@ -72,8 +74,8 @@ struct HardRefusal {
 struct HardSetupLimit {
   int major_axis = 0;
   int sign = 1;
-  std::array<std::int64_t, 2> minor{};       // absolute values, or offsets from w_max
-  std::array<bool, 2> relative{};            // minor[i] means sign_i * (w_max - offset)
+  std::array<std::int64_t, 2> minor{};  // absolute values, or offsets from w_max
+  std::array<bool, 2> relative{};       // minor[i] means sign_i * (w_max - offset)
   std::array<int, 2> relative_sign{1, 1};
 };
 
@@ -151,7 +153,7 @@ struct KernelCaseResult {
   std::string kernel, case_name;
   std::array<InvariantResult, kInvariantCount> invariants{};
   std::uint64_t views = 0;
-  bool traversal = false;           // the kernel's trace is a 6-connected walk (compared exactly)
+  bool traversal = false;  // the kernel's trace is a 6-connected walk (compared exactly)
   std::optional<TraversalFigures> near, far, explicit_rays, explicit_far;
   InvariantResult& at(Invariant i) { return invariants[static_cast<std::size_t>(i)]; }
   const InvariantResult& at(Invariant i) const { return invariants[static_cast<std::size_t>(i)]; }

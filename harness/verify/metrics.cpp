@@ -32,7 +32,8 @@ AccuracyMetrics compare_to_truth(const ScreenImage& img, const ScreenImage& trut
     abs_err.push_back(std::fabs(dd));
     m.depth_max_abs = std::max(m.depth_max_abs, std::fabs(dd));
     double c = 0;
-    for (int a = 0; a < 3; ++a) c += static_cast<double>(img.normal[3 * i + a]) * truth.normal[3 * i + a];
+    for (int a = 0; a < 3; ++a)
+      c += static_cast<double>(img.normal[3 * i + a]) * truth.normal[3 * i + a];
     angles.push_back(std::acos(std::clamp(c, -1.0, 1.0)) * 180.0 / 3.14159265358979323846);
   }
   m.silhouette_pct = n ? 100.0 * static_cast<double>(silhouette) / static_cast<double>(n) : 0.0;
@@ -45,7 +46,8 @@ AccuracyMetrics compare_to_truth(const ScreenImage& img, const ScreenImage& trut
     for (double a : angles) sum += a;
     m.normal_mean_deg = sum / static_cast<double>(angles.size());
     std::sort(angles.begin(), angles.end());
-    m.normal_p95_deg = angles[std::min(angles.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(angles.size())))];
+    m.normal_p95_deg = angles[std::min(
+        angles.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(angles.size())))];
   }
   const double mse = n ? shade_sq / static_cast<double>(n) : 0.0;
   m.psnr_db = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 999.0;
@@ -53,11 +55,16 @@ AccuracyMetrics compare_to_truth(const ScreenImage& img, const ScreenImage& trut
 }
 
 nlohmann::json metrics_json(const AccuracyMetrics& m) {
-  return {{"silhouette_pct", m.silhouette_pct}, {"depth_rmse", m.depth_rmse},
-          {"depth_max_abs", m.depth_max_abs},   {"depth_median_abs", m.depth_median_abs},
-          {"depth_bias", m.depth_bias},   {"normal_mean_deg", m.normal_mean_deg},
-          {"normal_p95_deg", m.normal_p95_deg}, {"psnr_db", m.psnr_db},
-          {"both_hit", m.both_hit},             {"pixels", m.pixels}};
+  return {{"silhouette_pct", m.silhouette_pct},
+          {"depth_rmse", m.depth_rmse},
+          {"depth_max_abs", m.depth_max_abs},
+          {"depth_median_abs", m.depth_median_abs},
+          {"depth_bias", m.depth_bias},
+          {"normal_mean_deg", m.normal_mean_deg},
+          {"normal_p95_deg", m.normal_p95_deg},
+          {"psnr_db", m.psnr_db},
+          {"both_hit", m.both_hit},
+          {"pixels", m.pixels}};
 }
 
 std::vector<std::uint8_t> difference_rgb(const ScreenImage& img, const ScreenImage& truth) {
@@ -65,7 +72,8 @@ std::vector<std::uint8_t> difference_rgb(const ScreenImage& img, const ScreenIma
   for (std::size_t i = 0; i < img.hit.size(); ++i) {
     std::uint8_t r = 40, g = 40, b = 40;
     if (img.hit[i] && truth.hit[i]) {
-      const double e = std::min(1.0, std::fabs(static_cast<double>(img.depth[i]) - truth.depth[i]) / 2.0);
+      const double e =
+          std::min(1.0, std::fabs(static_cast<double>(img.depth[i]) - truth.depth[i]) / 2.0);
       r = g = b = static_cast<std::uint8_t>(std::lround(255.0 * e));
     } else if (img.hit[i]) {
       r = 255, g = 40, b = 40;

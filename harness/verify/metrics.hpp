@@ -1,5 +1,5 @@
-// Accuracy of a rendered screen against the truth on the same screen (harness/verify/ground_truth.hpp).
-// Definitions (also in the README):
+// Accuracy of a rendered screen against the truth on the same screen
+// (harness/verify/ground_truth.hpp). Definitions (also in the README):
 // - silhouette_pct: percentage of pixels whose hit/miss differs from the truth;
 // - depth_rmse, depth_max_abs, depth_median_abs: over pixels both hit, in voxel units, of
 //   continuous depth (the median is robust to pixels where kernel and truth hit different parts);

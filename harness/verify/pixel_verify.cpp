@@ -1,8 +1,9 @@
 #include "harness/verify/pixel_verify.hpp"
 
+#include <fmt/format.h>
+
 #include <bit>
 #include <cmath>
-#include <fmt/format.h>
 
 namespace drc {
 
@@ -35,7 +36,9 @@ std::string check_pixel(const ScreenImage& s, std::size_t i, const Vec3& u) {
   return {};
 }
 
-bool same_bits(float a, float b) { return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b); }
+bool same_bits(float a, float b) {
+  return std::bit_cast<std::uint32_t>(a) == std::bit_cast<std::uint32_t>(b);
+}
 
 }  // namespace
 
@@ -87,9 +90,10 @@ std::string check_trace(const RayTrace& tr, const Dims& dims, std::uint64_t* tie
       const double u = tr.direction[a];
       const bool forward = (delta == 1 && u > 0) || (delta == -1 && u < 0);
       if (differing != 1 || !forward) {
-        return fmt::format("step {}: ({},{},{}) -> ({},{},{}) is not one unit step along axis {} "
-                           "in the direction of travel (u = {})",
-                           i, q[0], q[1], q[2], p[0], p[1], p[2], a, u);
+        return fmt::format(
+            "step {}: ({},{},{}) -> ({},{},{}) is not one unit step along axis {} "
+            "in the direction of travel (u = {})",
+            i, q[0], q[1], q[2], p[0], p[1], p[2], a, u);
       }
       if (tr.t[i] < tr.t[i - 1]) {
         return fmt::format("step {}: t decreases from {} to {}", i, tr.t[i - 1], tr.t[i]);
@@ -127,9 +131,9 @@ PixelReport verify_pixels(const KernelInfo& kernel, const KernelInput& in,
   const Dims& n = in.volume.dims();
   const IVec3& d = in.view.direction();
   const Vec3 u = in.view.unit_direction();
-  const std::string where = fmt::format("kernel {} dir ({},{},{}) dims {}x{}x{} threshold {}",
-                                        kernel.name, d[0], d[1], d[2], n[0], n[1], n[2],
-                                        in.params.threshold);
+  const std::string where =
+      fmt::format("kernel {} dir ({},{},{}) dims {}x{}x{} threshold {}", kernel.name, d[0], d[1],
+                  d[2], n[0], n[1], n[2], in.params.threshold);
   auto fail = [&](int x, int y, const std::string& what) {
     if (r.failures++ == 0) r.first_bad = fmt::format("{}: pixel ({},{}): {}", where, x, y, what);
   };

@@ -24,21 +24,20 @@
 
 namespace drc {
 
-
 /// Checks one trace; returns an empty string if it is sound, else what is wrong (first step).
 /// `ties` (if non-null) is increased by the number of equal-t steps inside edge/corner ties.
 std::string check_trace(const RayTrace& trace, const Dims& dims, std::uint64_t* ties = nullptr);
 
 struct PixelReport {
-  bool checked = false;             // the checks were made (per-pixel kernel)
-  bool traced = false;              // the kernel has a trace hook and every pixel was replayed
+  bool checked = false;  // the checks were made (per-pixel kernel)
+  bool traced = false;   // the kernel has a trace hook and every pixel was replayed
   std::uint64_t pixels = 0, rays_crossing = 0, rays_hit = 0;
-  std::uint64_t steps_total = 0;    // entries over every replayed ray
-  std::uint64_t steps_max = 0;      // longest ray
-  std::int64_t step_bound = 0;      // largest bound any ray had
-  std::uint64_t ties = 0;           // equal-t steps at exact edge/corner crossings
-  std::uint64_t failures = 0;       // pixels that failed a check
-  std::string first_bad;            // replayable: kernel, direction, dims, pixel, what
+  std::uint64_t steps_total = 0;  // entries over every replayed ray
+  std::uint64_t steps_max = 0;    // longest ray
+  std::int64_t step_bound = 0;    // largest bound any ray had
+  std::uint64_t ties = 0;         // equal-t steps at exact edge/corner crossings
+  std::uint64_t failures = 0;     // pixels that failed a check
+  std::string first_bad;          // replayable: kernel, direction, dims, pixel, what
   bool ok() const { return failures == 0; }
 };
 

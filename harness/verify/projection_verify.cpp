@@ -18,9 +18,11 @@ std::string compare_projection(const RayImage& expected, const RayImage& actual,
                        expected.k2_min + ray % expected.cols);
   };
   auto same = [&](const auto& a, const auto& b, std::size_t per, const char* what) -> std::string {
-    if (a.size() != b.size()) return fmt::format("{}: {} buffer sizes {} != {}", where, what, a.size(), b.size());
+    if (a.size() != b.size())
+      return fmt::format("{}: {} buffer sizes {} != {}", where, what, a.size(), b.size());
     for (std::size_t i = 0; i < a.size(); ++i) {
-      if (!(a[i] == b[i])) return fmt::format("{} {} {} != reference {}", locate(i, per), what, b[i], a[i]);
+      if (!(a[i] == b[i]))
+        return fmt::format("{} {} {} != reference {}", locate(i, per), what, b[i], a[i]);
     }
     return {};
   };
@@ -38,10 +40,12 @@ std::string compare_projection(const RayImage& expected, const RayImage& actual,
 std::string projection_checks(const RenderParams& params) {
   switch (params.projection) {
     case Projection::mip:
-      return "ray image == the reference kernel's (another scan order of the same rays); every voxel tested exactly once";
+      return "ray image == the reference kernel's (another scan order of the same rays); every "
+             "voxel tested exactly once";
     case Projection::xray:
       return params.attenuation == 0.0
-                 ? "ray image == the reference kernel's; every voxel tested exactly once; integer volumes: image sum == volume sum"
+                 ? "ray image == the reference kernel's; every voxel tested exactly once; integer "
+                   "volumes: image sum == volume sum"
                  : "ray image == the reference kernel's; every voxel tested exactly once";
     case Projection::composite:
       return "ray image == the reference kernel's; no voxel tested twice";
@@ -59,9 +63,9 @@ std::string verify_projection(const KernelInfo& kernel, const KernelInput& in,
   const std::uint64_t voxels = in.volume.voxel_count();
   if (p == Projection::mip || p == Projection::xray) {
     if (report.histogram[1] != voxels) {
-      return fmt::format("{} {}: {} of {} voxels tested exactly once (0: {}, 2: {}, 3+: {})", kernel.name,
-                         projection_name(p), report.histogram[1], voxels, report.histogram[0],
-                         report.histogram[2], report.histogram[3]);
+      return fmt::format("{} {}: {} of {} voxels tested exactly once (0: {}, 2: {}, 3+: {})",
+                         kernel.name, projection_name(p), report.histogram[1], voxels,
+                         report.histogram[0], report.histogram[2], report.histogram[3]);
     }
   } else if (report.histogram[2] + report.histogram[3] != 0) {
     return fmt::format("{} {}: {} voxels tested more than once", kernel.name, projection_name(p),
@@ -80,9 +84,11 @@ std::string verify_projection(const KernelInfo& kernel, const KernelInput& in,
   }
   const KernelInfo& reference = find_kernel(kernel.name == "full_scan" ? "fr_ray" : "full_scan");
   const KernelInput ref_in{in.volume, in.view, in.screen, in.params, nullptr};
-  const Frame expected = render_frame(reference, ref_in, parallel, nullptr, ImageEffects{NormalMode::none, Warp::nearest, Shading::none});
-  return compare_projection(expected.rays, image, p,
-                            fmt::format("{} {} vs {}", kernel.name, projection_name(p), reference.name));
+  const Frame expected = render_frame(reference, ref_in, parallel, nullptr,
+                                      ImageEffects{NormalMode::none, Warp::nearest, Shading::none});
+  return compare_projection(
+      expected.rays, image, p,
+      fmt::format("{} {} vs {}", kernel.name, projection_name(p), reference.name));
 }
 
 }  // namespace drc

@@ -1,7 +1,8 @@
 #include "harness/verify/verify.hpp"
 
-#include <bit>
 #include <fmt/format.h>
+
+#include <bit>
 
 namespace drc {
 
@@ -38,12 +39,14 @@ std::string compare_ray_images(const RayImage& expected, const RayImage& actual,
   const std::string prefix = where.empty() ? std::string() : where + ": ";
   if (expected.k1_min != actual.k1_min || expected.k2_min != actual.k2_min ||
       expected.rows != actual.rows || expected.cols != actual.cols ||
-      actual.depth.size() != expected.depth.size() || actual.hit_x.size() != expected.depth.size() ||
+      actual.depth.size() != expected.depth.size() ||
+      actual.hit_x.size() != expected.depth.size() ||
       actual.value.size() != expected.depth.size()) {
-    return fmt::format("{}ray rectangles differ: k1 from {} x {} rows, k2 from {} x {} cols "
-                       "expected; k1 from {} x {}, k2 from {} x {} found",
-                       prefix, expected.k1_min, expected.rows, expected.k2_min, expected.cols,
-                       actual.k1_min, actual.rows, actual.k2_min, actual.cols);
+    return fmt::format(
+        "{}ray rectangles differ: k1 from {} x {} rows, k2 from {} x {} cols "
+        "expected; k1 from {} x {}, k2 from {} x {} found",
+        prefix, expected.k1_min, expected.rows, expected.k2_min, expected.cols, actual.k1_min,
+        actual.rows, actual.k2_min, actual.cols);
   }
   for (std::size_t i = 0; i < expected.depth.size(); ++i) {
     if (expected.depth[i] != actual.depth[i] || expected.hit_x[i] != actual.hit_x[i] ||
@@ -51,10 +54,11 @@ std::string compare_ray_images(const RayImage& expected, const RayImage& actual,
             std::bit_cast<std::uint32_t>(actual.value[i])) {
       const auto k1 = expected.k1_min + static_cast<std::int64_t>(i) / expected.cols;
       const auto k2 = expected.k2_min + static_cast<std::int64_t>(i) % expected.cols;
-      return fmt::format("{}ray ({},{}): depth {} hit_x {} value {} expected depth {} hit_x {} "
-                         "value {}",
-                         prefix, k1, k2, actual.depth[i], actual.hit_x[i], actual.value[i],
-                         expected.depth[i], expected.hit_x[i], expected.value[i]);
+      return fmt::format(
+          "{}ray ({},{}): depth {} hit_x {} value {} expected depth {} hit_x {} "
+          "value {}",
+          prefix, k1, k2, actual.depth[i], actual.hit_x[i], actual.value[i], expected.depth[i],
+          expected.hit_x[i], expected.value[i]);
     }
   }
   return {};
@@ -97,9 +101,9 @@ VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams
   r.checked_fr = true;
   const Dims& n = volume.dims();
   const IVec3& d = view.direction();
-  const std::string where = fmt::format("kernel {} dir ({},{},{}) dims {}x{}x{} threshold {}",
-                                        kernel_name, d[0], d[1], d[2], n[0], n[1], n[2],
-                                        params.threshold);
+  const std::string where =
+      fmt::format("kernel {} dir ({},{},{}) dims {}x{}x{} threshold {}", kernel_name, d[0], d[1],
+                  d[2], n[0], n[1], n[2], params.threshold);
   const RayImage ref = reference_ray_image(volume, view, params.threshold);
   r.image_exact = true;
   for (std::size_t i = 0; i < ref.depth.size(); ++i) {
@@ -125,8 +129,7 @@ VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams
         const auto [k1, k2] = view.ray_of(q);
         const std::int32_t hit_depth = ref.depth[ref.at(k1, k2)];
         const std::int64_t depth = view.naive_depth(q);
-        const bool expected =
-            !params.early_termination || hit_depth < 0 || depth <= hit_depth;
+        const bool expected = !params.early_termination || hit_depth < 0 || depth <= hit_depth;
         const unsigned tested = visits[vi], skipped = visits.skipped(vi);
         const unsigned count = tested + skipped;
         once = once && count == 1;
@@ -135,10 +138,11 @@ VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams
         if (!good && (front || once)) {
           front = false;
           if (r.first_bad.empty()) {
-            r.first_bad = fmt::format("{}: voxel ({},{},{}) on ray ({},{}) tested {} and skipped {} "
-                                      "times, expected {}{}",
-                                      where, p0, p1, p2, k1, k2, tested, skipped, expected ? 1 : 0,
-                                      hit_untested ? " test (its ray's hit)" : "");
+            r.first_bad = fmt::format(
+                "{}: voxel ({},{},{}) on ray ({},{}) tested {} and skipped {} "
+                "times, expected {}{}",
+                where, p0, p1, p2, k1, k2, tested, skipped, expected ? 1 : 0,
+                hit_untested ? " test (its ray's hit)" : "");
           }
         }
         if (hit_untested) once = false;

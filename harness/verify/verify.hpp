@@ -17,15 +17,15 @@ RayImage reference_ray_image(const Volume& volume, const View& view, double thre
 
 struct VisitReport {
   std::array<std::uint64_t, 4> histogram{};  // voxels visited (tested) 0, 1, 2, 3+ times
-  std::uint64_t skipped = 0;       // voxels counted as skipped (empty-space skipping)
-  std::uint64_t skipped_twice = 0; // voxels skipped more than once, or both skipped and tested
-  bool checked_fr = false;         // the FR checks below were made
-  bool image_exact = false;        // ray image == reference_ray_image
+  std::uint64_t skipped = 0;                 // voxels counted as skipped (empty-space skipping)
+  std::uint64_t skipped_twice = 0;  // voxels skipped more than once, or both skipped and tested
+  bool checked_fr = false;          // the FR checks below were made
+  bool image_exact = false;         // ray image == reference_ray_image
   // With skipping, "visited" below is tested + skipped: each voxel either tested or skipped, never
   // both, never twice; and each ray's hit voxel tested.
-  bool exactly_once = false;       // visit-all mode: every voxel visited exactly once
-  bool front_set_exact = false;    // first-hit mode: visited set == voxels in front of + each hit
-  std::string first_bad;           // replayable description of the first failure, empty if none
+  bool exactly_once = false;     // visit-all mode: every voxel visited exactly once
+  bool front_set_exact = false;  // first-hit mode: visited set == voxels in front of + each hit
+  std::string first_bad;         // replayable description of the first failure, empty if none
   bool ok() const;
 };
 

@@ -1,7 +1,8 @@
 #include "harness/verify/verify_sweep.hpp"
 
-#include <algorithm>
 #include <fmt/format.h>
+
+#include <algorithm>
 #include <random>
 
 #include "harness/verify/verify.hpp"
@@ -23,17 +24,32 @@ Volume random_volume(const Dims& dims, double fill, std::uint64_t seed) {
 std::vector<VerifyCase> verify_cases(std::size_t random_count, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   auto pick_dims = [&](std::size_t i) -> Dims {
-    static const std::vector<Dims> special = {{1, 1, 1}, {1, 7, 1}, {1, 1, 9}, {6, 1, 1},
+    static const std::vector<Dims> special = {{1, 1, 1},   {1, 7, 1},   {1, 1, 9},  {6, 1, 1},
                                               {16, 16, 1}, {1, 12, 12}, {9, 2, 15}, {3, 11, 5}};
     if (i % 4 == 0) return special[(i / 4) % special.size()];
     auto r = [&](int hi) { return static_cast<std::int64_t>(1 + rng() % hi); };
     return {r(13), r(13), r(13)};
   };
-  std::vector<IVec3> dirs = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},  {0, -1, 0}, {0, 0, 1},
-                             {0, 0, -1}, {1, 1, 1},  {-1, 1, -1}, {1, 1, 0},  {0, -1, 1},
-                             {2, 2, 1},  {-2, 1, 2}, {1, -2, -2}, {3, 0, 7},  {0, 5, -5},
-                             {1 << 20, (1 << 20) - 1, 3}, {-(1 << 20), 1, (1 << 20) + 1},
-                             {(1 << 20) + 7, -(1 << 19), 0}, {5, 0, 0},  {0, 0, -9}};
+  std::vector<IVec3> dirs = {{1, 0, 0},
+                             {-1, 0, 0},
+                             {0, 1, 0},
+                             {0, -1, 0},
+                             {0, 0, 1},
+                             {0, 0, -1},
+                             {1, 1, 1},
+                             {-1, 1, -1},
+                             {1, 1, 0},
+                             {0, -1, 1},
+                             {2, 2, 1},
+                             {-2, 1, 2},
+                             {1, -2, -2},
+                             {3, 0, 7},
+                             {0, 5, -5},
+                             {1 << 20, (1 << 20) - 1, 3},
+                             {-(1 << 20), 1, (1 << 20) + 1},
+                             {(1 << 20) + 7, -(1 << 19), 0},
+                             {5, 0, 0},
+                             {0, 0, -9}};
   // Random directions cycling through the 48 sign/axis cases: sorted magnitudes |a|>=|b|>=|c|,
   // placed by one of 6 permutations, with one of 8 sign patterns.
   static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
@@ -83,51 +99,54 @@ VerifySweepResult run_verify_sweep(const std::vector<const KernelInfo*>& kernels
       // Kernels with a preparation run twice: prepared (fr_slice: its slice layout, with
       // empty-space skipping on, so tested + skipped coverage is checked) and bare.
       for (bool prepared_run : {false, true}) {
-      if (prepared_run && kernel->prepare == nullptr) continue;
-      for (bool early : {false, true}) {
-        RenderParams params;
-        params.threshold = vc.threshold;
-        params.early_termination = early;
-        const std::shared_ptr<const void> prepared =
-            prepared_run ? prepare_kernel(*kernel, volume, view, params) : nullptr;
-        const KernelInput in{volume, view, screen, params, prepared.get()};
-        VisitCounts visits(volume.voxel_count());
-        Frame frame;
-        prepare_frame(*kernel, view, screen, frame);
-        FrameBuffers buffers{&frame.rays, &frame.screen, &visits};
-        cast(*kernel, in, parallel, buffers, frame.counters);
-        VisitReport report = verify_fr(volume, view, params, frame.rays, visits, kernel->name);
-        ++result.checks;
-        result.voxels_checked += volume.voxel_count();
-        const Counters& c = frame.counters;
-        const std::string what = fmt::format("kernel {}{} dir ({},{},{}) dims {}x{}x{}", kernel->name,
-                                             prepared_run ? " (prepared)" : "", vc.direction[0],
-                                             vc.direction[1], vc.direction[2], vc.dims[0],
-                                             vc.dims[1], vc.dims[2]);
-        std::string bad = report.first_bad;
-        if (bad.empty() && !early && c.visits_total + c.visits_skipped != volume.voxel_count()) {
-          bad = fmt::format("{}: visits.total {} + visits.skipped {} != {}", what, c.visits_total,
-                            c.visits_skipped, volume.voxel_count());
-        }
-        if (bad.empty() && c.rays_rectangle != static_cast<std::uint64_t>(view.ray_count())) {
-          bad = fmt::format("{}: rays.rectangle {} != {}", what, c.rays_rectangle, view.ray_count());
-        }
-        // visits.total and visits.skipped must count what the per-voxel counts saw, in first-hit
-        // mode too.
-        std::uint64_t counted = 0;
-        for (std::size_t v = 0; v < visits.size(); ++v) counted += visits[v];
-        if (bad.empty() && (c.visits_total != counted || c.visits_skipped != report.skipped)) {
-          bad = fmt::format("{}: visits.total {} != {} counted per voxel, or visits.skipped {} != {}",
-                            what, c.visits_total, counted, c.visits_skipped, report.skipped);
-        }
-        if (!bad.empty() || !report.ok()) {
-          ++result.failures;
-          if (result.failure_messages.size() < 10) {
-            result.failure_messages.push_back(fmt::format("{} (seed {} fill {} {})", bad, vc.seed,
-                                                          vc.fill, early ? "first-hit" : "visit-all"));
+        if (prepared_run && kernel->prepare == nullptr) continue;
+        for (bool early : {false, true}) {
+          RenderParams params;
+          params.threshold = vc.threshold;
+          params.early_termination = early;
+          const std::shared_ptr<const void> prepared =
+              prepared_run ? prepare_kernel(*kernel, volume, view, params) : nullptr;
+          const KernelInput in{volume, view, screen, params, prepared.get()};
+          VisitCounts visits(volume.voxel_count());
+          Frame frame;
+          prepare_frame(*kernel, view, screen, frame);
+          FrameBuffers buffers{&frame.rays, &frame.screen, &visits};
+          cast(*kernel, in, parallel, buffers, frame.counters);
+          VisitReport report = verify_fr(volume, view, params, frame.rays, visits, kernel->name);
+          ++result.checks;
+          result.voxels_checked += volume.voxel_count();
+          const Counters& c = frame.counters;
+          const std::string what =
+              fmt::format("kernel {}{} dir ({},{},{}) dims {}x{}x{}", kernel->name,
+                          prepared_run ? " (prepared)" : "", vc.direction[0], vc.direction[1],
+                          vc.direction[2], vc.dims[0], vc.dims[1], vc.dims[2]);
+          std::string bad = report.first_bad;
+          if (bad.empty() && !early && c.visits_total + c.visits_skipped != volume.voxel_count()) {
+            bad = fmt::format("{}: visits.total {} + visits.skipped {} != {}", what, c.visits_total,
+                              c.visits_skipped, volume.voxel_count());
+          }
+          if (bad.empty() && c.rays_rectangle != static_cast<std::uint64_t>(view.ray_count())) {
+            bad = fmt::format("{}: rays.rectangle {} != {}", what, c.rays_rectangle,
+                              view.ray_count());
+          }
+          // visits.total and visits.skipped must count what the per-voxel counts saw, in first-hit
+          // mode too.
+          std::uint64_t counted = 0;
+          for (std::size_t v = 0; v < visits.size(); ++v) counted += visits[v];
+          if (bad.empty() && (c.visits_total != counted || c.visits_skipped != report.skipped)) {
+            bad = fmt::format(
+                "{}: visits.total {} != {} counted per voxel, or visits.skipped {} != {}", what,
+                c.visits_total, counted, c.visits_skipped, report.skipped);
+          }
+          if (!bad.empty() || !report.ok()) {
+            ++result.failures;
+            if (result.failure_messages.size() < 10) {
+              result.failure_messages.push_back(fmt::format("{} (seed {} fill {} {})", bad, vc.seed,
+                                                            vc.fill,
+                                                            early ? "first-hit" : "visit-all"));
+            }
           }
         }
-      }
       }
     }
     if (progress) progress(i + 1, cases.size());

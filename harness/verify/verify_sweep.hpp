@@ -16,7 +16,7 @@ namespace drc {
 struct VerifyCase {
   IVec3 direction;
   Dims dims;
-  double fill;        // fraction of object voxels
+  double fill;  // fraction of object voxels
   double threshold;
   std::uint64_t seed;  // of the random volume
 };
@@ -35,9 +35,9 @@ struct VerifySweepResult {
 
 /// Runs every case through every given ray-space kernel in both modes. Progress goes to
 /// `progress(done, total)` if set.
-VerifySweepResult run_verify_sweep(const std::vector<const KernelInfo*>& kernels,
-                                   const std::vector<VerifyCase>& cases,
-                                   const ParallelOptions& parallel,
-                                   const std::function<void(std::size_t, std::size_t)>& progress = {});
+VerifySweepResult run_verify_sweep(
+    const std::vector<const KernelInfo*>& kernels, const std::vector<VerifyCase>& cases,
+    const ParallelOptions& parallel,
+    const std::function<void(std::size_t, std::size_t)>& progress = {});
 
 }  // namespace drc

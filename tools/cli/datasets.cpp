@@ -2,9 +2,9 @@
 // formats --volume reads.
 #include <fmt/format.h>
 
+#include "harness/io/volume_source.hpp"
 #include "harness/scenes/generators.hpp"
 #include "harness/scenes/scene.hpp"
-#include "harness/io/volume_source.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {

@@ -2,13 +2,14 @@
 // the invariant table and the DDA's exact-reference figures as markdown (results/hard_cases.md).
 // The runner is harness/hard_cases, shared with tests/hard_cases_test.cpp; here floating-point
 // exceptions are read from the flags (a failure becomes a table cell), ctest traps them.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fmt/format.h>
 
-#include "harness/verify/hard_cases.hpp"
 #include "harness/io/image_io.hpp"
+#include "harness/verify/hard_cases.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {
@@ -50,7 +51,8 @@ void run(const HardCasesCommand& c) {
       results.push_back(run_hard_case(config, *hc, *k, FpMode::flags));
       ok = ok && results.back().ok();
       if (!c.quiet) {
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::fprintf(stderr, "hardcases: %-28s %-10s %s (%.1f s)\n", hc->name.c_str(),
                      k->name.c_str(), results.back().ok() ? "ok" : "FAIL", s);
       }
@@ -83,8 +85,9 @@ void run(const HardCasesCommand& c) {
 void add_hardcases(CLI::App& app) {
   auto c = std::make_shared<HardCasesCommand>();
   auto* cmd = app.add_subcommand(
-      "hardcases", "Every kernel on every hard case (configs/hard_cases.json): invariants and the "
-                   "float DDA against the exact reference, as markdown; exit 1 on any failure");
+      "hardcases",
+      "Every kernel on every hard case (configs/hard_cases.json): invariants and the "
+      "float DDA against the exact reference, as markdown; exit 1 on any failure");
   cmd->add_option("--config", c->config, "Hard-case config")->capture_default_str();
   cmd->add_option("--out", c->out, "Markdown file (default: stdout)");
   cmd->add_option("--kernel", c->kernels, "Only these kernels (default: every registered one)");

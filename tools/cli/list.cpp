@@ -1,9 +1,9 @@
 #include <fmt/format.h>
 
-#include "harness/scenes/generators.hpp"
 #include "harness/core/kernel.hpp"
-#include "harness/scenes/scene.hpp"
 #include "harness/core/views.hpp"
+#include "harness/scenes/generators.hpp"
+#include "harness/scenes/scene.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {
@@ -11,12 +11,17 @@ namespace drc::cli {
 namespace {
 int g_exit_code = 0;
 }
-int exit_code() { return g_exit_code; }
-void set_exit_code(int code) { g_exit_code = code; }
+int exit_code() {
+  return g_exit_code;
+}
+void set_exit_code(int code) {
+  g_exit_code = code;
+}
 
 void add_list(CLI::App& app) {
-  auto* cmd = app.add_subcommand("list", "List the kernels (with the projections each serves), scenes, "
-                                         "generators and view presets");
+  auto* cmd = app.add_subcommand("list",
+                                 "List the kernels (with the projections each serves), scenes, "
+                                 "generators and view presets");
   cmd->callback([] {
     fmt::print("kernels:\n");
     fmt::print("  {:<12} {:<7} {:<8} {:<6} {}\n", "name", "integer", "exactly", "space", "what");
@@ -25,8 +30,10 @@ void add_list(CLI::App& app) {
                  k.exactly_once ? "once" : "no", k.space == IndexSpace::rays ? "rays" : "pixels",
                  k.summary, k.source);
       std::string served;
-      for (Projection p : {Projection::first_hit, Projection::mip, Projection::xray, Projection::composite}) {
-        if (k.projections & projection_bit(p)) served += (served.empty() ? "" : ", ") + std::string(projection_name(p));
+      for (Projection p :
+           {Projection::first_hit, Projection::mip, Projection::xray, Projection::composite}) {
+        if (k.projections & projection_bit(p))
+          served += (served.empty() ? "" : ", ") + std::string(projection_name(p));
       }
       fmt::print("  {:<12} projections: {}\n", "", served);
     }
@@ -40,8 +47,9 @@ void add_list(CLI::App& app) {
       fmt::print("  {:<14} {} (projection {})\n", g.name, g.description,
                  projection_name(scene_default_projection(g.name)));
     }
-    fmt::print("view presets:\n  paper12      twelve views spread over the sphere (Fibonacci spiral)\n"
-               "  axes6        the six axis directions\n");
+    fmt::print(
+        "view presets:\n  paper12      twelve views spread over the sphere (Fibonacci spiral)\n"
+        "  axes6        the six axis directions\n");
   });
 }
 

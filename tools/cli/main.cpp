@@ -1,15 +1,17 @@
 // drc — the command-line front end. Every subcommand is a thin layer over the harness library.
+#include <fmt/format.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
-#include <fmt/format.h>
 
 #include "harness/experiment/config.hpp"
 #include "tools/cli/commands.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"drc: discrete volume ray casting with Figueiredo-Reveilles rays (Salam, Nehlig, "
-               "Andres, DGCI 1999)"};
+  CLI::App app{
+      "drc: discrete volume ray casting with Figueiredo-Reveilles rays (Salam, Nehlig, "
+      "Andres, DGCI 1999)"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");
   drc::cli::add_list(app);

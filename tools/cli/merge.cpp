@@ -26,11 +26,14 @@ void add_merge(CLI::App& app, int argc, char** argv) {
       "merge",
       "Merge the shard files of drc run --shard I/N into one results file (same config, schema, "
       "git commit and build; every case exactly once)");
-  cmd->add_option("output", c->output, "Merged results file (JSON), written through a temporary file")->required();
+  cmd->add_option("output", c->output,
+                  "Merged results file (JSON), written through a temporary file")
+      ->required();
   cmd->add_option("shards", c->inputs, "The N shard files, in any order")->required();
   cmd->callback([c] {
     const std::size_t n = merge_result_files(c->output, c->inputs, c->command_line);
-    std::fprintf(stderr, "drc merge: %zu shard files, %zu cases -> %s\n", c->inputs.size(), n, c->output.c_str());
+    std::fprintf(stderr, "drc merge: %zu shard files, %zu cases -> %s\n", c->inputs.size(), n,
+                 c->output.c_str());
   });
 }
 

@@ -1,9 +1,10 @@
 // drc montage: a view preset of one volume rendered into one PNG grid (the paper's Fig. 3 and 4).
-#include <cstdio>
 #include <fmt/format.h>
 
-#include "harness/io/image_io.hpp"
+#include <cstdio>
+
 #include "harness/core/views.hpp"
+#include "harness/io/image_io.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
 
@@ -32,7 +33,8 @@ void run(MontageCommand& c) {
   for (std::size_t i = 0; i < views.size(); ++i) {
     const View view(loaded.volume.dims(), views[i].direction);
     const Screen screen = make_screen(view, c.opt.size, up);
-    const Frame frame = render_frame(kernel, {loaded.volume, view, screen, params}, parallel, nullptr, effects);
+    const Frame frame =
+        render_frame(kernel, {loaded.volume, view, screen, params}, parallel, nullptr, effects);
     tiles.push_back(shade_image(frame.screen));
     std::fprintf(stderr, "\rmontage: view %zu of %zu", i + 1, views.size());
   }

@@ -1,8 +1,9 @@
 #include "tools/cli/options.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <cstdio>
-#include <fmt/format.h>
 #include <sstream>
 #include <stdexcept>
 
@@ -11,7 +12,8 @@
 namespace drc::cli {
 
 void RenderOptions::add_volume(CLI::App* cmd) {
-  cmd->add_option("--scene", scene, "Built-in scene or generator (drc list): c60, molecule, spheres, marschner_lobb, "
+  cmd->add_option("--scene", scene,
+                  "Built-in scene or generator (drc list): c60, molecule, spheres, marschner_lobb, "
                   "shepp_logan, checkerboard, ramp, cloud");
   cmd->add_option("--volume", volume,
                   "Raw volume file, x fastest; dims and dtype from a name like "
@@ -24,8 +26,9 @@ void RenderOptions::add_volume(CLI::App* cmd) {
   cmd->add_option("--format", format,
                   "Volume file format: raw, nrrd, nifti, pdb, xyz (default: from the extension, "
                   "else the content)");
-  cmd->add_option("--param", volume_params,
-                  "NAME=VALUE parameter of a generator or molecule loader, repeatable (drc datasets)");
+  cmd->add_option(
+      "--param", volume_params,
+      "NAME=VALUE parameter of a generator or molecule loader, repeatable (drc datasets)");
   cmd->add_option("--resample", resample, "Resample the volume to N or X,Y,Z");
   cmd->add_option("--filter", filter, "Resampling filter: nearest, trilinear, box")
       ->capture_default_str();
@@ -37,8 +40,7 @@ void RenderOptions::add_view(CLI::App* cmd, bool with_direction) {
     cmd->add_option("--azimuth", azimuth, "Camera azimuth in degrees (instead of --dir)");
     cmd->add_option("--elevation", elevation, "Camera elevation in degrees (instead of --dir)");
   }
-  cmd->add_option("--precision", precision,
-                  "S: float directions become round(S * u / max|u|)")
+  cmd->add_option("--precision", precision, "S: float directions become round(S * u / max|u|)")
       ->capture_default_str();
   cmd->add_option("--size", size, "Screen width = height in pixels (default: the volume diagonal)");
   cmd->add_option("--up", up, "Up vector UX,UY,UZ orienting the screen (default 0,0,1)");
@@ -73,10 +75,12 @@ void RenderOptions::add_kernel(CLI::App* cmd) {
   cmd->add_option("--opacity-threshold", opacity_threshold,
                   "composite: stop a ray once its opacity reaches this (> 1: never)")
       ->capture_default_str();
-  cmd->add_option("--normals", normals,
-                  "Normal estimate: forward|central (z-buffer differences), gradient (volume), none "
-                  "(default: forward for first_hit, none for the other projections)");
-  cmd->add_option("--warp", warp, "Ray image to screen: nearest or bilinear")->capture_default_str();
+  cmd->add_option(
+      "--normals", normals,
+      "Normal estimate: forward|central (z-buffer differences), gradient (volume), none "
+      "(default: forward for first_hit, none for the other projections)");
+  cmd->add_option("--warp", warp, "Ray image to screen: nearest or bilinear")
+      ->capture_default_str();
   cmd->add_option("--shading", shading,
                   "lambert (headlight), grey (normalized value map) or none (hit mask; "
                   "composite: its colour); default: lambert for first_hit, grey for mip/xray, "
@@ -101,7 +105,9 @@ VolumeSource RenderOptions::volume_source() const {
   for (const auto& p : volume_params) parse_param(p, src.params);
   if (!resample.empty()) src.resample = parse_dims(resample);
   src.filter = parse_filter(filter);
-  src.on_note = [](const std::string& note) { std::fprintf(stderr, "drc: note: %s\n", note.c_str()); };
+  src.on_note = [](const std::string& note) {
+    std::fprintf(stderr, "drc: note: %s\n", note.c_str());
+  };
   return src;
 }
 
@@ -152,20 +158,29 @@ EffectChoice effect_choice(const RenderOptions& o) {
     auto number = [&](std::optional<double>& slot) {
       std::size_t used = 0;
       const double v = std::stod(value, &used);
-      if (used != value.size()) throw std::invalid_argument(fmt::format("bad number in --effects {}", item));
+      if (used != value.size())
+        throw std::invalid_argument(fmt::format("bad number in --effects {}", item));
       slot = v;
     };
-    if (key == "projection") set(e.projection);
-    else if (key == "normals") set(e.normals);
-    else if (key == "warp") set(e.warp);
-    else if (key == "shading") set(e.shading);
-    else if (key == "transfer_function") set(e.transfer);
-    else if (key == "attenuation") number(e.attenuation);
-    else if (key == "opacity_threshold") number(e.opacity_threshold);
+    if (key == "projection")
+      set(e.projection);
+    else if (key == "normals")
+      set(e.normals);
+    else if (key == "warp")
+      set(e.warp);
+    else if (key == "shading")
+      set(e.shading);
+    else if (key == "transfer_function")
+      set(e.transfer);
+    else if (key == "attenuation")
+      number(e.attenuation);
+    else if (key == "opacity_threshold")
+      number(e.opacity_threshold);
     else {
       throw std::invalid_argument(fmt::format(
           "unknown effect '{}': expected projection, normals, warp, shading, attenuation, "
-          "opacity_threshold or transfer_function", key));
+          "opacity_threshold or transfer_function",
+          key));
     }
   }
   return e;

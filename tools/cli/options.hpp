@@ -6,8 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "harness/render/render.hpp"
 #include "harness/io/volume_source.hpp"
+#include "harness/render/render.hpp"
 
 namespace drc::cli {
 
@@ -28,7 +28,7 @@ struct RenderOptions {
   std::string normals, warp = "nearest", shading, projection, effects_spec, transfer;
   double attenuation = 0.0, opacity_threshold = 0.99;
   std::string format, resample, filter = "trilinear";
-  std::string skip = "bbox,bricks";  // --skip: empty-space skipping switches (parse_skip)
+  std::string skip = "bbox,bricks";        // --skip: empty-space skipping switches (parse_skip)
   std::vector<std::string> volume_params;  // --param NAME=VALUE
 
   void add_volume(CLI::App* cmd);
@@ -40,7 +40,7 @@ struct RenderOptions {
   Vec3 up_vector() const;
   RenderParams params() const;
   ParallelOptions parallel() const;
-  ImageEffects effects() const;  // --normals, --warp, --shading (or --effects), checked
+  ImageEffects effects() const;          // --normals, --warp, --shading (or --effects), checked
   Projection projection_choice() const;  // --projection (or --effects), else the scene's default
 };
 

@@ -1,17 +1,19 @@
 // drc render: one view of one volume through one kernel, with images, JSON and verification.
+#include "harness/render/render.hpp"
+
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "harness/core/fr_walk.hpp"
+#include "harness/experiment/record.hpp"
 #include "harness/io/image_io.hpp"
 #include "harness/verify/pixel_verify.hpp"
 #include "harness/verify/projection_verify.hpp"
-#include "harness/experiment/record.hpp"
-#include "harness/render/render.hpp"
 #include "harness/verify/verify.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
@@ -39,9 +41,9 @@ void print_ray(const View& view, const Volume& volume, const std::string& spec) 
   }
   fmt::print("{}\n", view.describe());
   if (k1 < view.k1_min() || k1 > view.k1_max() || k2 < view.k2_min() || k2 > view.k2_max()) {
-    throw std::invalid_argument(fmt::format("ray ({},{}) is outside the rectangle k1 [{}, {}] k2 [{}, {}]",
-                                            k1, k2, view.k1_min(), view.k1_max(), view.k2_min(),
-                                            view.k2_max()));
+    throw std::invalid_argument(
+        fmt::format("ray ({},{}) is outside the rectangle k1 [{}, {}] k2 [{}, {}]", k1, k2,
+                    view.k1_min(), view.k1_max(), view.k2_min(), view.k2_max()));
   }
   const RaySpan span = view.ray_span(k1, k2);
   if (span.empty()) {
@@ -50,8 +52,8 @@ void print_ray(const View& view, const Volume& volume, const std::string& spec) 
   }
   fmt::print("ray ({},{}) entry x={} exit x={} ({} voxels)\n", k1, k2, span.entry, span.exit,
              span.length());
-  fmt::print("{:>6} {:>6} {:>6} {:>6} {:>10} {:>10}   {:>18} {:>8} {:>7}\n", "x", "y", "z", "", "r1",
-             "r2", "voxel (original)", "value", "depth");
+  fmt::print("{:>6} {:>6} {:>6} {:>6} {:>10} {:>10}   {:>18} {:>8} {:>7}\n", "x", "y", "z", "",
+             "r1", "r2", "voxel (original)", "value", "depth");
   FrWalker walk(view, k1, k2, span.entry);
   for (;;) {
     const IVec3 p = view.denormalize({walk.x, walk.y, walk.z});
@@ -65,7 +67,8 @@ void print_ray(const View& view, const Volume& volume, const std::string& spec) 
 
 void run(RenderCommand& c) {
 #ifdef DRC_MPI
-  if (render_under_mpi()) return render_mpi(c.opt, {c.out, c.json, c.ray_image, c.depth, c.ray, c.repeat, c.verify});
+  if (render_under_mpi())
+    return render_mpi(c.opt, {c.out, c.json, c.ray_image, c.depth, c.ray, c.repeat, c.verify});
 #endif
   using Clock = std::chrono::steady_clock;
   // Everything that can be refused is checked before any output is written.
@@ -79,10 +82,12 @@ void run(RenderCommand& c) {
   if (c.repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
   if (c.out.empty() && c.json.empty() && c.ray_image.empty() && c.depth.empty() && c.ray.empty() &&
       !c.verify) {
-    throw std::invalid_argument("nothing to do: give --out, --json, --ray-image, --depth, --ray or --verify");
+    throw std::invalid_argument(
+        "nothing to do: give --out, --json, --ray-image, --depth, --ray or --verify");
   }
   if (!c.ray_image.empty() && kernel.space != IndexSpace::rays) {
-    throw std::invalid_argument(fmt::format("--ray-image needs a ray-space kernel; {} renders pixels", kernel.name));
+    throw std::invalid_argument(
+        fmt::format("--ray-image needs a ray-space kernel; {} renders pixels", kernel.name));
   }
   const auto t_load = Clock::now();
   const LoadedVolume loaded = load_volume(c.opt.volume_source());
@@ -123,7 +128,8 @@ void run(RenderCommand& c) {
                    {"load_s", load_s}};
   rec["direction"] = dir;
   if (c.opt.dir.empty()) {
-    rec["angles"] = {{"azimuth", c.opt.azimuth.value_or(0)}, {"elevation", c.opt.elevation.value_or(0)}};
+    rec["angles"] = {{"azimuth", c.opt.azimuth.value_or(0)},
+                     {"elevation", c.opt.elevation.value_or(0)}};
   }
   rec["precision"] = c.opt.precision;
   rec["threshold"] = params.threshold;

@@ -1,19 +1,22 @@
 #include "tools/cli/render_mpi.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include "harness/io/image_io.hpp"
 #include "harness/dist/mpi_render.hpp"
 #include "harness/experiment/record.hpp"
+#include "harness/io/image_io.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {
 
-bool render_under_mpi() { return launched_by_mpi(); }
+bool render_under_mpi() {
+  return launched_by_mpi();
+}
 
 void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
   const MpiSession session;
@@ -29,9 +32,12 @@ void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
     job.source = opt.volume_source();
     job.repeat = o.repeat;
     job.verify = o.verify;
-    if (!o.ray.empty()) throw std::invalid_argument("--ray prints one ray of the whole volume: run it without mpirun");
+    if (!o.ray.empty())
+      throw std::invalid_argument(
+          "--ray prints one ray of the whole volume: run it without mpirun");
     if (o.out.empty() && o.json.empty() && o.ray_image.empty() && o.depth.empty() && !o.verify) {
-      throw std::invalid_argument("nothing to do: give --out, --json, --ray-image, --depth or --verify");
+      throw std::invalid_argument(
+          "nothing to do: give --out, --json, --ray-image, --depth or --verify");
     }
     const ThreadLimit limit(opt.threads);
     const MpiRenderResult r = mpi_render(session, job);
@@ -41,10 +47,14 @@ void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
     TimeSummary times{r.frame_s};
     nlohmann::json rec;
     rec["kernel"] = job.kernel;
-    rec["volume"] = {{"source", job.source.describe()}, {"dims", r.dims}, {"dtype", dtype_name(r.dtype)}, {"load_s", r.load_s}};
+    rec["volume"] = {{"source", job.source.describe()},
+                     {"dims", r.dims},
+                     {"dtype", dtype_name(r.dtype)},
+                     {"load_s", r.load_s}};
     rec["direction"] = job.direction;
     if (opt.dir.empty()) {
-      rec["angles"] = {{"azimuth", opt.azimuth.value_or(0)}, {"elevation", opt.elevation.value_or(0)}};
+      rec["angles"] = {{"azimuth", opt.azimuth.value_or(0)},
+                       {"elevation", opt.elevation.value_or(0)}};
     }
     rec["precision"] = opt.precision;
     rec["threshold"] = job.params.threshold;
@@ -73,13 +83,16 @@ void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
                 ray_projection_values(frame.rays, job.params.projection));
     }
     if (!o.json.empty()) write_text_atomic(o.json, rec.dump(2) + "\n");
-    std::fprintf(stderr, "%s on %d MPI ranks: %s median %.3f ms, rays hit %llu of %llu, visits %llu (%llu tested), %llu bytes reduced\n",
-                 job.kernel.c_str(), session.size(), view.describe().c_str(), 1e3 * times.median(),
-                 static_cast<unsigned long long>(frame.counters.rays_hit),
-                 static_cast<unsigned long long>(frame.counters.rays_rectangle),
-                 static_cast<unsigned long long>(frame.counters.visits_total),
-                 static_cast<unsigned long long>(r.mpi["visits_tested"].get<std::uint64_t>()),
-                 static_cast<unsigned long long>(r.mpi["bytes_passed_to_reduce"].get<std::uint64_t>()));
+    std::fprintf(
+        stderr,
+        "%s on %d MPI ranks: %s median %.3f ms, rays hit %llu of %llu, visits %llu (%llu tested), "
+        "%llu bytes reduced\n",
+        job.kernel.c_str(), session.size(), view.describe().c_str(), 1e3 * times.median(),
+        static_cast<unsigned long long>(frame.counters.rays_hit),
+        static_cast<unsigned long long>(frame.counters.rays_rectangle),
+        static_cast<unsigned long long>(frame.counters.visits_total),
+        static_cast<unsigned long long>(r.mpi["visits_tested"].get<std::uint64_t>()),
+        static_cast<unsigned long long>(r.mpi["bytes_passed_to_reduce"].get<std::uint64_t>()));
     if (!r.verified) set_exit_code(1);
   } catch (const std::exception& e) {
     // Every rank throws alike (harness/dist/mpi_render.hpp): rank 0 reports, the others only exit.

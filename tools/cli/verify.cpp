@@ -1,7 +1,8 @@
 // drc verify: the exactly-once sweep over random directions and dims (fr-lines.md §6).
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstdio>
-#include <fmt/format.h>
 
 #include "harness/verify/verify_sweep.hpp"
 #include "tools/cli/commands.hpp"
@@ -31,7 +32,8 @@ void run(const VerifyCommand& c) {
       const KernelInfo& k = find_kernel(name);
       if (k.space != IndexSpace::rays || !k.exactly_once) {
         throw std::invalid_argument(fmt::format(
-            "kernel {} does not guarantee exactly-once visits; verify checks FR kernels only", name));
+            "kernel {} does not guarantee exactly-once visits; verify checks FR kernels only",
+            name));
       }
       kernels.push_back(&k);
     }
@@ -54,9 +56,10 @@ void run(const VerifyCommand& c) {
   for (const auto& m : r.failure_messages) std::fprintf(stderr, "FAIL %s\n", m.c_str());
   std::string names;
   for (const auto* k : kernels) names += (names.empty() ? "" : ",") + k->name;
-  fmt::print("verify: {} cases x {} kernels ({}) x 2 modes = {} checks, {} voxels: {} passed, {} failed\n",
-             r.cases, kernels.size(), names, r.checks, r.voxels_checked, r.checks - r.failures,
-             r.failures);
+  fmt::print(
+      "verify: {} cases x {} kernels ({}) x 2 modes = {} checks, {} voxels: {} passed, {} failed\n",
+      r.cases, kernels.size(), names, r.checks, r.voxels_checked, r.checks - r.failures,
+      r.failures);
   if (r.failures > 0) set_exit_code(1);
 }
 
@@ -65,8 +68,9 @@ void run(const VerifyCommand& c) {
 void add_verify(CLI::App& app) {
   auto c = std::make_shared<VerifyCommand>();
   auto* cmd = app.add_subcommand(
-      "verify", "Exactly-once sweep: random directions over all 48 sign/axis cases and special "
-                "ones, random dims and volumes, visit-all and first-hit modes");
+      "verify",
+      "Exactly-once sweep: random directions over all 48 sign/axis cases and special "
+      "ones, random dims and volumes, visit-all and first-hit modes");
   cmd->add_option("--directions", c->directions, "Random directions (after the special ones)")
       ->capture_default_str();
   cmd->add_option("--seed", c->seed, "Seed of the sweep")->capture_default_str();
