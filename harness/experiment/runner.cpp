@@ -174,14 +174,11 @@ void check_output_writable(const std::string& path) {
   std::error_code ec;
   const fs::path p(path);
   if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
-  if (fs::is_directory(p, ec))
-    throw ConfigError("/output", fmt::format("'{}' is a directory", path));
-  const std::string probe = path + ".tmp";
-  {
-    std::ofstream out(probe);
-    if (!out) throw ConfigError("/output", fmt::format("cannot write results file '{}'", path));
+  try {
+    AtomicFile probe(path);  // the checks of every output, and a temporary made and removed
+  } catch (const WriteError& e) {
+    throw ConfigError("/output", e.what());
   }
-  fs::remove(probe, ec);
 }
 
 RunSummary run_experiment(const Config& config, const RunOptions& options) {

@@ -9,39 +9,29 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <memory>
 #include <stdexcept>
 
 namespace drc {
 
 namespace {
 
-struct FileCloser {
-  void operator()(std::FILE* f) const {
-    if (f) std::fclose(f);
-  }
-};
-
-std::string temp_path(const std::string& path) {
-  return path + ".tmp";
+void append_png_bytes(png_structp png, png_bytep data, png_size_t n) {
+  auto* out = static_cast<std::string*>(png_get_io_ptr(png));
+  out->append(reinterpret_cast<const char*>(data), n);
 }
 
-void commit(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw std::runtime_error(fmt::format("cannot write '{}'", path));
-  }
-}
+void no_flush(png_structp) {}
 
 }  // namespace
 
-void write_png(const std::string& path, const Image8& image) {
-  const std::string tmp = temp_path(path);
-  std::unique_ptr<std::FILE, FileCloser> f(std::fopen(tmp.c_str(), "wb"));
-  if (!f)
-    throw std::runtime_error(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+std::string encode_png(const Image8& image) {
+  if (image.width <= 0 || image.height <= 0 || (image.channels != 1 && image.channels != 3) ||
+      image.pixels.size() != static_cast<std::size_t>(image.width) *
+                                 static_cast<std::size_t>(image.height) *
+                                 static_cast<std::size_t>(image.channels)) {
+    throw std::invalid_argument("encode_png: the image is empty or its size does not match");
+  }
+  std::string out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
   if (!png || !info) {
@@ -50,11 +40,9 @@ void write_png(const std::string& path, const Image8& image) {
   }
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
-    f.reset();
-    std::filesystem::remove(tmp);
-    throw std::runtime_error(fmt::format("libpng failed writing '{}'", path));
+    throw std::runtime_error("libpng failed encoding an image");
   }
-  png_init_io(png, f.get());
+  png_set_write_fn(png, &out, append_png_bytes, no_flush);
   png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
                static_cast<png_uint_32>(image.height), 8,
                image.channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
@@ -66,8 +54,11 @@ void write_png(const std::string& path, const Image8& image) {
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  f.reset();
-  commit(tmp, path);
+  return out;
+}
+
+void write_png(const std::string& path, const Image8& image) {
+  write_file_atomic(path, encode_png(image));
 }
 
 Image8 read_png(const std::string& path) {
@@ -91,22 +82,24 @@ Image8 read_png(const std::string& path) {
   return out;
 }
 
-void write_pfm(const std::string& path, int width, int height, const std::vector<float>& values) {
-  if (values.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
+std::string encode_pfm(int width, int height, const std::vector<float>& values) {
+  if (width < 0 || height < 0 ||
+      values.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
     throw std::invalid_argument("write_pfm: size mismatch");
   }
-  const std::string tmp = temp_path(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", path));
-    out << "Pf\n" << width << ' ' << height << "\n-1.0\n";  // negative scale: little-endian
-    for (int y = height - 1; y >= 0; --y) {                 // PFM stores the bottom row first
-      out.write(reinterpret_cast<const char*>(values.data() + static_cast<std::size_t>(y) * width),
-                static_cast<std::streamsize>(sizeof(float) * width));
-    }
-    if (!out) throw std::runtime_error(fmt::format("write to '{}' failed", path));
+  std::string out = fmt::format("Pf\n{} {}\n-1.0\n", width, height);  // negative scale: LE
+  const std::size_t header = out.size();
+  const std::size_t row = sizeof(float) * static_cast<std::size_t>(width);
+  out.resize(header + row * static_cast<std::size_t>(height));
+  for (int y = height - 1, k = 0; y >= 0; --y, ++k) {  // PFM stores the bottom row first
+    std::memcpy(out.data() + header + row * static_cast<std::size_t>(k),
+                values.data() + static_cast<std::size_t>(y) * width, row);
   }
-  commit(tmp, path);
+  return out;
+}
+
+void write_pfm(const std::string& path, int width, int height, const std::vector<float>& values) {
+  write_file_atomic(path, encode_pfm(width, height, values));
 }
 
 std::vector<float> read_pfm(const std::string& path, int& width, int& height) {
@@ -176,14 +169,7 @@ Image8 montage(const std::vector<Image8>& images, int columns, int gap) {
 }
 
 void write_text_atomic(const std::string& path, const std::string& contents) {
-  const std::string tmp = temp_path(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", path));
-    out << contents;
-    if (!out) throw std::runtime_error(fmt::format("write to '{}' failed", path));
-  }
-  commit(tmp, path);
+  write_file_atomic(path, contents);
 }
 
 }  // namespace drc

@@ -1,11 +1,13 @@
 // Image files: 8-bit PNG through libpng, one-channel PFM (rows stored bottom to top, as the format
-// defines it), and montages. Every writer goes to a temporary file renamed into place.
+// defines it), and montages. Every writer encodes in memory and writes through an AtomicFile
+// (harness/io/atomic_file.hpp); encode_* give the bytes for a command's OutputSet.
 #pragma once
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "harness/core/frame.hpp"
+#include "harness/io/atomic_file.hpp"
 
 namespace drc {
 
@@ -14,10 +16,12 @@ struct Image8 {
   std::vector<std::uint8_t> pixels;         // row 0 at the top
 };
 
+std::string encode_png(const Image8& image);
 void write_png(const std::string& path, const Image8& image);
 Image8 read_png(const std::string& path);  // grey or RGB 8-bit; for tests and tools
 
 /// values row 0 at the top, `width * height` of them.
+std::string encode_pfm(int width, int height, const std::vector<float>& values);
 void write_pfm(const std::string& path, int width, int height, const std::vector<float>& values);
 std::vector<float> read_pfm(const std::string& path, int& width, int& height);
 
@@ -29,7 +33,7 @@ Image8 projection_image(const ScreenImage& s);
 /// Tiles images (same channel count) in a grid of `columns`, with a border of `gap` pixels.
 Image8 montage(const std::vector<Image8>& images, int columns, int gap = 4);
 
-/// Writes `contents` to `path` through a temporary file and a rename.
+/// write_file_atomic (atomic_file.hpp) under its older name.
 void write_text_atomic(const std::string& path, const std::string& contents);
 
 }  // namespace drc

@@ -1,11 +1,12 @@
 #include "harness/io/load_raw.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+
+#include "harness/io/atomic_file.hpp"
 
 namespace drc {
 
@@ -56,26 +57,12 @@ std::string raw_output_path(const std::string& out, const std::string& input_ste
 void write_raw_file(const Volume& v, const std::string& path, bool force) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!force && fs::exists(path, ec)) {
+  if (!force && fs::symlink_status(path, ec).type() != fs::file_type::not_found) {
     throw std::invalid_argument(fmt::format("'{}' exists; pass --force to overwrite it", path));
   }
-  const std::string tmp = fmt::format("{}.tmp.{}", path, static_cast<long>(::getpid()));
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(fmt::format("cannot write '{}': {}", tmp, std::strerror(errno)));
-  const std::size_t n = v.byte_size();
-  const bool ok =
-      std::fwrite(v.raw_bytes(), 1, n, f) == n && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
-  const int err = errno;
-  if (std::fclose(f) != 0 || !ok) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error(
-        fmt::format("cannot write '{}': {}", path, std::strerror(ok ? errno : err)));
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error(fmt::format("cannot rename into '{}'", path));
-  }
+  AtomicFile out(path);
+  out.write(v.raw_bytes(), v.byte_size());
+  out.commit();
 }
 
 }  // namespace drc

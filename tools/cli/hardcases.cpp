@@ -24,6 +24,8 @@ struct HardCasesCommand {
 };
 
 void run(const HardCasesCommand& c) {
+  register_input(c.config);
+  if (!c.out.empty()) check_outputs({c.out});  // before any work
   const HardCaseConfig config = load_hard_cases(c.config);
   std::vector<const KernelInfo*> kernels;
   if (c.kernels.empty()) {

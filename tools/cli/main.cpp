@@ -7,6 +7,7 @@
 
 #include "harness/experiment/config.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/options.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -23,10 +24,23 @@ int main(int argc, char** argv) {
   drc::cli::add_run(app, argc, argv);
   drc::cli::add_hardcases(app);
   drc::cli::add_merge(app, argc, argv);
+  drc::cli::check_numeric_options(app);  // every count and number has its range
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // One line, like every other refusal (CLI11 would print two, without the prefix).
+    std::string what = e.what();
+    for (char& ch : what) {
+      if (ch == '\n' || ch == '\r') ch = ' ';
+    }
+    std::fprintf(stderr, "drc: error: %s (see drc --help)\n", what.c_str());
+    return 2;
   } catch (const drc::ConfigError& e) {
     std::fprintf(stderr, "drc: error: config error at %s\n", e.what());
     return 2;

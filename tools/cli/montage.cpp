@@ -20,13 +20,18 @@ struct MontageCommand {
 
 void run(MontageCommand& c) {
   if (c.out.empty()) throw std::invalid_argument("--out is required");
-  if (c.columns < 1) throw std::invalid_argument("--columns must be >= 1");
+  check_outputs({c.out});
   const KernelInfo& kernel = find_kernel(c.opt.kernel);
   const RenderParams params = c.opt.params();
   const ParallelOptions parallel = c.opt.parallel();
   const ImageEffects effects = c.opt.effects();
   const Vec3 up = c.opt.up_vector();
   const auto views = preset_views(c.views, c.opt.precision);
+  if (c.columns < 1 || static_cast<std::size_t>(c.columns) > views.size()) {
+    throw std::invalid_argument(
+        fmt::format("--columns must be in [1, {}] (the views of {}), not {}", views.size(), c.views,
+                    c.columns));
+  }
   const LoadedVolume loaded = load_volume(c.opt.volume_source());
   const ThreadLimit limit(c.opt.threads);
   std::vector<Image8> tiles;
@@ -52,7 +57,9 @@ void add_montage(CLI::App& app) {
   c->opt.add_view(cmd, false);
   c->opt.add_kernel(cmd);
   cmd->add_option("--views", c->views, "View preset: paper12, axes6")->capture_default_str();
-  cmd->add_option("--columns", c->columns, "Tiles per row")->capture_default_str();
+  cmd->add_option("--columns", c->columns, "Tiles per row (at most the number of views)")
+      ->capture_default_str()
+      ->check(integer_in(1, 10000));
   cmd->add_option("--out", c->out, "Output PNG")->required();
   cmd->callback([c] { run(*c); });
 }

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -10,6 +11,121 @@
 #include "harness/core/views.hpp"
 
 namespace drc::cli {
+
+namespace {
+
+constexpr const char* kValidatorName = "drc-range";
+
+std::string trimmed(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+}
+
+template <class T>
+bool parse_int_text(const std::string& text, T& out) {
+  const std::string t = trimmed(text);
+  const char* first = t.data();
+  const char* last = t.data() + t.size();
+  if (first != last && *first == '+') ++first;
+  if (first == last) return false;
+  auto [ptr, ec] = std::from_chars(first, last, out);
+  return ec == std::errc() && ptr == last;
+}
+
+std::string range_text(double lo, double hi) {
+  return fmt::format("[{}, {}]", lo, hi);
+}
+
+}  // namespace
+
+double parse_number(const std::string& text, const std::string& what, double lo, double hi) {
+  const std::string t = trimmed(text);
+  const char* first = t.data();
+  const char* last = t.data() + t.size();
+  if (first != last && *first == '+') ++first;
+  double v = 0;
+  auto [ptr, ec] = std::from_chars(first, last, v);
+  if (first == last || ec != std::errc() || ptr != last || !std::isfinite(v)) {
+    throw std::invalid_argument(
+        fmt::format("{}: '{}' is not a finite number in {}", what, text, range_text(lo, hi)));
+  }
+  if (v < lo || v > hi) {
+    throw std::invalid_argument(
+        fmt::format("{}: {} is outside {}", what, text, range_text(lo, hi)));
+  }
+  return v;
+}
+
+std::int64_t parse_integer(const std::string& text, const std::string& what, std::int64_t lo,
+                           std::int64_t hi) {
+  std::int64_t v = 0;
+  if (!parse_int_text(text, v) || v < lo || v > hi) {
+    throw std::invalid_argument(
+        fmt::format("{}: '{}' is not an integer in [{}, {}]", what, text, lo, hi));
+  }
+  return v;
+}
+
+CLI::Validator integer_in(std::int64_t lo, std::int64_t hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        std::int64_t v = 0;
+        if (!parse_int_text(text, v) || v < lo || v > hi) {
+          return fmt::format("'{}' is not an integer in [{}, {}]", text, lo, hi);
+        }
+        return "";
+      },
+      fmt::format("INT in [{}, {}]", lo, hi), kValidatorName);
+}
+
+CLI::Validator unsigned_in(std::uint64_t lo, std::uint64_t hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        std::uint64_t v = 0;
+        if (trimmed(text).rfind('-', 0) == 0 || !parse_int_text(text, v) || v < lo || v > hi) {
+          return fmt::format("'{}' is not an integer in [{}, {}]", text, lo, hi);
+        }
+        return "";
+      },
+      fmt::format("UINT in [{}, {}]", lo, hi), kValidatorName);
+}
+
+CLI::Validator number_in(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        try {
+          parse_number(text, "value", lo, hi);
+        } catch (const std::invalid_argument&) {
+          return fmt::format("'{}' is not a finite number in {}", text, range_text(lo, hi));
+        }
+        return "";
+      },
+      fmt::format("NUMBER in {}", range_text(lo, hi)), kValidatorName);
+}
+
+void check_numeric_options(const CLI::App& app) {
+  for (const CLI::Option* o : app.get_options()) {
+    const std::string type = o->get_type_name();
+    const bool numeric = type.find("INT") != std::string::npos ||
+                         type.find("FLOAT") != std::string::npos ||
+                         type.find("NUMBER") != std::string::npos;
+    if (!numeric || o->get_expected_max() == 0) continue;
+    bool ok = false;
+    try {
+      ok = const_cast<CLI::Option*>(o)->get_validator(kValidatorName) != nullptr;
+    } catch (const CLI::OptionNotFound&) {
+      ok = false;
+    }
+    if (!ok) {
+      throw std::logic_error(fmt::format("{} {}: a numeric option without a range validator",
+                                         app.get_name(), o->get_name()));
+    }
+  }
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    check_numeric_options(*sub);
+  }
+}
 
 void RenderOptions::add_volume(CLI::App* cmd) {
   cmd->add_option("--scene", scene,
@@ -20,9 +136,12 @@ void RenderOptions::add_volume(CLI::App* cmd) {
                   "head_256x256x128_uint8.raw or from --dims/--dtype");
   cmd->add_option("--dims", dims, "N or X,Y,Z: scene size, or the raw file's dims");
   cmd->add_option("--dtype", dtype, "Raw voxel type: uint8, uint16, float32");
-  cmd->add_option("--seed", seed, "Seed of random scenes")->capture_default_str();
+  cmd->add_option("--seed", seed, "Seed of random scenes")
+      ->capture_default_str()
+      ->check(unsigned_in(0, UINT64_MAX));
   cmd->add_option("--max-memory", max_memory_gib, "Refuse volumes larger than this many GiB")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(number_in(1e-6, 1048576));
   cmd->add_option("--format", format,
                   "Volume file format: raw, nrrd, nifti, pdb, xyz (default: from the extension, "
                   "else the content)");
@@ -37,19 +156,24 @@ void RenderOptions::add_volume(CLI::App* cmd) {
 void RenderOptions::add_view(CLI::App* cmd, bool with_direction) {
   if (with_direction) {
     cmd->add_option("--dir", dir, "Integer direction of travel DX,DY,DZ (the paper's C - O)");
-    cmd->add_option("--azimuth", azimuth, "Camera azimuth in degrees (instead of --dir)");
-    cmd->add_option("--elevation", elevation, "Camera elevation in degrees (instead of --dir)");
+    cmd->add_option("--azimuth", azimuth, "Camera azimuth in degrees (instead of --dir)")
+        ->check(number_in(-1e6, 1e6));
+    cmd->add_option("--elevation", elevation, "Camera elevation in degrees (instead of --dir)")
+        ->check(number_in(-1e6, 1e6));
   }
   cmd->add_option("--precision", precision, "S: float directions become round(S * u / max|u|)")
-      ->capture_default_str();
-  cmd->add_option("--size", size, "Screen width = height in pixels (default: the volume diagonal)");
+      ->capture_default_str()
+      ->check(integer_in(1, std::int64_t{1} << 50));
+  cmd->add_option("--size", size, "Screen width = height in pixels (default: the volume diagonal)")
+      ->check(integer_in(0, kMaxScreenSize));
   cmd->add_option("--up", up, "Up vector UX,UY,UZ orienting the screen (default 0,0,1)");
 }
 
 void RenderOptions::add_kernel(CLI::App* cmd) {
   cmd->add_option("--kernel", kernel, "Kernel name (drc list)")->capture_default_str();
   cmd->add_option("--threshold", threshold, "A voxel is object iff value >= threshold")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(number_in(-1e300, 1e300));
   cmd->add_flag("--no-early-termination", no_early_termination,
                 "Walk every ray to its exit (visit all)");
   cmd->add_option("--skip", skip,
@@ -57,10 +181,15 @@ void RenderOptions::add_kernel(CLI::App* cmd) {
                   "(max grid), bbox,bricks; the image is the same, visits.skipped counts what "
                   "was proven empty untested")
       ->capture_default_str();
-  cmd->add_option("--threads", threads, "Cap oneTBB's threads (default: all cores)");
-  cmd->add_option("--grain", grain, "Grain of the 2D blocked range")->capture_default_str();
+  cmd->add_option("--threads", threads, "Cap oneTBB's threads (default: all cores)")
+      ->check(integer_in(0, kMaxThreads));
+  cmd->add_option("--grain", grain, "Grain of the 2D blocked range")
+      ->capture_default_str()
+      ->check(integer_in(1, kMaxGrain));
   cmd->add_option("--partitioner", partitioner, "auto, simple or static")->capture_default_str();
-  cmd->add_option("--step", step, "raymarch: step h in voxel units")->capture_default_str();
+  cmd->add_option("--step", step, "raymarch: step h in voxel units")
+      ->capture_default_str()
+      ->check(number_in(1e-6, 1e6));
   cmd->add_flag("--no-refine", no_refine, "raymarch: no bisection of the iso-crossing");
   cmd->add_option("--projection", projection,
                   "What each ray computes: first_hit, mip (maximum), xray (sum), composite "
@@ -68,13 +197,15 @@ void RenderOptions::add_kernel(CLI::App* cmd) {
                   "molecules first_hit)");
   cmd->add_option("--attenuation", attenuation,
                   "xray: mu, sum of v * exp(-mu t) with t the depth along the ray (0: plain sum)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(number_in(0, 1e6));
   cmd->add_option("--transfer-function", transfer,
                   "composite: control points value:r:g:b:alpha;... linear in between (default: "
                   "a ramp over the volume's range)");
   cmd->add_option("--opacity-threshold", opacity_threshold,
                   "composite: stop a ray once its opacity reaches this (> 1: never)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(number_in(1e-300, 1e300));
   cmd->add_option(
       "--normals", normals,
       "Normal estimate: forward|central (z-buffer differences), gradient (volume), none "
@@ -156,11 +287,8 @@ EffectChoice effect_choice(const RenderOptions& o) {
       slot = value;
     };
     auto number = [&](std::optional<double>& slot) {
-      std::size_t used = 0;
-      const double v = std::stod(value, &used);
-      if (used != value.size())
-        throw std::invalid_argument(fmt::format("bad number in --effects {}", item));
-      slot = v;
+      slot = parse_number(value, "--effects " + key, key == "attenuation" ? 0 : 1e-300,
+                          key == "attenuation" ? 1e6 : 1e300);
     };
     if (key == "projection")
       set(e.projection);

@@ -11,6 +11,28 @@
 
 namespace drc::cli {
 
+/// Bounds of the command line's counts: a screen of kMaxScreenSize^2 pixels (~9 GB of screen
+/// buffers), more threads than any machine drc runs on, a grain past any screen.
+inline constexpr std::int64_t kMaxScreenSize = 16384;
+inline constexpr std::int64_t kMaxThreads = 4096;
+inline constexpr std::int64_t kMaxGrain = std::int64_t{1} << 31;
+
+/// The one check of every count and number on drc's command line. CLI11 runs a validator on the
+/// text before converting it, so nothing wraps or saturates: "-1" for a count, 2^64, "1e999",
+/// "inf" and "nan" are refused with the option's name and the range. Every numeric option of
+/// every subcommand carries one (check_numeric_options enforces it at start-up).
+CLI::Validator integer_in(std::int64_t lo, std::int64_t hi);
+CLI::Validator unsigned_in(std::uint64_t lo, std::uint64_t hi);  // for the full uint64 range
+CLI::Validator number_in(double lo, double hi);                  // finite, lo <= x <= hi
+/// The same parses for numbers inside option values (--effects attenuation=MU, ...): LoadError-
+/// free std::invalid_argument naming `what` on anything but a finite decimal number in range.
+double parse_number(const std::string& text, const std::string& what, double lo, double hi);
+std::int64_t parse_integer(const std::string& text, const std::string& what, std::int64_t lo,
+                           std::int64_t hi);
+/// Throws std::logic_error naming an option whose type is a number but which has none of the
+/// validators above: a new option cannot forget its range.
+void check_numeric_options(const CLI::App& app);
+
 struct RenderOptions {
   std::string scene, volume, dims, dtype, dir, up, kernel = "fr_ray", partitioner = "auto";
   std::optional<double> azimuth, elevation;

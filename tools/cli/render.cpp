@@ -89,6 +89,12 @@ void run(RenderCommand& c) {
     throw std::invalid_argument(
         fmt::format("--ray-image needs a ray-space kernel; {} renders pixels", kernel.name));
   }
+  if (!c.ray.empty() &&
+      !(c.out.empty() && c.json.empty() && c.ray_image.empty() && c.depth.empty())) {
+    throw std::invalid_argument(
+        "--ray prints one ray and writes no file: leave out --out, --json, --ray-image, --depth");
+  }
+  check_outputs({c.out, c.depth, c.ray_image, c.json});  // before any work
   const auto t_load = Clock::now();
   const LoadedVolume loaded = load_volume(c.opt.volume_source());
   const double load_s = std::chrono::duration<double>(Clock::now() - t_load).count();
@@ -178,13 +184,17 @@ void run(RenderCommand& c) {
     }
   }
 
-  if (!c.out.empty()) write_png(c.out, projection_image(frame.screen));
-  if (!c.depth.empty()) write_pfm(c.depth, screen.width, screen.height, frame.screen.depth);
+  OutputSet outputs;  // all or none
+  if (!c.out.empty()) outputs.add(c.out, encode_png(projection_image(frame.screen)));
+  if (!c.depth.empty())
+    outputs.add(c.depth, encode_pfm(screen.width, screen.height, frame.screen.depth));
   if (!c.ray_image.empty()) {
-    write_pfm(c.ray_image, static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows),
-              ray_projection_values(frame.rays, params.projection));
+    outputs.add(c.ray_image,
+                encode_pfm(static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows),
+                           ray_projection_values(frame.rays, params.projection)));
   }
-  if (!c.json.empty()) write_text_atomic(c.json, rec.dump(2) + "\n");
+  if (!c.json.empty()) outputs.add(c.json, rec.dump(2) + "\n");
+  outputs.commit();
   std::fprintf(stderr, "%s: %s median %.3f ms, rays hit %llu of %llu, visits %llu, skipped %llu\n",
                kernel.name.c_str(), view.describe().c_str(), 1e3 * times.median(),
                static_cast<unsigned long long>(frame.counters.rays_hit),
@@ -215,7 +225,8 @@ void add_render(CLI::App& app) {
   cmd->add_option("--depth", c->depth, "Screen depth (PFM), -1 where the pixel misses");
   cmd->add_option("--ray", c->ray, "Print one ray's voxels, remainders and depths: K1,K2");
   cmd->add_option("--repeat", c->repeat, "Frames timed after one warm-up (median recorded)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(integer_in(1, 1'000'000));
   cmd->add_flag("--verify", c->verify,
                 "Count visits per voxel in a separate untimed pass and check them");
   cmd->callback([c] { run(*c); });

@@ -76,13 +76,17 @@ void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
       for (const auto& [k, v] : r.verification.items()) rec["visits"][k] = v;
       if (!r.verified) std::fprintf(stderr, "drc: verification failed: %s\n", r.first_bad.c_str());
     }
-    if (!o.out.empty()) write_png(o.out, projection_image(frame.screen));
-    if (!o.depth.empty()) write_pfm(o.depth, r.screen.width, r.screen.height, frame.screen.depth);
+    OutputSet outputs;  // all or none
+    if (!o.out.empty()) outputs.add(o.out, encode_png(projection_image(frame.screen)));
+    if (!o.depth.empty())
+      outputs.add(o.depth, encode_pfm(r.screen.width, r.screen.height, frame.screen.depth));
     if (!o.ray_image.empty()) {
-      write_pfm(o.ray_image, static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows),
-                ray_projection_values(frame.rays, job.params.projection));
+      outputs.add(o.ray_image,
+                  encode_pfm(static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows),
+                             ray_projection_values(frame.rays, job.params.projection)));
     }
-    if (!o.json.empty()) write_text_atomic(o.json, rec.dump(2) + "\n");
+    if (!o.json.empty()) outputs.add(o.json, rec.dump(2) + "\n");
+    outputs.commit();
     std::fprintf(
         stderr,
         "%s on %d MPI ranks: %s median %.3f ms, rays hit %llu of %llu, visits %llu (%llu tested), "

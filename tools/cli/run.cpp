@@ -14,6 +14,7 @@
 #include "harness/experiment/runner.hpp"
 #include "harness/experiment/shard.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/options.hpp"
 
 namespace drc::cli {
 
@@ -200,8 +201,12 @@ void add_run(CLI::App& app, int argc, char** argv) {
   tab->add_option("--agg", t->agg, "median, mean, min, max or sum over the records of a cell")
       ->capture_default_str();
   tab->add_option("--filter", t->filter, "Only records with FIELD=VALUE (e.g. threads=1)");
-  tab->add_option("--scale", t->scale, "Multiply values (e.g. 1000 for ms)")->capture_default_str();
-  tab->add_option("--digits", t->digits, "Significant digits")->capture_default_str();
+  tab->add_option("--scale", t->scale, "Multiply values (e.g. 1000 for ms)")
+      ->capture_default_str()
+      ->check(number_in(-1e300, 1e300));
+  tab->add_option("--digits", t->digits, "Significant digits")
+      ->capture_default_str()
+      ->check(integer_in(1, 17));
   tab->callback([t] { table(*t); });
 }
 

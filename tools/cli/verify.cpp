@@ -6,6 +6,7 @@
 
 #include "harness/verify/verify_sweep.hpp"
 #include "tools/cli/commands.hpp"
+#include "tools/cli/options.hpp"
 
 namespace drc::cli {
 
@@ -72,11 +73,17 @@ void add_verify(CLI::App& app) {
       "Exactly-once sweep: random directions over all 48 sign/axis cases and special "
       "ones, random dims and volumes, visit-all and first-hit modes");
   cmd->add_option("--directions", c->directions, "Random directions (after the special ones)")
-      ->capture_default_str();
-  cmd->add_option("--seed", c->seed, "Seed of the sweep")->capture_default_str();
+      ->capture_default_str()
+      ->check(integer_in(0, 10'000'000));
+  cmd->add_option("--seed", c->seed, "Seed of the sweep")
+      ->capture_default_str()
+      ->check(unsigned_in(0, UINT64_MAX));
   cmd->add_option("--kernel", c->kernels, "Kernels to check (default: every exactly-once kernel)");
-  cmd->add_option("--threads", c->threads, "Cap oneTBB's threads");
-  cmd->add_option("--grain", c->grain, "Grain of the 2D blocked range")->capture_default_str();
+  cmd->add_option("--threads", c->threads, "Cap oneTBB's threads")
+      ->check(integer_in(0, kMaxThreads));
+  cmd->add_option("--grain", c->grain, "Grain of the 2D blocked range")
+      ->capture_default_str()
+      ->check(integer_in(1, kMaxGrain));
   cmd->add_option("--partitioner", c->partitioner, "auto, simple or static")->capture_default_str();
   cmd->add_flag("--quiet", c->quiet, "No progress on stderr");
   cmd->callback([c] { run(*c); });
