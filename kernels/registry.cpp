@@ -11,8 +11,8 @@ namespace drc {
 
 const std::vector<KernelInfo>& kernel_table() {
   static const std::vector<KernelInfo> table = {
-      fr_ray_kernel(),  full_scan_kernel(), dda_kernel(),
-      dda_f64_kernel(), raymarch_kernel(),  fr_slice_kernel(),
+      fr_ray_kernel(),   full_scan_kernel(), dda_kernel(),     dda_f64_kernel(),
+      raymarch_kernel(), fr_slice_kernel(),  fr_bits_kernel(),
 #ifdef DRC_HAVE_VOLPACK
       volpack_kernel(),
 #endif

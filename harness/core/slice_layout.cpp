@@ -182,13 +182,14 @@ void SliceLayout::Free::operator()(void* p) const {
   std::free(p);
 }
 
-SliceLayout::SliceLayout(const Volume& volume, const View& view)
+SliceLayout::SliceLayout(const Volume& volume, const View& view, bool with_max_grid)
     : dims_(view.dims()),
       axes_(view.axes()),
       signs_(view.signs()),
       line_{view.w(), view.a1(), view.a2()},
       ext_{view.X(), view.Y(), view.Z()},
       dtype_(volume.dtype()),
+      with_max_grid_(with_max_grid),
       tables_(view) {
   if (volume.dims() != view.dims()) {
     throw std::invalid_argument(fmt::format(
@@ -201,14 +202,16 @@ SliceLayout::SliceLayout(const Volume& volume, const View& view)
     std::unique_ptr<T[], Free> buffer(static_cast<T*>(allocate_copy(count * sizeof(T))));
     std::fill(buffer.get() + volume.voxel_count(), buffer.get() + count, T{});
     transpose(in, buffer.get(), view);
-    if constexpr (std::is_same_v<T, std::uint8_t>) {
-      build_max_grid(buffer.get(), X(), Y(), Z(), bricks_x(), bricks_y(), bricks_z(), grid_u8_);
-    }
-    if constexpr (std::is_same_v<T, std::uint16_t>) {
-      build_max_grid(buffer.get(), X(), Y(), Z(), bricks_x(), bricks_y(), bricks_z(), grid_u16_);
-    }
-    if constexpr (std::is_same_v<T, float>) {
-      build_max_grid(buffer.get(), X(), Y(), Z(), bricks_x(), bricks_y(), bricks_z(), grid_f32_);
+    if (with_max_grid) {
+      if constexpr (std::is_same_v<T, std::uint8_t>) {
+        build_max_grid(buffer.get(), X(), Y(), Z(), bricks_x(), bricks_y(), bricks_z(), grid_u8_);
+      }
+      if constexpr (std::is_same_v<T, std::uint16_t>) {
+        build_max_grid(buffer.get(), X(), Y(), Z(), bricks_x(), bricks_y(), bricks_z(), grid_u16_);
+      }
+      if constexpr (std::is_same_v<T, float>) {
+        build_max_grid(buffer.get(), X(), Y(), Z(), bricks_x(), bricks_y(), bricks_z(), grid_f32_);
+      }
     }
     if constexpr (std::is_same_v<T, std::uint8_t>) u8_ = std::move(buffer);
     if constexpr (std::is_same_v<T, std::uint16_t>) u16_ = std::move(buffer);

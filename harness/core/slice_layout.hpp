@@ -68,13 +68,16 @@ class SliceLayout {
   static constexpr std::int64_t kPadding = 64;
 
   /// Builds the copy of `volume` for `view` (same dims required; throws std::invalid_argument).
-  SliceLayout(const Volume& volume, const View& view);
+  /// Without `with_max_grid` the max grid is left empty (max_grid() then holds empty arrays): for
+  /// kernels that read only the copy (fr_bits binarizes it), half the build time.
+  SliceLayout(const Volume& volume, const View& view, bool with_max_grid = true);
 
   /// True if this copy was built for a view with the same dims, axes and signs (the only things
   /// the layout depends on) and a volume of this voxel type. The depth tables also depend on
   /// w, a1, a2: `tables_match` says whether they can be used for `view`.
   bool layout_matches(const View& view, DType dtype) const;
   bool tables_match(const View& view) const;
+  bool has_max_grid() const { return with_max_grid_; }
 
   DType dtype() const { return dtype_; }
   std::int64_t X() const { return ext_[0]; }
@@ -106,6 +109,7 @@ class SliceLayout {
   IVec3 line_{};  // (w, a1, a2) the depth tables were built for
   std::array<std::int64_t, 3> ext_{};
   DType dtype_ = DType::u8;
+  bool with_max_grid_ = true;
   DepthTables tables_;
   struct Free {
     void operator()(void* p) const;
