@@ -5,7 +5,8 @@ PKGS=(g++ cmake make pkg-config libtbb-dev libbenchmark-dev nlohmann-json3-dev l
       libgtest-dev libgmock-dev libcli11-dev libpng-dev zlib1g-dev libgmp-dev
       python3-matplotlib python3-numpy
       clang teem-apps nifti-bin openbabel python3-nibabel
-      libvolpack1-dev)  # libvolpack1-dev: the optional peer kernel volpack
+      libvolpack1-dev   # libvolpack1-dev: the optional peer kernel volpack
+      ccache)           # ccache: tools/mutants.py's scratch builds reuse the Release objects
 # Optional: Open MPI for the sort-last renderer (cmake -DDRC_MPI=ON); DRC_WITH_MPI=1 ./setup.sh.
 # The default build needs no MPI.
 if [[ "${DRC_WITH_MPI:-0}" == 1 ]]; then PKGS+=(libopenmpi-dev openmpi-bin); fi

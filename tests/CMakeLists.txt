@@ -24,7 +24,10 @@ endif()
 
 # Loader tests run the drc binary for the end-to-end bad-input checks.
 add_dependencies(drc_tests drc)
-target_compile_definitions(drc_tests PRIVATE DRC_CLI_PATH="$<TARGET_FILE:drc>")
+# Only on the files that read them (absolute paths on every command line would keep ccache from
+# sharing objects between checkouts: tools/mutants.py's scratch tree).
+set_property(SOURCE loaders_test.cpp hard_cases_test.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+             DRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DRC_CLI_PATH="$<TARGET_FILE:drc>")
 
 # The fuzz targets, built with clang++ into their own dir and run about a minute in all
 # (label fuzz; skipped without clang++; not in the sanitizer build, which they already are).

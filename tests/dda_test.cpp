@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <vector>
 
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
@@ -336,6 +337,42 @@ TEST_P(DdaHardRays, ThroughVoxelCorners) {
   EXPECT_EQ(tr.voxels.back(), (IVec3{3, 0, 3}));
 }
 
+// The tie rule (dda.cpp: at an exact edge or corner crossing the walk steps one axis at a time,
+// lowest axis first) along whole paths, voxel by voxel, not only counts and end voxels.
+TEST_P(DdaHardRays, TiesGoToTheLowestAxisFirstAlongThePath) {
+  struct Case {
+    Vec3 o, u;
+    IVec3 first;
+    std::vector<int> axes;  // the tied axes stepped at each crossing, in order
+    int crossings;
+  };
+  const double k = 1.0 / std::sqrt(3.0), e = 1.0 / std::sqrt(2.0);
+  const Case cases[] = {
+      {{-1.5, -1.5, -1.5}, {k, k, k}, {0, 0, 0}, {0, 1, 2}, 3},  // 3-way ties, ascending
+      {{4.5, 4.5, 4.5}, {-k, -k, -k}, {3, 3, 3}, {0, 1, 2}, 3},  // descending
+      {{-1.5, 4.5, -1.5}, {k, -k, k}, {0, 3, 0}, {0, 1, 2}, 3},  // mixed signs
+      {{-1.5, -0.5, -1.5}, {e, 0, e}, {0, 0, 0}, {0, 2}, 3},     // x and z tie
+      {{2.0, -1.5, -1.5}, {0, e, e}, {2, 0, 0}, {1, 2}, 3},      // y and z tie
+  };
+  for (const Case& c : cases) {
+    const RayTrace tr = trace(c.o, c.u);
+    ASSERT_EQ(sound(tr), "");
+    std::vector<IVec3> voxels{c.first};
+    std::vector<int> axes{-1};
+    for (int n = 0; n < c.crossings; ++n) {
+      for (const int a : c.axes) {
+        IVec3 p = voxels.back();
+        p[a] += c.u[a] > 0 ? 1 : -1;
+        voxels.push_back(p);
+        axes.push_back(a);
+      }
+    }
+    EXPECT_EQ(tr.voxels, voxels) << GetParam() << " u (" << c.u[0] << "," << c.u[1] << "," << c.u[2]
+                                 << ")";
+    EXPECT_EQ(tr.step_axis, axes);
+  }
+}
+
 TEST_P(DdaHardRays, GrazingTheBox) {
   const double e = 1.0 / std::sqrt(2.0);
   // Through the box edge (x, y) = (-1/2, -1/2) from outside: touches, at most a corner voxel.
@@ -417,6 +454,11 @@ TEST(PixelVerify, CatchesBrokenTracesAndImages) {
   bad.t = {0.5, 1.0, 1.0, 1.0};
   bad.step_axis = {-1, 0, 1, 1};
   EXPECT_NE(check_trace(bad, dims).find("stall"), std::string::npos);
+  bad = tr;  // an edge tie taken highest axis first: y, then x
+  bad.voxels = {{0, 0, 0}, {0, 1, 0}, {1, 1, 0}};
+  bad.t = {0.5, 1.0, 1.0};
+  bad.step_axis = {-1, 1, 0};
+  EXPECT_NE(check_trace(bad, dims).find("lowest axis first"), std::string::npos);
   bad = tr;
   bad.voxels[2] = {1, -1, 0};  // backwards and outside
   EXPECT_NE(check_trace(bad, dims), "");

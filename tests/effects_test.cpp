@@ -3,8 +3,8 @@
 //
 // - xray: the FR rays tile the volume, so the sum over the ray image equals the sum over the
 //   volume exactly, in int64 (fr_ray, fr_slice and full_scan, every sign/axis class). A per-pixel
-//   DDA X-ray would sum each voxel as many times as it visits it: that mass is reported, not
-//   asserted.
+//   DDA X-ray would sum each voxel as many times as it visits it: that mass is checked against a
+//   replay of its rays. Exact past float precision: one 1000-voxel uint16 ray sums to 65532003.
 // - mip: the ray image of each FR ray-order kernel (fr_ray, fr_slice) equals full_scan's bit for
 //   bit (maximum and first occurrence). The FrProjections tests are parameterised over them.
 // - composite: early termination at opacity threshold T changes a ray's colour by at most its
@@ -20,8 +20,10 @@
 #include <numeric>
 #include <set>
 
+#include "harness/core/ray_trace.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
+#include "harness/verify/projection_verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
 
 namespace drc {
@@ -95,8 +97,53 @@ TEST(Effects, XrayConservesMassExactlyOnFrKernels) {
   EXPECT_GE(cases.size(), 200u);
 }
 
-TEST(Effects, DdaXrayMassDiscrepancyIsReported) {
-  // A DDA X-ray sums each voxel once per visit: its mass is sum(visits(p) * v(p)).
+// Exact integer xray where a float sum would fail: one ray of 1000 uint16 voxels near 65535. Its
+// sum, 65532003, is far past 2^24; a float accumulator gives 65532424, identically for fr_ray,
+// full_scan and fr_slice, so comparing the kernels with each other cannot see it: the exact value
+// and the verifier's mass check can.
+TEST(Effects, XraySumIsExactPastFloatPrecision) {
+  Volume volume({1, 1, 1000}, DType::u16);
+  auto* data = volume.data<std::uint16_t>();
+  std::int64_t mass = 0;
+  for (int i = 0; i < 1000; ++i) {
+    data[i] = static_cast<std::uint16_t>(65535 - i % 7);
+    mass += data[i];
+  }
+  ASSERT_EQ(mass, 65532003);
+  ASSERT_NE(static_cast<std::int64_t>(static_cast<float>(mass)), mass) << "float could hold it";
+  for (const IVec3& d : {IVec3{0, 0, 1}, IVec3{0, 0, -1}, IVec3{0, 1, 1000}}) {
+    const View view(volume.dims(), d);
+    for (const char* name : {"fr_ray", "full_scan", "fr_slice"}) {
+      const KernelInfo& kernel = find_kernel(name);
+      RenderParams params;
+      params.projection = Projection::xray;
+      VisitCounts visits(volume.voxel_count());
+      const RayImage timed = cast_rays(kernel, volume, view, params);
+      const RayImage rays = cast_rays(kernel, volume, view, params, nullptr, &visits);
+      for (const RayImage* image : {&timed, &rays}) {
+        const char* path = image == &timed ? "timed path" : "verification path";
+        ASSERT_FALSE(image->sum.empty()) << name;
+        EXPECT_EQ(std::accumulate(image->sum.begin(), image->sum.end(), std::int64_t{0}), mass)
+            << name << " " << path << " " << view.describe();
+        if (d[1] == 0) {
+          ASSERT_EQ(image->sum.size(), 1u) << "one ray carries the whole column";
+          EXPECT_EQ(image->sum[0], 65532003) << name << " " << path << " " << view.describe();
+        }
+      }
+      // The verifier's mass check sees it too.
+      const Screen screen = make_screen(view, 4);
+      const KernelInput in{volume, view, screen, params};
+      VisitReport report;
+      EXPECT_EQ(verify_projection(kernel, in, {}, rays, visits, report), "") << name;
+    }
+  }
+}
+
+TEST(Effects, DdaXrayMassDiscrepancy) {
+  // A DDA X-ray sums each voxel once per visit: its mass is sum(visits(p) * v(p)). Per-pixel rays
+  // repeat voxels (and may leave holes), so that mass is not the volume's; it is what replaying
+  // every pixel's ray through the kernel's trace and summing the voxels it walked gives, and its
+  // visits are the kernel's visit counter.
   const KernelInfo& dda = find_kernel("dda");
   const Volume volume = random_volume({32, 29, 27}, 0.3, 11);
   const IVec3 dirs[] = {{1024, 377, 151}, {-700, 1024, 512}, {300, -211, -1024}};
@@ -107,23 +154,33 @@ TEST(Effects, DdaXrayMassDiscrepancyIsReported) {
     params.early_termination = false;
     const KernelInput in{volume, view, screen, params};
     VisitCounts visits(volume.voxel_count());
-    render_frame(dda, in, {}, &visits, default_effects(Projection::first_hit));
+    const Frame frame = render_frame(dda, in, {}, &visits, default_effects(Projection::first_hit));
     const auto* data = volume.data<std::uint8_t>();
     std::int64_t dda_mass = 0, holes = 0, repeats = 0;
+    std::uint64_t visit_sum = 0;
     for (std::size_t i = 0; i < visits.size(); ++i) {
       dda_mass += static_cast<std::int64_t>(visits[i]) * data[i];
+      visit_sum += visits[i];
       holes += visits[i] == 0 ? 1 : 0;
       repeats += visits[i] >= 2 ? 1 : 0;
     }
+    std::int64_t traced_mass = 0;
+    for (int y = 0; y < screen.height; ++y) {
+      for (int x = 0; x < screen.width; ++x) {
+        RayTrace tr;
+        dda.trace(in, screen.pixel_center(x, y), view.unit_direction(), tr);
+        for (const IVec3& p : tr.voxels) traced_mass += data[volume.index(p)];
+      }
+    }
     const std::int64_t mass = volume_sum(volume);
-    std::printf(
-        "[dda xray] dir (%ld,%ld,%ld): volume mass %ld, dda mass %ld (%+.2f%%), "
-        "voxels never visited %ld, visited 2+ times %ld\n",
-        static_cast<long>(d[0]), static_cast<long>(d[1]), static_cast<long>(d[2]),
-        static_cast<long>(mass), static_cast<long>(dda_mass),
-        100.0 * static_cast<double>(dda_mass - mass) / static_cast<double>(mass),
-        static_cast<long>(holes), static_cast<long>(repeats));
-    EXPECT_GT(dda_mass, 0);
+    const std::string where = view.describe();
+    EXPECT_EQ(visit_sum, frame.counters.visits_total) << where;
+    EXPECT_EQ(traced_mass, dda_mass) << where;
+    // The screen has one pixel per voxel across the volume's diagonal, so its rays are denser
+    // than the voxels along the faces they cross: they repeat voxels and over-count the mass.
+    EXPECT_GT(repeats, 0) << where;
+    EXPECT_GT(dda_mass, mass) << where << ": holes " << holes << ", repeats " << repeats;
+    EXPECT_LT(dda_mass, 4 * mass) << where << where;
   }
 }
 
@@ -243,6 +300,25 @@ TEST_P(FrProjections, CompositeEarlyTerminationIsWithinTheThresholdBound) {
       }
       EXPECT_GT(stopped, 0u) << "threshold " << threshold << " never reached: test is vacuous";
     }
+  }
+}
+
+// Early termination at exactly the opacity threshold: with alpha 1/2 per voxel the opacity is
+// 0.5, 0.75, 0.875 ... exactly in binary, so at threshold 0.75 a ray stops after its second voxel;
+// full_scan, which cannot stop, must ignore the voxels offered after that (A >= T, not A > T).
+TEST(Effects, CompositeStopsAtExactlyTheThreshold) {
+  Volume volume({1, 1, 8}, DType::u8);
+  for (std::size_t i = 0; i < 8; ++i) volume.set(i, 200);
+  const View view(volume.dims(), {0, 0, 1});
+  RenderParams params;
+  params.projection = Projection::composite;
+  params.transfer = parse_transfer_function("0:1:1:1:0.5;255:1:1:1:0.5");
+  params.opacity_threshold = 0.75;
+  for (const char* name : {"fr_ray", "full_scan", "fr_slice"}) {
+    const RayImage rays = cast_rays(find_kernel(name), volume, view, params);
+    ASSERT_EQ(rays.rgba.size(), 4u) << name;
+    EXPECT_EQ(rays.rgba[3], 0.75) << name;
+    EXPECT_EQ(rays.rgba[0], 0.75) << name;
   }
 }
 

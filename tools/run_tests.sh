@@ -12,10 +12,23 @@ sanitize=1
 # so MPI costs no third build directory. Without mpicxx the build needs no MPI at all.
 mpi=OFF
 command -v mpicxx >/dev/null && mpi=ON
+# ccache (when installed) lets the mutation subset below rebuild its scratch copy of the tree
+# from this build's objects; paths under the repository hash alike in both trees.
+launcher=()
+if command -v ccache >/dev/null; then
+  export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
 echo "== Release build, warnings as errors (DRC_MPI=$mpi) ==" >&2
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDRC_WERROR=ON -DDRC_MPI=$mpi >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDRC_WERROR=ON -DDRC_MPI=$mpi "${launcher[@]}" >/dev/null
 cmake --build build -j "$JOBS"
 ctest --test-dir build --output-on-failure -j "$JOBS"
+
+# Tests that catch bugs (issue 20): the fast subset of tools/mutants.json, each mutant planted in
+# a scratch copy of the tree (build-mutants/), rebuilt and run against its tests; one survivor
+# fails the run. The whole list: /usr/bin/python3 tools/mutants.py (README, results/mutants.md).
+echo "== Mutation testing, fast subset ==" >&2
+/usr/bin/python3 tools/mutants.py --subset fast --jobs "$JOBS"
 
 if ((sanitize)); then
   echo "== ASan+UBSan build ==" >&2

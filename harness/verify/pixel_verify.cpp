@@ -105,6 +105,12 @@ std::string check_trace(const RayTrace& tr, const Dims& dims, std::uint64_t* tie
           return fmt::format("step {}: t = {} repeats along axis {} (a stall, not an edge tie)", i,
                              tr.t[i], a);
         }
+        if (run_axes > (1 << a)) {  // an axis above a already stepped at this t
+          return fmt::format(
+              "step {}: axis {} steps after a higher axis at the same t = {} (ties go to the "
+              "lowest axis first)",
+              i, a, tr.t[i]);
+        }
         run_axes |= 1 << a;
         if (ties != nullptr) ++*ties;
       } else {
