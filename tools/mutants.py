@@ -254,18 +254,23 @@ def load_avg():
         return "?"
 
 
-def report(rows, args, started, elapsed, load_start, load_end):
+def tree_state():
+    """The commit the scratch tree was copied from, and whether the working tree differed."""
+    dirty = "dirty" if git("status", "--porcelain", "--untracked-files=no") else "clean"
+    return f"{git('rev-parse', 'HEAD')} ({dirty} tree)"
+
+
+def report(rows, args, started, elapsed, load_start, load_end, state):
     run_rows = [r for r in rows if r["result"] not in ("equivalent",)]
     killed = sum(1 for r in run_rows if r["result"] == "killed")
     survived = [r for r in run_rows if r["result"] == "survived"]
     errors = [r for r in run_rows if r["result"] not in ("killed", "survived")]
     equivalent = [r for r in rows if r["result"] == "equivalent"]
-    dirty = "dirty" if git("status", "--porcelain", "--untracked-files=no") else "clean"
     lines = [
         "# Mutation testing: planted bugs and the tests that catch them",
         "",
         f"Command: `/usr/bin/python3 tools/mutants.py {' '.join(args)}`".rstrip() + "  ",
-        f"Commit: {git('rev-parse', 'HEAD')} ({dirty} tree)  ",
+        f"Commit: {state}  ",
         f"Date: {started.strftime('%Y-%m-%d %H:%M UTC')}, {elapsed / 60:.1f} min in all  ",
         f"Machine: {machine()}; load average {load_start} at the start, {load_end} at the end",
         "",
@@ -343,6 +348,7 @@ def main():
     if not mpi and any(m.get("needs_mpi") for m in mutants):
         log("mutants: no MPI (mpicxx) here: the MPI mutants will be reported as not built")
 
+    state = tree_state()
     changed = sync_tree(ROOT, src, "build")
     log(f"mutants: scratch tree {src} ({changed} files updated), build {build_dir}")
     configure(src, build_dir, mpi, args.jobs)
@@ -427,7 +433,7 @@ def main():
             f"(build {row['build_s']:.0f} s, tests {row['test_s']:.1f} s)")
 
     text, failed = report(rows, sys.argv[1:], started, time.monotonic() - t_start, load_start,
-                          load_avg())
+                          load_avg(), state)
     print(text)
     if args.out:
         tmp = args.out + ".tmp"
