@@ -3,7 +3,7 @@
 set -euo pipefail
 PKGS=(g++ cmake make pkg-config libtbb-dev libbenchmark-dev nlohmann-json3-dev libfmt-dev
       libgtest-dev libgmock-dev libcli11-dev libpng-dev zlib1g-dev libgmp-dev
-      python3-matplotlib python3-numpy
+      python3-matplotlib python3-numpy python3-scipy python3-jsonschema
       clang teem-apps nifti-bin openbabel python3-nibabel
       libvolpack1-dev   # libvolpack1-dev: the optional peer kernel volpack
       ccache)           # ccache: tools/mutants.py's scratch builds reuse the Release objects

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "harness/core/screen.hpp"
+#include "harness/experiment/provenance.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
 #include "kernels/kernels.hpp"
@@ -301,6 +302,15 @@ int main(int argc, char** argv) {
 #else
   benchmark::AddCustomContext("drc_simd", "scalar");
 #endif
+  // Where the numbers were measured (issue 14): the commit, dirty flag and drc's own build, beside
+  // Google Benchmark's context (whose library_build_type is the Debian library's, not drc's).
+  const nlohmann::json ctx = drc::run_context("drc_bench");
+  for (const char* key : {"git_commit", "build_type", "flags", "compiler", "cpu"})
+    if (ctx.contains(key))
+      benchmark::AddCustomContext(std::string("drc_") + key, ctx[key].get<std::string>());
+  benchmark::AddCustomContext("drc_git_dirty", ctx.value("git_dirty", false) ? "true" : "false");
+  if (ctx.contains("git_diff_hash"))
+    benchmark::AddCustomContext("drc_git_diff_hash", ctx["git_diff_hash"].get<std::string>());
   drc::register_all();
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

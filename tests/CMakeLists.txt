@@ -16,6 +16,10 @@ add_test(NAME cli_print_ray COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_pri
 set_tests_properties(cli_raw_volume cli_print_ray PROPERTIES SKIP_RETURN_CODE 77)
 # Sharded sweeps (issue 10): shard-and-merge == one run up to timings; bad shards and merges refused.
 add_test(NAME cli_shard_merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/shard_merge.sh $<TARGET_FILE:drc>)
+# Numbers you can trust (issue 14): drc compare/table/export on known data, and every results file
+# (committed, fresh, merged) against results/schema/results.schema.json.
+add_test(NAME cli_compare_table_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_table_export.sh $<TARGET_FILE:drc>)
+add_test(NAME results_schema COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/results_schema.sh $<TARGET_FILE:drc>)
 # Sort-last MPI rendering (issue 10): only in DRC_MPI builds, label mpi (ctest -L mpi).
 if(DRC_MPI)
   add_test(NAME mpi_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_render.sh $<TARGET_FILE:drc>)

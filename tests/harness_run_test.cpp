@@ -27,6 +27,19 @@ json read_json(const std::string& path) {
   return json::parse(in);
 }
 
+std::string cfg_output(const json& j) {
+  return j["output"].get<std::string>();
+}
+
+void expect_config_error_text(const std::string& text, const std::string& path) {
+  try {
+    parse_config(json::parse(text));
+    ADD_FAILURE() << "accepted: " << text;
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), path) << e.what();
+  }
+}
+
 TEST(HarnessRun, TinyConfigEndToEnd) {
   const std::string dir = temp_dir("tiny");
   json j = json::parse(R"({
@@ -49,9 +62,11 @@ TEST(HarnessRun, TinyConfigEndToEnd) {
 
   const json r = read_json(cfg.output);
   EXPECT_EQ(r["schema_version"], kResultsSchemaVersion);
+  ASSERT_EQ(r["contexts"].size(), 1u);  // one run: every record measured in one context
+  EXPECT_FALSE(r.contains("context"));
   for (const char* key : {"git_commit", "git_dirty", "compiler", "build_type", "cpu", "cores",
-                          "tbb_version", "host", "date", "command_line"}) {
-    EXPECT_TRUE(r["context"].contains(key)) << key;
+                          "tbb_version", "host", "date", "command_line", "benchmark"}) {
+    EXPECT_TRUE(r["contexts"][0].contains(key)) << key;
   }
   ASSERT_EQ(r["cases"].size(), 4u);
   // Counters in the file equal what the kernel reports for the same frame, computed here.
@@ -68,6 +83,11 @@ TEST(HarnessRun, TinyConfigEndToEnd) {
     EXPECT_EQ(rec["rays"]["crossing"].get<std::uint64_t>(), f.counters.rays_crossing);
     EXPECT_EQ(rec["rays"]["rectangle"].get<std::uint64_t>(), f.counters.rays_rectangle);
     EXPECT_EQ(rec["time"]["all_s"].size(), 2u);
+    EXPECT_EQ(rec["context"], 0);
+    EXPECT_EQ(rec["case"]["timing"]["repetitions"], 2);
+    EXPECT_EQ(rec["noise"]["load_before"].size(), 3u);
+    EXPECT_TRUE(rec.contains("noisy"));
+    EXPECT_LE(rec["time"]["median_ci_s"][0].get<double>(), rec["time"]["median_s"].get<double>());
     EXPECT_GT(rec["time"]["median_s"].get<double>(), 0.0);
     EXPECT_TRUE(rec["verify"]["ran"].get<bool>());
     EXPECT_TRUE(rec["verify"]["ok"].get<bool>());
@@ -84,6 +104,85 @@ TEST(HarnessRun, TinyConfigEndToEnd) {
   EXPECT_EQ(again.ran, 0u);
   EXPECT_EQ(again.skipped, 4u);
   EXPECT_EQ(read_json(cfg.output)["cases"].size(), 4u);
+}
+
+// Resume reuses a record only when its resolved case and its context are this run's.
+TEST(HarnessRun, ResumeOnlyWhatIsTheSame) {
+  const std::string dir = temp_dir("resume");
+  json j = json::parse(R"({
+    "experiment": "resume",
+    "setup": {"scenes": ["c60"]},
+    "sweep": {"kernels": ["fr_ray", "full_scan"], "dims": 12, "views": [[1, 2, 3]]},
+    "timing": {"repetitions": 2},
+    "verify": false
+  })");
+  j["output"] = dir + "/resume.json";
+  RunOptions opt;
+  opt.quiet = true;
+  opt.command_line = "first";
+  EXPECT_EQ(run_experiment(parse_config(j), opt).ran, 2u);
+  RunSummary s = run_experiment(parse_config(j), opt);
+  EXPECT_EQ(s.ran, 0u);
+  EXPECT_EQ(s.skipped, 2u);
+  // Other repetitions, other verify: every case measured again, and the summary says why.
+  j["timing"]["repetitions"] = 3;
+  s = run_experiment(parse_config(j), opt);
+  EXPECT_EQ(s.ran, 2u);
+  EXPECT_NE(s.reuse_summary.find("2 with other timing.repetitions"), std::string::npos)
+      << s.reuse_summary;
+  j["verify"] = true;
+  s = run_experiment(parse_config(j), opt);
+  EXPECT_EQ(s.ran, 2u);
+  EXPECT_NE(s.reuse_summary.find("with other verify"), std::string::npos) << s.reuse_summary;
+  // A record measured at another commit is measured again; the other keeps its own context.
+  json doc = read_json(cfg_output(j));
+  json other = doc["contexts"][0];
+  other["git_commit"] = std::string(40, '0');
+  doc["contexts"].push_back(other);
+  doc["cases"][1]["context"] = 1;
+  std::ofstream(cfg_output(j)) << doc.dump();
+  opt.command_line = "second";
+  s = run_experiment(parse_config(j), opt);
+  EXPECT_EQ(s.ran, 1u);
+  EXPECT_EQ(s.skipped, 1u);
+  EXPECT_NE(s.reuse_summary.find("1 measured with other git_commit"), std::string::npos)
+      << s.reuse_summary;
+  doc = read_json(cfg_output(j));
+  ASSERT_EQ(doc["contexts"].size(), 2u);  // the reused record's and this run's
+  EXPECT_EQ(doc["contexts"][doc["cases"][0]["context"].get<std::size_t>()]["command_line"],
+            "first");
+  EXPECT_EQ(doc["contexts"][doc["cases"][1]["context"].get<std::size_t>()]["command_line"],
+            "second");
+}
+
+// Adaptive repetitions: a case settles at the first batch when any interval will do, and one
+// that cannot settle takes max_repetitions samples and is marked noisy.
+TEST(HarnessRun, AdaptiveRepetitions) {
+  const std::string dir = temp_dir("adaptive");
+  json j = json::parse(R"({
+    "experiment": "adaptive",
+    "setup": {"scenes": ["c60"]},
+    "sweep": {"kernels": ["fr_ray"], "dims": 12, "views": [[1, 2, 3]]},
+    "timing": {"repetitions": 2, "max_repetitions": 7, "ci_fraction": 1.0},
+    "verify": false
+  })");
+  j["output"] = dir + "/adaptive.json";
+  RunOptions opt;
+  opt.quiet = true;
+  run_experiment(parse_config(j), opt);
+  json rec = read_json(cfg_output(j))["cases"][0];
+  EXPECT_EQ(rec["time"]["all_s"].size(), 2u);
+  EXPECT_FALSE(rec["noisy"].get<bool>());
+  j["timing"]["ci_fraction"] = 1e-12;
+  const RunSummary s = run_experiment(parse_config(j), opt);
+  rec = read_json(cfg_output(j))["cases"][0];
+  EXPECT_EQ(rec["time"]["all_s"].size(), 7u);  // 2 + 2 + 2 + 1
+  EXPECT_TRUE(rec["noisy"].get<bool>());
+  EXPECT_EQ(s.noisy, 1u);
+  expect_config_error_text(R"({"experiment": "x", "setup": {"scenes": ["c60"]},
+    "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1, 2, 3]]},
+    "timing": {"repetitions": 5, "max_repetitions": 4}})",
+                           "/timing/max_repetitions");
 }
 
 TEST(HarnessRun, StopLeavesValidFileAndResumes) {

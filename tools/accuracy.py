@@ -20,6 +20,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import drc_results  # noqa: E402
+
 METRICS = [("silhouette_pct", "silhouette error [% pixels]"),
            ("depth_rmse", "depth RMSE [voxels]"),
            ("normal_mean_deg", "mean normal error [deg]"),
@@ -75,8 +78,7 @@ def main():
     if not cases:
         sys.exit(f"{acc}: no cases with accuracy metrics")
     scenes = sorted({c["scene"] for c in cases})
-    ctx = doc["context"]
-    machine = f"{ctx.get('cpu')}, {ctx.get('cores')} cores, commit {ctx.get('git_commit', '')[:8]}"
+    machine = drc_results.machine_line(doc, cases)
 
     fig, axes = plt.subplots(len(scenes), len(METRICS), figsize=(5 * len(METRICS), 4.2 * len(scenes)),
                              squeeze=False)
@@ -103,6 +105,7 @@ def main():
     fig.suptitle(f"What accuracy costs in time ({machine})", fontsize=9)
     fig.tight_layout()
     os.makedirs(out, exist_ok=True)
+    drc_results.footer(fig, doc, cases)
     fig.savefig(os.path.join(out, "accuracy_pareto.png"), dpi=90)
 
     lines = ["# What accuracy costs in time", "",
@@ -180,6 +183,7 @@ def main():
                 ax.legend(fontsize=7)
             fig.suptitle("c60 voxelized at growing resolution", fontsize=9)
             fig.tight_layout()
+            drc_results.footer(fig, rdoc, rcases)
             fig.savefig(os.path.join(out, "accuracy_resolution.png"), dpi=90)
             lines += ["## Resolution", "", "![resolution](accuracy_resolution.png)", "",
                       "| kernel | N | time / frame | depth RMSE [voxels] | RMSE in 128^3 voxels | normal mean |",

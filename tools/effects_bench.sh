@@ -32,7 +32,9 @@ out = ["# Effects on demand: what a stage costs (issue 7)", "",
        "(as `drc render` times it), *stages* = the image stages alone on a fixed cast. "
        "`none` = first hit with no normals and no shading (the warp only).", "",
        f"Machine: {ctx.get('host_name', '?')}, {ctx.get('num_cpus', '?')} CPUs at {ctx.get('mhz_per_cpu', '?')} MHz, "
-       f"load average {ctx.get('load_avg', '?')}, {ctx.get('date', '?')} (shared and noisy: compare the ratios).", "",
+       f"load average {ctx.get('load_avg', '?')}, {ctx.get('date', '?')} (shared and noisy: compare the ratios); "
+       f"commit {ctx.get('drc_git_commit', '?')[:10]}{' (dirty)' if ctx.get('drc_git_dirty') == 'true' else ''}, "
+       f"drc {ctx.get('drc_build_type', '?')} build.", "",
        "| scene | dims | timed | normals + lambert | normals only | none | mip + grey | xray + grey | lambert on / off |",
        "|---|---:|---|---:|---:|---:|---:|---:|---:|"]
 for (scene, n, what), v in sorted(rows.items()):

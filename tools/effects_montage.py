@@ -16,6 +16,9 @@ matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import drc_results  # noqa: E402
+
 PROJECTIONS = ["first_hit", "mip", "xray", "composite"]
 
 
@@ -27,7 +30,8 @@ def main():
     a = ap.parse_args()
     try:
         with open(a.results) as f:
-            cases = json.load(f)["cases"]
+            doc = json.load(f)
+        cases = doc["cases"]
     except (OSError, ValueError, KeyError) as e:
         sys.exit(f"effects_montage: cannot read {a.results}: {e}")
     cases = [c for c in cases if c["kernel"] == a.kernel and "images" in c]
@@ -55,7 +59,8 @@ def main():
             ax.set_title(f"{scene} {proj}\nframe {1e3 * c['time']['median_s']:.1f} ms; stages (ms): {stages}",
                          fontsize=7)
     fig.suptitle(f"{a.kernel}: the same FR rays, four projections (drc run configs/effects.json)", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.03, 1, 1))
+    drc_results.footer(fig, doc, cases)
     fig.savefig(a.out, dpi=110)
     print(f"wrote {a.out}")
 

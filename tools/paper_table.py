@@ -10,6 +10,9 @@ import os
 import statistics
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import drc_results  # noqa: E402
+
 PAPER = {  # seconds per image, 1999 hardware
     "bob": {"128": None, "150": 77.0},
     "volume": {"128": 0.49, "150": 0.55},
@@ -29,7 +32,7 @@ def main():
     cases = doc["cases"]
     if not cases:
         sys.exit(f"{src}: no cases")
-    ctx = doc["context"]
+    ctx = drc_results.context_of(doc, cases[0])
 
     # per (scene, dims, kernel, threads): list of per-view median seconds and visits
     cells = {}
@@ -59,9 +62,12 @@ def main():
               "Each time is the median over the 12 `paper12` views of each view's median frame time "
               f"({cases[0]['time']['repeat']} Google Benchmark repetitions per view, wall clock); "
               "a frame is the cast plus the image stages (normals, geometric correction, shading).", ""]
-    lines += [f"Machine: {ctx.get('cpu')}, {ctx.get('cores')} cores, {ctx.get('compiler')}, "
-              f"{ctx.get('build_type')}, oneTBB {ctx.get('tbb_version')}, commit "
-              f"{ctx.get('git_commit', '')[:10]}{' (dirty)' if ctx.get('git_dirty') else ''}, {ctx.get('date')}.", ""]
+    lines += [f"Measured in: {drc_results.machine_line(doc)}; {ctx.get('compiler')}, "
+              f"oneTBB {ctx.get('tbb_version')}.", ""]
+    noisy = sum(1 for c in cases if c.get("noisy"))
+    if noisy:
+        lines += [f"{noisy} of {len(cases)} cases are noisy (their median's 95 % interval never came "
+                  f"within {doc['config'].get('timing', {}).get('ci_fraction', 0.05):g} of it).", ""]
     lines += ["## The paper (1999 hardware)", "",
               "| | 128^3 voxels | 150^3 voxels |", "|---|---:|---:|",
               "| bob (real-number ray caster) | n/a | 1 min 17 s |",

@@ -1,14 +1,27 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds drc, reproduces the seed paper's runtime table with
-# the built-in scenes, and renders the twelve-view montages (paper Fig. 3 and 4).
+# The main job: installs what is missing, builds drc, measures the seed paper's runtime table with
+# the built-in scenes on this machine, renders the twelve-view montages (paper Fig. 3 and 4), and
+# ends by comparing this machine's table with the committed reference run
+# (results/paper_table_reference.json) case by case.
 # Writes results/paper_table.{json,md}, results/molecule_montage.png, results/c60_montage.png.
-# A rerun resumes; pass --force to rerun every case.
+# A rerun resumes only cases measured here, at this commit, with this build (drc run says how many
+# it reuses and why it measures the others); pass --force to measure every case again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+start=$SECONDS
 ./setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j "$(nproc)" --target drc
+echo "paper_table.sh: load before the run: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores" >&2
+measure_start=$SECONDS
 ./build/drc run configs/paper_table.json "$@"
+measured=$((SECONDS - measure_start))
 ./build/drc montage --scene molecule --dims 128 --views paper12 --size 200 --out results/molecule_montage.png
 ./build/drc montage --scene c60 --dims 128 --views paper12 --size 200 --out results/c60_montage.png
 /usr/bin/python3 tools/paper_table.py results/paper_table.json results/paper_table.md
+echo "paper_table.sh: the sweep took ${measured} s, the main job $((SECONDS - start)) s;" \
+  "load after: $(cut -d' ' -f1-3 /proc/loadavg)" >&2
+echo
+echo "## This machine's run (B, results/paper_table.json) against the committed reference (A, results/paper_table_reference.json)"
+echo
+./build/drc compare results/paper_table_reference.json results/paper_table.json

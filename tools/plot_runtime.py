@@ -4,11 +4,14 @@
                           (median over views of each case's median; bars: min and max over the
                           repetitions of all views), one panel per thread count;
   OUT_PREFIX_threads.png  speedup of each thread count over 1 thread, per kernel and size.
+Noisy records (their median's interval never settled) are drawn hollow; a speedup above the
+number of threads used is impossible on its face: it is not plotted, but listed on stderr and
+named in the figure. Every figure carries the commit and machine of its records in a footer.
 
 Usage: tools/plot_runtime.py RESULTS.json OUT_PREFIX
 Needs Debian's python3-matplotlib (run with /usr/bin/python3).
 """
-import json
+import os
 import statistics
 import sys
 
@@ -17,13 +20,15 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import drc_results  # noqa: E402
+
 
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     src, prefix = sys.argv[1], sys.argv[2]
-    with open(src) as f:
-        doc = json.load(f)
+    doc = drc_results.load(src)
     cases = doc["cases"]
     if not cases:
         sys.exit(f"{src}: no cases")
@@ -34,8 +39,6 @@ def main():
         groups.setdefault(key, []).append(c)
     kernels = sorted({k[0] for k in groups})
     threads = sorted({k[1] for k in groups})
-    ctx = doc["context"]
-    machine = f"{ctx.get('cpu')}, {ctx.get('cores')} cores, commit {ctx.get('git_commit', '')[:8]}"
 
     fig, axes = plt.subplots(1, len(threads), figsize=(6 * len(threads), 4.8), squeeze=False)
     for ax, th in zip(axes[0], threads):
@@ -47,44 +50,70 @@ def main():
             med = [statistics.median(r["time"]["median_s"] for r in recs) for _, recs in pts]
             lo = [m - min(r["time"]["min_s"] for r in recs) for m, (_, recs) in zip(med, pts)]
             hi = [max(r["time"]["max_s"] for r in recs) - m for m, (_, recs) in zip(med, pts)]
-            ax.errorbar(xs, med, yerr=[lo, hi], marker="o", capsize=3, label=k)
+            bars = ax.errorbar(xs, med, yerr=[lo, hi], marker="o", capsize=3, label=k)
+            noisy = [(x, m) for x, m, (_, recs) in zip(xs, med, pts)
+                     if any(r.get("noisy") for r in recs)]
+            if noisy:
+                ax.plot([x for x, _ in noisy], [m for _, m in noisy], "o", mfc="white",
+                        mec=bars[0].get_color(), ms=8, ls="none")
         ax.set_xscale("log", base=2)
         ax.set_yscale("log")
         ax.set_xlabel("volume edge N (N^3 voxels)")
         ax.set_ylabel("time per frame [s]")
         ax.set_title(f"{doc['experiment']}: {th} thread{'s' if th > 1 else ''}")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
-    fig.suptitle(machine, fontsize=8)
-    fig.tight_layout()
+        ax.legend(title="hollow: noisy" if any(c.get("noisy") for c in cases) else None)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    drc_results.footer(fig, doc)
     fig.savefig(prefix + "_vs_dims.png", dpi=110)
     print(f"wrote {prefix}_vs_dims.png")
 
     if len(threads) > 1 and 1 in threads:
-        fig, ax = plt.subplots(figsize=(6.5, 4.5))
+        fig, ax = plt.subplots(figsize=(6.5, 4.8))
+        impossible = []
         for k in kernels:
             for th in threads:
                 if th == 1:
                     continue
-                xs, ys = [], []
+                xs, ys, hollow = [], [], []
                 for (kk, tt, n), recs in sorted(groups.items(), key=lambda g: g[0][2]):
                     if kk != k or tt != th or (k, 1, n) not in groups:
                         continue
                     t1 = statistics.median(r["time"]["median_s"] for r in groups[(k, 1, n)])
                     tn = statistics.median(r["time"]["median_s"] for r in recs)
+                    speedup = t1 / tn
+                    if speedup > th:  # more than the threads used: noise, not a result
+                        impossible.append((k, th, round(n ** (1 / 3)), speedup))
+                        continue
                     xs.append(n ** (1 / 3))
-                    ys.append(t1 / tn)
+                    ys.append(speedup)
+                    hollow.append(any(r.get("noisy") for r in recs + groups[(k, 1, n)]))
                 if xs:
-                    ax.plot(xs, ys, marker="o", label=f"{k}, {th} threads")
+                    line, = ax.plot(xs, ys, marker="o", label=f"{k}, {th} threads")
+                    hx = [x for x, h in zip(xs, hollow) if h]
+                    hy = [y for y, h in zip(ys, hollow) if h]
+                    if hx:
+                        ax.plot(hx, hy, "o", mfc="white", mec=line.get_color(), ms=8, ls="none")
+            for th in threads:
+                if th > 1:
+                    ax.axhline(th, color="red", lw=0.6, ls=":")
         ax.axhline(1.0, color="grey", lw=0.8)
         ax.set_xscale("log", base=2)
         ax.set_xlabel("volume edge N (N^3 voxels)")
         ax.set_ylabel("speedup over 1 thread")
-        ax.set_title(f"{doc['experiment']}: thread scaling")
+        ax.set_title(f"{doc['experiment']}: thread scaling (red: the thread count)")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
-        fig.suptitle(machine, fontsize=8)
-        fig.tight_layout()
+        if impossible:
+            note = "not plotted, impossible (speedup > threads): " + ", ".join(
+                f"{k} {th}t {n}^3 {s:.1f}x" for k, th, n, s in impossible)
+            ax.text(0.01, 0.99, note, transform=ax.transAxes, fontsize=6, va="top", color="red",
+                    wrap=True)
+            for k, th, n, s in impossible:
+                print(f"plot_runtime: impossible speedup {s:.2f}x of {k} with {th} threads at "
+                      f"{n}^3 (not plotted)", file=sys.stderr)
+        fig.tight_layout(rect=(0, 0.04, 1, 1))
+        drc_results.footer(fig, doc)
         fig.savefig(prefix + "_threads.png", dpi=110)
         print(f"wrote {prefix}_threads.png")
 

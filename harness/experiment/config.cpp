@@ -275,6 +275,12 @@ std::string config_defaults() {
                                               case (recorded as first_frame_s) is the warm-up
 /timing/min_time_s       number > 0           instead of iterations: Google Benchmark picks them
 /timing/warmup_s         number >= 0, 0       Google Benchmark MinWarmUpTime (with min_time_s)
+/timing/max_repetitions  int >= repetitions,  adaptive repetitions: more batches of
+                         = repetitions        `repetitions` until the 95 % interval of the
+                                              median is within ci_fraction of it, at most this
+                                              many samples; a case that never settles is noisy
+/timing/ci_fraction      number in (0, 1],    half-width of the median's interval, as a
+                         0.05                 fraction of the median, that counts as settled
 /verify                  bool, true           shared verifier after each trial (untimed)
 /verify_max_voxels       int, 33554432        no verification for larger volumes
 )";
@@ -324,6 +330,22 @@ Config parse_config(const json& j) {
       if (cfg.timing.repetitions < 1 || cfg.timing.repetitions > 1000) {
         throw ConfigError("/timing/repetitions", "must be in [1, 1000]");
       }
+    }
+    cfg.timing.max_repetitions = cfg.timing.repetitions;
+    if (t.has("max_repetitions")) {
+      cfg.timing.max_repetitions =
+          static_cast<int>(get_int(t.at("max_repetitions"), "/timing/max_repetitions"));
+      if (cfg.timing.max_repetitions < cfg.timing.repetitions ||
+          cfg.timing.max_repetitions > 1000) {
+        throw ConfigError(
+            "/timing/max_repetitions",
+            fmt::format("must be in [repetitions = {}, 1000]", cfg.timing.repetitions));
+      }
+    }
+    if (t.has("ci_fraction")) {
+      cfg.timing.ci_fraction = get_number(t.at("ci_fraction"), "/timing/ci_fraction");
+      if (!(cfg.timing.ci_fraction > 0 && cfg.timing.ci_fraction <= 1))
+        throw ConfigError("/timing/ci_fraction", "must be in (0, 1]");
     }
     if (t.has("warmup_s")) {
       cfg.timing.warmup_s = get_number(t.at("warmup_s"), "/timing/warmup_s");

@@ -41,6 +41,8 @@ struct TimingSpec {
   std::int64_t iterations = 1;  // fixed frames per repetition (the sample is their mean)
   double min_time_s = 0.0;      // > 0: Google Benchmark picks the iterations to reach this time
   double warmup_s = 0.0;        // Google Benchmark MinWarmUpTime (only with min_time_s)
+  int max_repetitions = 5;      // adaptive: batches of `repetitions` up to this many samples
+  double ci_fraction = 0.05;    // settled: 95 % interval of the median within this fraction
 };
 
 struct Case {

@@ -11,8 +11,12 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <thread>
 
+#include "harness/experiment/provenance.hpp"
 #include "harness/experiment/record.hpp"
+#include "harness/experiment/resume.hpp"
+#include "harness/experiment/stats.hpp"
 #include "harness/io/image_io.hpp"
 #include "harness/scenes/generators.hpp"
 #include "harness/verify/ground_truth.hpp"
@@ -29,16 +33,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-std::string run_command(const std::string& cmd) {
-  std::string out;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  if (!pipe) return out;
-  char buf[256];
-  while (std::fgets(buf, sizeof buf, pipe.get()) != nullptr) out += buf;
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
 }
 
 // Collects each repetition's wall-clock seconds per frame; Google Benchmark prints nothing.
@@ -71,18 +65,59 @@ void ensure_benchmark_initialized() {
   benchmark::Initialize(&argc, argv);
 }
 
-json load_previous(const std::string& path, const std::string& experiment) {
+// The previous results file as parsed JSON (null if absent or unreadable): plan_resume decides
+// what of it is reused.
+json load_previous(const std::string& path) {
   std::ifstream in(path);
   if (!in) return json();
   try {
     json j = json::parse(in);
-    if (j.value("schema_version", 0) != kResultsSchemaVersion) return json();
-    if (j.value("experiment", std::string()) != experiment) return json();
-    if (!j.contains("cases") || !j["cases"].is_array()) return json();
-    return j;
+    return j.is_object() ? j : json();
   } catch (const json::exception&) {
     return json();
   }
+}
+
+// The timed trial of one case: batches of `repetitions` Google Benchmark repetitions until the
+// 95 % interval of the median is within ci_fraction of it or max_repetitions samples are taken.
+struct TimedTrial {
+  std::vector<double> seconds;
+  std::int64_t iterations = 0;
+  stats::Interval median_interval;
+  bool settled = false;
+};
+
+template <class Frame>
+TimedTrial timed_trial(const Case& c, const TimingSpec& timing, Frame&& one_frame) {
+  TimedTrial trial;
+  int batch = timing.repetitions;
+  while (batch > 0) {
+    CollectingReporter reporter;
+    benchmark::internal::Benchmark* bench =
+        benchmark::RegisterBenchmark(c.id.c_str(), [&](benchmark::State& state) {
+          for (auto _ : state) one_frame();
+        });
+    bench->UseRealTime()->Repetitions(batch)->Unit(benchmark::kMillisecond);
+    if (timing.min_time_s > 0) {
+      bench->MinTime(timing.min_time_s)->MinWarmUpTime(timing.warmup_s);
+    } else {
+      bench->Iterations(timing.iterations);
+    }
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    benchmark::ClearRegisteredBenchmarks();
+    if (!reporter.error.empty() || reporter.seconds.empty()) {
+      throw std::runtime_error(fmt::format("case {}: benchmark failed: {}", c.id, reporter.error));
+    }
+    trial.seconds.insert(trial.seconds.end(), reporter.seconds.begin(), reporter.seconds.end());
+    trial.iterations = reporter.iterations;
+    trial.median_interval = stats::median_interval(trial.seconds);
+    const double m = stats::median(trial.seconds);
+    const double half = std::max(m - trial.median_interval.lo, trial.median_interval.hi - m);
+    trial.settled = m > 0 && half <= timing.ci_fraction * m;
+    const int taken = static_cast<int>(trial.seconds.size());
+    batch = trial.settled ? 0 : std::min(timing.repetitions, timing.max_repetitions - taken);
+  }
+  return trial;
 }
 
 std::string safe_file_name(const std::string& id) {
@@ -156,19 +191,6 @@ ScreenImage box_downsample(const ScreenImage& fine, int s) {
   return out;
 }
 
-json results_context(const std::string& command_line) {
-  json ctx = machine_context();
-  const std::string src = DRC_SOURCE_DIR;
-  const std::string commit = run_command("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
-  ctx["git_commit"] = commit.empty() ? "unknown" : commit;
-  ctx["git_dirty"] =
-      !run_command("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null")
-           .empty();
-  ctx["command_line"] = command_line;
-  ctx["timing"] = "Google Benchmark, UseRealTime, one sample per repetition";
-  return ctx;
-}
-
 void check_output_writable(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -192,36 +214,40 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
   RunSummary summary;
   summary.total = config.cases.size();
 
-  json doc = options.force ? json() : load_previous(config.output, config.experiment);
-  std::map<std::string, json> done;
-  if (doc.is_object()) {
-    for (const json& rec : doc["cases"]) done[rec.value("id", std::string())] = rec;
+  // What is reused and why the rest is measured (harness/experiment/resume.hpp).
+  const json context = run_context(options.command_line);
+  const ResumePlan plan = plan_resume(config, load_previous(config.output), context, options.force);
+  summary.reuse_summary = plan.summary();
+  if (!options.quiet) {
+    std::fprintf(stderr, "drc run: %zu cases: %s\n", config.cases.size(), plan.summary().c_str());
   }
   json results = {{"schema_version", kResultsSchemaVersion},
                   {"experiment", config.experiment},
-                  {"context", results_context(options.command_line)},
                   {"config", config.source},
+                  {"contexts", json::array()},
                   {"cases", json::array()}};
-  if (!options.shard.is_null()) results["context"]["shard"] = options.shard;
+  if (!options.shard.is_null()) results["shard"] = options.shard;
   auto write_results = [&](const std::vector<json>& records) {
     results["cases"] = records;
     write_text_atomic(config.output, results.dump(1) + "\n");
   };
 
   std::vector<json> records;
-  // Keep the order of the config; cases already present are carried over.
+  // Keep the order of the config; reused records keep their own context.
   std::optional<std::pair<std::size_t, Dims>> loaded_key;
   LoadedVolume loaded;
   double load_s = 0;
   const auto t_start = Clock::now();
-  std::size_t to_run = 0;
-  for (const Case& c : config.cases) to_run += done.count(c.id) ? 0 : 1;
+  const std::size_t to_run = plan.to_measure;
   std::size_t ran = 0;
+  bool warned_busy = false;
 
   for (std::size_t ci = 0; ci < config.cases.size(); ++ci) {
     const Case& c = config.cases[ci];
-    if (auto it = done.find(c.id); it != done.end()) {
-      records.push_back(it->second);
+    if (!plan.reuse[ci].is_null()) {
+      json rec = plan.reuse[ci];
+      rec["context"] = context_index(results["contexts"], plan.reuse_context[ci]);
+      records.push_back(std::move(rec));
       ++summary.skipped;
       continue;
     }
@@ -273,27 +299,23 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     one_frame();
     const double first_frame_s = seconds_since(t0);
 
-    // The timed trial: Google Benchmark owns the loop.
-    CollectingReporter reporter;
-    benchmark::internal::Benchmark* bench =
-        benchmark::RegisterBenchmark(c.id.c_str(), [&](benchmark::State& state) {
-          for (auto _ : state) {
-            one_frame();
-            benchmark::DoNotOptimize(frame.counters);
-          }
-        });
-    bench->UseRealTime()->Repetitions(config.timing.repetitions)->Unit(benchmark::kMillisecond);
-    if (config.timing.min_time_s > 0) {
-      bench->MinTime(config.timing.min_time_s)->MinWarmUpTime(config.timing.warmup_s);
-    } else {
-      bench->Iterations(config.timing.iterations);
+    // The timed trial: Google Benchmark owns the loop; the machine's state around it is recorded.
+    const NoiseProbe before = NoiseProbe::now();
+    if (before.busy() && !warned_busy && !options.quiet) {
+      std::fprintf(stderr,
+                   "drc: warning: the machine is busy (load %.1f on %u cores): timings may be "
+                   "noisy (each record's noise block has the load)\n",
+                   before.load[0], std::thread::hardware_concurrency());
+      warned_busy = true;
     }
-    benchmark::RunSpecifiedBenchmarks(&reporter);
-    benchmark::ClearRegisteredBenchmarks();
-    if (!reporter.error.empty() || reporter.seconds.empty()) {
-      throw std::runtime_error(fmt::format("case {}: benchmark failed: {}", c.id, reporter.error));
-    }
-    TimeSummary times{reporter.seconds};
+    const TimedTrial trial = timed_trial(c, config.timing, [&] {
+      one_frame();
+      benchmark::DoNotOptimize(frame.counters);
+    });
+    const NoiseProbe after = NoiseProbe::now();
+    TimeSummary times{trial.seconds};
+    if (!trial.settled) ++summary.noisy;
+    if (before.busy() || after.busy()) ++summary.busy;
 
     json rec;
     rec["id"] = c.id;
@@ -320,7 +342,13 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     rec["prepare_s"] = prepare_s;
     rec["first_frame_s"] = first_frame_s;
     rec["time"] = time_json(times);
-    rec["time"]["iterations"] = reporter.iterations;
+    rec["time"]["iterations"] = trial.iterations;
+    rec["time"]["median_ci_s"] = {trial.median_interval.lo, trial.median_interval.hi};
+    rec["time"]["ci_coverage"] = trial.median_interval.coverage;
+    rec["noisy"] = !trial.settled;
+    rec["noise"] = noise_json(before, after);
+    rec["case"] = resolved_case(config, c);
+    rec["context"] = context_index(results["contexts"], context);
     const json counts = counters_json(frame.counters);
     rec["rays"] = counts["rays"];
     rec["visits"] = counts["visits"];
@@ -396,8 +424,12 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     write_results(records);
     if (!options.quiet) {
       const double el = seconds_since(t_start);
-      std::fprintf(stderr, "[%zu/%zu] %s  median %.3f ms  (%.0f s elapsed, ~%.0f s left)\n", ci + 1,
-                   config.cases.size(), c.id.c_str(), 1e3 * times.median(), el,
+      std::fprintf(stderr,
+                   "[%zu/%zu] %s  median %.3f ms [%.3f, %.3f] n=%zu%s  load %.1f  (%.0f s elapsed, "
+                   "~%.0f s left)\n",
+                   ci + 1, config.cases.size(), c.id.c_str(), 1e3 * times.median(),
+                   1e3 * trial.median_interval.lo, 1e3 * trial.median_interval.hi,
+                   trial.seconds.size(), trial.settled ? "" : " noisy", after.load[0], el,
                    el / static_cast<double>(ran) * static_cast<double>(to_run - ran));
     }
   }

@@ -13,7 +13,8 @@
 
 namespace drc {
 
-inline constexpr int kResultsSchemaVersion = 1;
+// 2: per-record provenance (contexts + record.context), resolved case, noise, median interval.
+inline constexpr int kResultsSchemaVersion = 2;
 
 struct RunOptions {
   bool force = false;                       // rerun cases already in the results file
@@ -26,11 +27,10 @@ struct RunOptions {
 
 struct RunSummary {
   std::size_t total = 0, ran = 0, skipped = 0, verify_failures = 0;
+  std::size_t noisy = 0, busy = 0;  // measured cases that never settled / ran on a busy machine
+  std::string reuse_summary;        // ResumePlan::summary(): reused, measured and why
   bool interrupted = false;
 };
-
-/// The results file's context block: schema, git commit and dirty flag, the machine and build.
-nlohmann::json results_context(const std::string& command_line);
 
 /// Checks that the output can be written (creating its folder) before any work starts; throws
 /// ConfigError("/output", ...) otherwise.

@@ -9,6 +9,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "harness/experiment/provenance.hpp"
 #include "harness/experiment/runner.hpp"
 #include "harness/io/image_io.hpp"
 
@@ -28,10 +29,9 @@ bool parse_count(const std::string& s, std::int64_t& out) {
 }
 
 // The build fields every shard must share: results from different code or builds do not merge.
+// Machines may differ: each record keeps its own context (harness/experiment/provenance.hpp).
 constexpr const char* kSameBuild[] = {"git_commit", "git_dirty",  "compiler",
                                       "flags",      "build_type", "tbb_version"};
-// The fields that may differ from machine to machine (recorded per shard under merged_from).
-constexpr const char* kPerMachine[] = {"host", "cpu", "cores", "caches", "date", "command_line"};
 
 }  // namespace
 
@@ -92,19 +92,29 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
           d.is_object() && d.contains("schema_version") ? d["schema_version"].dump() : "missing",
           kResultsSchemaVersion));
     }
-    for (const char* key : {"experiment", "context", "config", "cases"}) {
+    for (const char* key : {"experiment", "contexts", "config", "cases"}) {
       if (!d.contains(key)) fail(fmt::format("{}: not a results file (no '{}')", names[f], key));
     }
     if (!d["cases"].is_array()) fail(fmt::format("{}: 'cases' is not an array", names[f]));
-    const json& ctx = d["context"];
-    if (!ctx.is_object() || !ctx.contains("shard") || !ctx["shard"].is_object() ||
-        !ctx["shard"].contains("index") || !ctx["shard"].contains("count")) {
-      fail(fmt::format("{}: not a shard file (no context.shard; made by drc run without --shard)",
+    if (!d["contexts"].is_array()) fail(fmt::format("{}: 'contexts' is not an array", names[f]));
+    const json& sh = d.value("shard", json());
+    if (!sh.is_object() || !sh.contains("index") || !sh.contains("count") ||
+        !sh["index"].is_number_integer() || !sh["count"].is_number_integer()) {
+      fail(fmt::format("{}: not a shard file (no shard block; made by drc run without --shard)",
                        names[f]));
     }
   }
   const json& first = shards[0];
-  const std::int64_t count = first["context"]["shard"]["count"].get<std::int64_t>();
+  const std::int64_t count = first["shard"]["count"].get<std::int64_t>();
+  // The build every context of every shard must share: the first context found.
+  json build;
+  std::string build_file;
+  for (std::size_t f = 0; f < shards.size() && build.is_null(); ++f) {
+    if (!shards[f]["contexts"].empty()) {
+      build = shards[f]["contexts"][0];
+      build_file = names[f];
+    }
+  }
   std::map<std::int64_t, std::size_t> file_of_shard;
   for (std::size_t f = 0; f < shards.size(); ++f) {
     const json& d = shards[f];
@@ -115,15 +125,18 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
     if (d["config"] != first["config"]) {
       fail(fmt::format("{} and {} were made from different configs", names[f], names[0]));
     }
-    for (const char* key : kSameBuild) {
-      const json a = d["context"].value(key, json()), b = first["context"].value(key, json());
-      if (a != b) {
-        fail(fmt::format(
-            "{} and {} differ in context.{} ({} vs {}): results of different builds do not merge",
-            names[f], names[0], key, a.dump(), b.dump()));
+    for (const json& ctx : d["contexts"]) {
+      for (const char* key : kSameBuild) {
+        const json a = ctx.is_object() ? ctx.value(key, json()) : json();
+        const json b = build.value(key, json());
+        if (a != b) {
+          fail(fmt::format(
+              "{} and {} differ in context.{} ({} vs {}): results of different builds do not merge",
+              names[f], build_file, key, a.dump(), b.dump()));
+        }
       }
     }
-    const json& sh = d["context"]["shard"];
+    const json& sh = d["shard"];
     const std::int64_t n = sh["count"].get<std::int64_t>(), i = sh["index"].get<std::int64_t>();
     if (n != count)
       fail(fmt::format("{} is shard {}/{} but {} is one of {} shards", names[f], i, n, names[0],
@@ -153,7 +166,7 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
   std::vector<const json*> merged(cfg.cases.size(), nullptr);
   std::vector<std::size_t> from(cfg.cases.size(), 0);
   for (std::size_t f = 0; f < shards.size(); ++f) {
-    const std::int64_t i = shards[f]["context"]["shard"]["index"].get<std::int64_t>();
+    const std::int64_t i = shards[f]["shard"]["index"].get<std::int64_t>();
     for (const json& rec : shards[f]["cases"]) {
       const std::string id = rec.is_object() ? rec.value("id", std::string()) : std::string();
       const auto it = case_index.find(id);
@@ -186,25 +199,42 @@ json merge_results(const std::vector<json>& shards, const std::vector<std::strin
                     names[file_of_shard[static_cast<std::int64_t>(shard)]], shard, count));
   }
 
-  json context = first["context"];
-  context.erase("shard");
+  // Each record keeps its own context: the shards' contexts are pooled and the records' indices
+  // renumbered into the pool.
+  json contexts = json::array();
+  std::vector<std::vector<std::size_t>> renumber(shards.size());
+  for (std::size_t f = 0; f < shards.size(); ++f)
+    for (const json& ctx : shards[f]["contexts"])
+      renumber[f].push_back(context_index(contexts, ctx));
   json sources = json::array();
   for (std::int64_t i = 0; i < count; ++i) {
     const std::size_t f = file_of_shard[i];
-    json s = {{"file", names[f]},
-              {"shard", shards[f]["context"]["shard"]},
-              {"cases", shards[f]["cases"].size()}};
-    for (const char* key : kPerMachine) s[key] = shards[f]["context"].value(key, json());
-    sources.push_back(s);
+    sources.push_back({{"file", names[f]},
+                       {"shard", shards[f]["shard"]},
+                       {"cases", shards[f]["cases"].size()},
+                       {"contexts", renumber[f]}});
   }
-  context["merged_from"] = sources;
-  context["command_line"] = command_line;
   json cases = json::array();
-  for (const json* rec : merged) cases.push_back(*rec);
+  for (std::size_t k = 0; k < merged.size(); ++k) {
+    json rec = *merged[k];
+    const std::size_t f = from[k];
+    if (rec.contains("context") && rec["context"].is_number_unsigned()) {
+      const std::size_t c = rec["context"].get<std::size_t>();
+      if (c >= renumber[f].size())
+        fail(fmt::format("{}: case '{}' names context {} of {}", names[f],
+                         rec.value("id", std::string()), c, renumber[f].size()));
+      rec["context"] = renumber[f][c];
+    } else {
+      fail(fmt::format("{}: case '{}' names no context", names[f], rec.value("id", std::string())));
+    }
+    cases.push_back(std::move(rec));
+  }
   return {{"schema_version", kResultsSchemaVersion},
           {"experiment", first["experiment"]},
-          {"context", context},
           {"config", first["config"]},
+          {"contexts", contexts},
+          {"merged_from", sources},
+          {"merge_command_line", command_line},
           {"cases", cases}};
 }
 

@@ -37,8 +37,8 @@ nlohmann::json shard_json(const Shard& shard);
 /// a shard, different experiments, configs, shard counts, git commits, dirty flags, compilers,
 /// flags, build types or oneTBB versions, a shard given twice or missing, a case in two files,
 /// a case the config does not make or that belongs to another shard, and a case of the sweep no
-/// file holds. Cases come out in sweep order; the context is the shards' common build context
-/// with each shard's machine, date and command line under `merged_from`.
+/// file holds. Cases come out in sweep order, each record with its own context (the shards'
+/// contexts pooled under `contexts`), the shard files under `merged_from`.
 nlohmann::json merge_results(const std::vector<nlohmann::json>& shards,
                              const std::vector<std::string>& names,
                              const std::string& command_line);

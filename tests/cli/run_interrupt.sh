@@ -30,7 +30,7 @@ n1=$($PY -c "import json,sys; print(len(json.load(open(sys.argv[1]))['cases']))"
 echo "after SIGINT: $n1 of 72 cases in a valid file"
 [[ $n1 -ge 1 && $n1 -lt 72 ]] || { echo "expected a partial file"; exit 1; }
 "$DRC" run "$dir/cfg.json" --quiet 2>"$dir/log2"
-grep -q "$n1 already in" "$dir/log2" || { echo "rerun did not resume:"; cat "$dir/log2"; exit 1; }
+grep -q "$n1 reused from" "$dir/log2" || { echo "rerun did not resume:"; cat "$dir/log2"; exit 1; }
 n2=$($PY -c "import json,sys; print(len(json.load(open(sys.argv[1]))['cases']))" "$dir/out.json")
 [[ $n2 -eq 72 ]] || { echo "expected 72 cases after resume, got $n2"; exit 1; }
 echo "resumed: 72 cases"

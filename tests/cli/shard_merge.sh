@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # drc run --shard I/N and drc merge (issue 10): a small sweep run unsharded and as 4 shards
-# (one of them with fewer cases) merges into the same results file up to timings and the
-# context's machine fields; bad --shard values and bad merges are refused with one line, a
+# (one of them with fewer cases) merges into the same results file up to timings, noise and
+# context indices (each record keeps its own context); bad --shard values and bad merges are refused with one line, a
 # non-zero exit, and nothing written. Usage: shard_merge.sh DRC_BINARY
 set -euo pipefail
 DRC=$1
@@ -23,7 +23,8 @@ for i in 0 1 2 3; do [[ -s "$dir/out.shard-$i-of-4.json" ]] || { echo "no shard 
 # The same file up to timings: every key but the timing ones and the context's machine fields.
 $PY - "$dir/out.json" "$dir/merged.json" <<'PYEOF'
 import json, sys
-TIMING = {"time", "first_frame_s", "prepare_s", "load_s", "time_s", "stages_s"}
+TIMING = {"time", "first_frame_s", "prepare_s", "load_s", "time_s", "stages_s", "noise", "noisy",
+          "context"}
 def strip(v):
     if isinstance(v, dict):
         return {k: strip(x) for k, x in v.items() if k not in TIMING}
@@ -34,14 +35,19 @@ a, b = (json.load(open(p)) for p in sys.argv[1:3])
 for key in ("schema_version", "experiment", "config"):
     assert a[key] == b[key], f"{key} differs"
 for key in ("git_commit", "git_dirty", "compiler", "flags", "build_type", "tbb_version"):
-    assert a["context"][key] == b["context"][key], f"context.{key} differs"
-assert "shard" not in b["context"] and len(b["context"]["merged_from"]) == 4
+    for ctx in b["contexts"]:
+        assert a["contexts"][0][key] == ctx[key], f"context.{key} differs"
+assert "shard" not in b and len(b["merged_from"]) == 4
+# every merged record names one of the pooled contexts, the one its shard measured it in
+for rec in b["cases"]:
+    assert 0 <= rec["context"] < len(b["contexts"]), rec["id"]
+    assert b["contexts"][rec["context"]]["command_line"].endswith("--quiet")
 assert [c["id"] for c in a["cases"]] == [c["id"] for c in b["cases"]], "case order differs"
 assert len(a["cases"]) == 9
 for x, y in zip(a["cases"], b["cases"]):
     assert strip(x) == strip(y), f"case {x['id']} differs"
 shard = json.load(open(sys.argv[1].replace("out.json", "out.shard-1-of-4.json")))
-assert shard["context"]["shard"]["index"] == 1 and shard["context"]["shard"]["count"] == 4
+assert shard["shard"]["index"] == 1 and shard["shard"]["count"] == 4
 assert [c["id"] for c in shard["cases"]] == [c["id"] for c in a["cases"][1::4]]
 print(f"merged == unsharded up to timings: {len(a['cases'])} cases from 4 shards")
 PYEOF
@@ -71,7 +77,7 @@ import json, sys
 src, schema, commit, overlap, partial, other, s1 = sys.argv[1:8]
 d = json.load(open(src))
 json.dump(dict(d, schema_version=99), open(schema, "w"))
-json.dump(dict(d, context=dict(d["context"], git_commit="0" * 40)), open(commit, "w"))
+json.dump(dict(d, contexts=[dict(c, git_commit="0" * 40) for c in d["contexts"]]), open(commit, "w"))
 one = json.load(open(s1))  # shard 2 claiming a case of shard 1 as well
 json.dump(dict(d, cases=d["cases"] + one["cases"][:1]), open(overlap, "w"))
 json.dump(dict(d, cases=d["cases"][:-1]), open(partial, "w"))

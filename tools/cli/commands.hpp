@@ -9,8 +9,9 @@ void add_verify(CLI::App& app);
 void add_montage(CLI::App& app);
 void add_datasets(CLI::App& app);
 void add_convert(CLI::App& app);
-void add_run(CLI::App& app, int argc, char** argv);    // run and table
-void add_hardcases(CLI::App& app);                     // tools/cli/hardcases.cpp (issue 6)
+void add_run(CLI::App& app, int argc, char** argv);
+void add_results(CLI::App& app);    // table, export, compare (tools/cli/results.cpp, issue 14)
+void add_hardcases(CLI::App& app, int argc, char** argv);  // tools/cli/hardcases.cpp
 void add_merge(CLI::App& app, int argc, char** argv);  // tools/cli/merge.cpp (issue 10)
 
 /// Exit status set by the subcommand that ran (0 unless it found a failure).

@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   drc::cli::add_datasets(app);
   drc::cli::add_convert(app);
   drc::cli::add_run(app, argc, argv);
-  drc::cli::add_hardcases(app);
+  drc::cli::add_results(app);
+  drc::cli::add_hardcases(app, argc, argv);
   drc::cli::add_merge(app, argc, argv);
   drc::cli::check_numeric_options(app);  // every count and number has its range
   try {

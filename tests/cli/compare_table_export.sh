@@ -1,0 +1,109 @@
+#!/usr/bin/env bash
+# drc compare, drc table and drc export (issue 14) end to end on a small sweep: verdicts and the
+# regression gate on samples scaled by known factors, matching by fields, several --filters, CSV
+# that Python's csv module reads, and one-line refusals of bad input. No timing claim is tested
+# (those belong in results files): only what the statistics must say about known data.
+# Usage: compare_table_export.sh DRC_BINARY
+set -euo pipefail
+DRC=$1
+PY=/usr/bin/python3
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+cat > "$dir/cfg.json" <<JSON
+{"experiment": "cte", "output": "$dir/a.json",
+ "setup": {"scenes": ["c60"]},
+ "sweep": {"kernels": ["fr_ray", "full_scan"], "dims": 16, "views": [[3, 5, 7], [-2, 1, 4]],
+           "threads": [1, 2]},
+ "timing": {"repetitions": 6}, "verify": false}
+JSON
+"$DRC" run "$dir/cfg.json" --quiet 2>/dev/null
+
+# syn = A with known samples (1 ms x 1.00..1.05), slow = syn x3, fast = syn x0.3: the verdicts and
+# the gate are certain.
+$PY - "$dir" <<'PYEOF'
+import json, sys
+d = sys.argv[1]
+a = json.load(open(f"{d}/a.json"))
+for rec in a["cases"]:
+    rec["time"]["all_s"] = [1e-3 * (1 + 0.01 * i) for i in range(6)]
+    rec["time"]["median_s"] = 1.025e-3
+json.dump(a, open(f"{d}/syn.json", "w"))
+for name, f in (("slow", 3.0), ("fast", 0.3)):
+    b = json.loads(json.dumps(a))
+    for rec in b["cases"]:
+        rec["time"]["all_s"] = [x * f for x in rec["time"]["all_s"]]
+        rec["time"]["median_s"] *= f
+    json.dump(b, open(f"{d}/{name}.json", "w"))
+old = json.loads(json.dumps(a)); old["schema_version"] = 1
+json.dump(old, open(f"{d}/old.json", "w"))
+other = json.loads(json.dumps(a))
+for rec in other["cases"]:
+    rec["id"] += "|other"
+json.dump(other, open(f"{d}/other.json", "w"))
+PYEOF
+
+"$DRC" compare "$dir/a.json" "$dir/a.json" >"$dir/same.txt"
+grep -q "8 cases compared.*0 faster, 0 slower, 8 no significant difference" "$dir/same.txt" || {
+  echo "A against itself:"; cat "$dir/same.txt"; exit 1; }
+"$DRC" compare "$dir/syn.json" "$dir/slow.json" >"$dir/slow.txt"
+grep -q "0 faster, 8 slower" "$dir/slow.txt" || { cat "$dir/slow.txt"; exit 1; }
+grep -q "geometric mean of B/A 3.000" "$dir/slow.txt" || { cat "$dir/slow.txt"; exit 1; }
+grep -q "| 3.000 | \[2.9[0-9]*, 3.0[0-9]*\] | 0.00216 | slower" "$dir/slow.txt" || { echo "no ratio interval"; cat "$dir/slow.txt"; exit 1; }
+set +e
+"$DRC" compare "$dir/syn.json" "$dir/slow.json" --fail-if-slower 10 --quiet >/dev/null 2>"$dir/gate.err"
+rc=$?
+set -e
+[[ $rc -eq 1 ]] || { echo "--fail-if-slower 10 on a 3x slowdown exited $rc"; exit 1; }
+grep -q "regression: 8 cases" "$dir/gate.err" || { cat "$dir/gate.err"; exit 1; }
+"$DRC" compare "$dir/syn.json" "$dir/fast.json" --fail-if-slower 10 --quiet >"$dir/fast.txt"
+grep -q "8 faster, 0 slower" "$dir/fast.txt" || { cat "$dir/fast.txt"; exit 1; }
+# Matching by fields: threads=1 against threads=2 of the same file.
+"$DRC" compare "$dir/a.json" "$dir/a.json" --by kernel,scene,dims,view --filter-a threads=1 \
+  --filter-b threads=2 >"$dir/by.txt"
+grep -q "4 cases compared.*matched by kernel,scene,dims,view" "$dir/by.txt" || { cat "$dir/by.txt"; exit 1; }
+grep -q "^| fr_ray | c60 | 16^3 | dir(3,5,7) |" "$dir/by.txt" || { cat "$dir/by.txt"; exit 1; }
+
+refuse() {  # refuse EXPECTED_TEXT COMMAND...: non-zero exit, one 'drc: error:' line naming it
+  local want=$1; shift
+  set +e
+  "$@" >"$dir/o" 2>"$dir/e"
+  local rc=$?
+  set -e
+  [[ $rc -ne 0 ]] || { echo "accepted: $*"; exit 1; }
+  [[ $(wc -l <"$dir/e") -eq 1 ]] && grep -q "^drc: error: .*$want" "$dir/e" || {
+    echo "expected one 'drc: error: ...$want' line from: $*"; cat "$dir/e"; exit 1; }
+}
+refuse "schema_version 2 and .* 1" "$DRC" compare "$dir/a.json" "$dir/old.json"
+refuse "no case in common" "$DRC" compare "$dir/a.json" "$dir/other.json"
+refuse "not a drc results file" "$DRC" compare "$dir/a.json" "$dir/cfg.json"
+refuse "not valid JSON" "$DRC" compare "$dir/a.json" "$0"
+refuse "cannot open" "$DRC" compare "$dir/a.json" "$dir/missing.json"
+refuse "two records match" "$DRC" compare "$dir/a.json" "$dir/a.json" --by kernel
+refuse "expected FIELD=VALUE" "$DRC" table "$dir/a.json" --filter threads
+refuse "no record passes" "$DRC" table "$dir/a.json" --filter threads=7
+refuse "not a drc results file" "$DRC" export "$dir/cfg.json" --csv
+
+# drc table with two filters: one row, two columns, each cell a median with its interval and n.
+"$DRC" table "$dir/a.json" --rows kernel --cols view --filter threads=1 --filter kernel=fr_ray >"$dir/t.md"
+[[ $(grep -c "^| fr_ray |" "$dir/t.md") -eq 1 ]] || { cat "$dir/t.md"; exit 1; }
+grep -q "^| fr_ray | [0-9.e-]* \[[0-9.e-]*, [0-9.e-]*\] n=6 ~\? \?|" "$dir/t.md" || { cat "$dir/t.md"; exit 1; }
+grep -q "in ms .*threads=1; kernel=fr_ray" "$dir/t.md" || { cat "$dir/t.md"; exit 1; }
+! grep -q full_scan "$dir/t.md" || { echo "filter let full_scan through"; exit 1; }
+
+# drc export --csv: one row per case, read back by Python's csv module.
+"$DRC" export "$dir/a.json" --csv --out "$dir/a.csv"
+$PY - "$dir/a.csv" "$dir/a.json" <<'PYEOF'
+import csv, json, sys
+rows = list(csv.DictReader(open(sys.argv[1], newline="")))
+doc = json.load(open(sys.argv[2]))
+assert len(rows) == len(doc["cases"]) == 8, len(rows)
+for r, rec in zip(rows, doc["cases"]):
+    assert r["id"] == rec["id"]
+    assert int(r["n"]) == 6 and abs(float(r["median_s"]) - rec["time"]["median_s"]) < 1e-9
+    assert float(r["ci_lo_s"]) <= float(r["median_s"]) <= float(r["ci_hi_s"])
+    assert r["view"] in ("dir(3,5,7)", "dir(-2,1,4)") and r["dims"] == "16^3"
+    assert r["git_commit"] == doc["contexts"][rec["context"]]["git_commit"]
+    assert r["noisy"] in ("true", "false")
+print(f"csv: {len(rows)} rows, {len(rows[0])} columns")
+PYEOF
+echo "compare, table, export: verdicts, gate, --by, filters, csv and refusals"
