@@ -128,7 +128,8 @@ TEST(HarnessRun, ResumeOnlyWhatIsTheSame) {
   j["timing"]["repetitions"] = 3;
   s = run_experiment(parse_config(j), opt);
   EXPECT_EQ(s.ran, 2u);
-  EXPECT_NE(s.reuse_summary.find("2 with other timing.repetitions"), std::string::npos)
+  EXPECT_NE(s.reuse_summary.find("2 with other timing.max_repetitions+timing.repetitions"),
+            std::string::npos)
       << s.reuse_summary;
   j["verify"] = true;
   s = run_experiment(parse_config(j), opt);

@@ -12,20 +12,28 @@ namespace {
 
 using nlohmann::json;
 
-// The first key (dotted) where two resolved cases differ, to name the reason.
-std::string first_difference(const json& a, const json& b, const std::string& prefix = "") {
+// The keys (dotted) where two resolved cases differ, joined by '+', to name the reason.
+void differences(const json& a, const json& b, const std::string& prefix, std::string& out) {
+  const auto add = [&](const std::string& key) { out += (out.empty() ? "" : "+") + key; };
   if (a.is_object() && b.is_object()) {
     for (auto it = a.begin(); it != a.end(); ++it) {
-      if (!b.contains(it.key())) return prefix + it.key();
-      const std::string d = first_difference(it.value(), b[it.key()], prefix + it.key() + ".");
-      if (!d.empty()) return d;
+      if (!b.contains(it.key())) {
+        add(prefix + it.key());
+      } else {
+        differences(it.value(), b[it.key()], prefix + it.key() + ".", out);
+      }
     }
     for (auto it = b.begin(); it != b.end(); ++it)
-      if (!a.contains(it.key())) return prefix + it.key();
-    return "";
+      if (!a.contains(it.key())) add(prefix + it.key());
+  } else if (a != b) {
+    add(prefix.empty() ? "case" : prefix.substr(0, prefix.size() - 1));
   }
-  if (a != b) return prefix.empty() ? "case" : prefix.substr(0, prefix.size() - 1);
-  return "";
+}
+
+std::string first_difference(const json& a, const json& b) {
+  std::string out;
+  differences(a, b, "", out);
+  return out;
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "harness/experiment/provenance.hpp"
 #include "harness/experiment/results_file.hpp"
 #include "harness/experiment/stats.hpp"
+#include "harness/io/atomic_file.hpp"
 #include "harness/io/image_io.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
@@ -222,6 +223,8 @@ std::string csv_value(const json* v) {
 
 void export_results(const ExportCommand& c) {
   if (!c.csv) throw std::invalid_argument("drc export needs a format: --csv");
+  register_input(c.results);
+  if (!c.out.empty()) check_outputs({c.out});  // before any work
   const json doc = read_results_file(c.results);
   std::string out;
   for (std::size_t i = 0; i < csv_columns().size(); ++i)
