@@ -86,10 +86,10 @@ set(DRC_CXX_FLAGS_STRING "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${DRC_BUILD_TYPE_
 foreach(room verify experiment)
   target_compile_definitions(drc_${room} PRIVATE DRC_CXX_FLAGS="${DRC_CXX_FLAGS_STRING}")
 endforeach()
-# The source dir (runner.cpp reads git there) is defined for the files that read it alone: an
+# The source dir (provenance.cpp reads git there) is defined for the files that read it alone: an
 # absolute path on every command line would make each checkout's objects differ, and ccache could
 # not share them between trees (tools/mutants.py builds a scratch copy of the tree).
-set_property(SOURCE experiment/runner.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+set_property(SOURCE experiment/runner.cpp experiment/provenance.cpp APPEND PROPERTY COMPILE_DEFINITIONS
              DRC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Everything above the rooms (the CLI, tests, benchmarks) links the top room.
