@@ -1,4 +1,4 @@
-// Effects on demand (issue 7), measured: a whole frame (cast + the image stages it asked for) of
+// Effects on demand (a stage runs only when asked for), measured: a whole frame (cast + the image stages it asked for) of
 // fr_ray at 1 thread with the stages on and off, so that "a stage not requested costs nothing"
 // is a figure: first_hit with normals + Lambert, with normals but no shading, and with neither
 // (the warp only), and the other projections with their default stages. Registered at static

@@ -8,19 +8,19 @@ gtest_discover_tests(drc_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 # The CLI end to end: the exactly-once sweep as the user runs it.
 add_test(NAME cli_verify_sweep COMMAND drc verify --directions 2000 --seed 7 --quiet)
 add_test(NAME cli_run_interrupt_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_interrupt.sh $<TARGET_FILE:drc>)
-# The FR ray caster's CLI (issue 2): clean refusals, a numpy-written raw volume whose JSON counters
+# The FR ray caster's CLI: clean refusals, a numpy-written raw volume whose JSON counters
 # are recomputed from the spec, and `--ray` printing exactly the ray's span. Exit 77 = skipped.
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_errors.sh $<TARGET_FILE:drc>)
 add_test(NAME cli_raw_volume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_raw_volume.sh $<TARGET_FILE:drc>)
 add_test(NAME cli_print_ray COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_print_ray.sh $<TARGET_FILE:drc>)
 set_tests_properties(cli_raw_volume cli_print_ray PROPERTIES SKIP_RETURN_CODE 77)
-# Sharded sweeps (issue 10): shard-and-merge == one run up to timings; bad shards and merges refused.
+# Sharded sweeps: shard-and-merge == one run up to timings; bad shards and merges refused.
 add_test(NAME cli_shard_merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/shard_merge.sh $<TARGET_FILE:drc>)
-# Numbers you can trust (issue 14): drc compare/table/export on known data, and every results file
+# Numbers you can trust: drc compare/table/export on known data, and every results file
 # (committed, fresh, merged) against results/schema/results.schema.json.
 add_test(NAME cli_compare_table_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_table_export.sh $<TARGET_FILE:drc>)
 add_test(NAME results_schema COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/results_schema.sh $<TARGET_FILE:drc>)
-# Sort-last MPI rendering (issue 10): only in DRC_MPI builds, label mpi (ctest -L mpi).
+# Sort-last MPI rendering: only in DRC_MPI builds, label mpi (ctest -L mpi).
 if(DRC_MPI)
   add_test(NAME mpi_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_render.sh $<TARGET_FILE:drc>)
   set_tests_properties(mpi_render PROPERTIES LABELS mpi SKIP_RETURN_CODE 77 TIMEOUT 900 RUN_SERIAL TRUE)

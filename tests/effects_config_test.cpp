@@ -1,4 +1,4 @@
-// Effects in configs (issue 7): the projection as a `drc run` sweep axis, scenes declaring the
+// Effects in configs: the projection as a `drc run` sweep axis, scenes declaring the
 // projection they call for, refusals up front, and records that list only the stages that ran.
 #include <gtest/gtest.h>
 

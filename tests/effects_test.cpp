@@ -1,4 +1,4 @@
-// Effects on demand (issue 7): the projections mip, xray and composite over the FR rays, the
+// Effects on demand: the projections mip, xray and composite over the FR rays, the
 // refusal of requests a kernel cannot serve, and the stages built only when asked.
 //
 // - xray: the FR rays tile the volume, so the sum over the ray image equals the sum over the

@@ -469,7 +469,7 @@ Result cast_projection(const KernelInfo& kernel, const Volume& volume, const Vie
   return {frame.rays, frame.counters};
 }
 
-// Issue 7: fr_slice serves mip, xray (exact int64 sums, attenuated doubles) and composite (with
+// Projections: fr_slice serves mip, xray (exact int64 sums, attenuated doubles) and composite (with
 // and without early termination) over the same rays, bit-identical to fr_ray's ray image and
 // counters, prepared and in place; > 500 random directions (48 classes) and the special ones,
 // random and thin dims, uint8, uint16 and float volumes.

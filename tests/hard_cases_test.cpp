@@ -1,4 +1,4 @@
-// Issue 6: the hard cases. Every registered kernel (kernel_table(), so a kernel added later is
+// The hard cases (configs/hard_cases.json). Every registered kernel (kernel_table(), so a kernel added later is
 // covered without touching this file) runs every case of configs/hard_cases.json (read at run
 // time from DRC_SOURCE_DIR, so config and suite cannot drift) through harness/hard_cases with
 // floating-point exceptions trapped: in the calling thread for the single-thread runs, and in the

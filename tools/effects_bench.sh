@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# What a stage costs when it runs and that it costs nothing when it does not (issue 7): runs the
+# What a stage costs when it runs and that it costs nothing when it does not: runs the
 # effects/ benchmarks of bench/effects_bench.cpp (fr_ray at 1 thread, stages on and off, randomly
 # interleaved) into results/effects_bench.json and summarizes them as results/effects_bench.md.
 # Usage: tools/effects_bench.sh [BUILD_DIR]   (default build; needs build/bench/drc_bench)
@@ -25,7 +25,7 @@ for b in d["benchmarks"]:
     scene, n, what, stages = m.groups()
     rows.setdefault((scene, int(n), what), {})[(stages, b["aggregate_name"])] = b["cpu_time"]
 ctx = d["context"]
-out = ["# Effects on demand: what a stage costs (issue 7)", "",
+out = ["# Effects on demand: what a stage costs", "",
        "Regenerate with `tools/effects_bench.sh` (bench/effects_bench.cpp). fr_ray, 1 thread, direction "
        "(-1000, 600, 300), the default screen (one pixel per voxel of the diagonal); CPU ms per frame, "
        "min and median of 9 randomly interleaved repetitions. *frame* = cast + the stages asked for "

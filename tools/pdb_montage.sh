@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A molecule from a real PDB entry rendered by drc (issue 8): 1PGP, 6-phosphogluconate
+# A molecule from a real PDB entry rendered by drc: 1PGP, 6-phosphogluconate
 # dehydrogenase from sheep liver (Adams et al., 1994), 8964 atoms with hydrogens. No network
 # beyond Debian: the coordinates come from Debian's autodock-test package (AutoDock's receptor
 # file 1pgp_rec.pdbqt, taken from the PDB entry), converted to PDB by Open Babel (a tool drc did

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The performance run of issue 9, about 20-30 minutes on a 2-core machine:
+# The performance run (README Performance), about 20-30 minutes on a 2-core machine:
 #   the streaming-read bound (drc_bench stream/N), the sweeps configs/performance*.json
 #   (every kernel but raymarch at 64^3, 128^3 and the real scan; the same but dda_f64 at 256^3;
 #   fr_slice, full_scan and volpack at 512^3; fr_slice and volpack at 1024^3; fr_slice and

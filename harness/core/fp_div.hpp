@@ -1,6 +1,6 @@
 // Division for the slab and boundary parameters of the floating-point traversals (dda, raymarch):
 // t = (boundary - o) / u. A denormal (or tiny) component u makes that quotient overflow, and a
-// caller that traps floating-point exceptions (tests/hard_cases_test.cpp, issue 6) would die of a
+// caller that traps floating-point exceptions (tests/hard_cases_test.cpp) would die of a
 // value whose only meaning is "this axis is never crossed on this ray". And the normalization of
 // a replayed ray's direction (KernelInfo::trace), which must survive denormal and huge ones.
 #pragma once

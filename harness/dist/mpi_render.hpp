@@ -1,4 +1,4 @@
-// Sort-last rendering on MPI (issue 10; built only with -DDRC_MPI=ON).
+// Sort-last rendering on MPI (built only with -DDRC_MPI=ON).
 //
 // Each of the P ranks owns a slab of the volume along the original z axis, z in [z0, z1) with
 // z0 = floor(r * n2 / P), generated or read by that rank alone (raw files: only the slab's bytes

@@ -1,4 +1,4 @@
-// Sharded sweeps (issue 10): `drc run CONFIG --shard i/n` runs the cases whose index in the
+// Sharded sweeps: `drc run CONFIG --shard i/n` runs the cases whose index in the
 // expanded sweep is i mod n, into its own results file, so that a Slurm job array or GNU parallel
 // can spread one config over machines; `drc merge` checks the shard files against each other and
 // against their config and writes the one results file an unsharded run would have written (up

@@ -1,4 +1,4 @@
-// The exact reference for the floating-point DDA (issue 6): which voxels a real ray crosses,
+// The exact reference for the floating-point DDA and the hard-case suite: which voxels a real ray crosses,
 // computed in exact rational arithmetic (GMP), with no rounding anywhere.
 //
 // Voxel p is the closed unit cube [p - 1/2, p + 1/2]^3 (dda.cpp's convention); the volume box is

@@ -1107,7 +1107,7 @@ std::string hard_cases_markdown(const HardCaseConfig& config,
                                 const std::vector<KernelCaseResult>& results,
                                 const std::string& command) {
   std::string md;
-  md += "# Hard cases: every kernel on every case (issue 6)\n\n";
+  md += "# Hard cases: every kernel on every case\n\n";
   md += fmt::format(
       "Regenerate with `{}` (the same runner as the ctest suite "
       "`tests/hard_cases_test.cpp`, harness/verify/hard_cases.cpp). {}\n\n",

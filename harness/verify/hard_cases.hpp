@@ -1,4 +1,4 @@
-// The hard cases of issue 6: inputs on which voxel traversals break (axis-aligned and diagonal
+// The hard cases: inputs on which voxel traversals break (axis-aligned and diagonal
 // directions, ties of |components|, zero, negative-zero and denormal components, huge integer
 // directions, the 48 mirrored cases, degenerate and very long volumes, rays through corners and
 // along faces, origins far from the volume, a lone voxel in a corner), run through every

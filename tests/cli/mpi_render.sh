@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# mpirun -np P drc render (issue 10, DRC_MPI builds only): for P = 1, 2 and 4 (oversubscribed),
+# mpirun -np P drc render (DRC_MPI builds only): for P = 1, 2 and 4 (oversubscribed),
 # first_hit, mip and xray, on a built-in scene and on a raw file read slab by slab, the PNG, the
 # ray image and the screen depth are byte-identical to the single-process render, and so are the
 # JSON counters; --verify proves exactly-once across the ranks. Usage: mpi_render.sh DRC_BINARY

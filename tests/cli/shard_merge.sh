@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# drc run --shard I/N and drc merge (issue 10): a small sweep run unsharded and as 4 shards
+# drc run --shard I/N and drc merge: a small sweep run unsharded and as 4 shards
 # (one of them with fewer cases) merges into the same results file up to timings, noise and
 # context indices (each record keeps its own context); bad --shard values and bad merges are refused with one line, a
 # non-zero exit, and nothing written. Usage: shard_merge.sh DRC_BINARY

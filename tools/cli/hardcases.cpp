@@ -1,4 +1,4 @@
-// drc hardcases: every registered kernel on every hard case of configs/hard_cases.json (issue 6).
+// drc hardcases: every registered kernel on every hard case of configs/hard_cases.json.
 // The results go to JSON first (results/hard_cases.json: the run's context — commit, dirty flag,
 // build, machine, date — and every invariant's counts and first failure, the DDA's
 // exact-reference figures), and the markdown (results/hard_cases.md) is derived from that JSON,

@@ -18,7 +18,7 @@
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
 #ifdef DRC_MPI
-#include "tools/cli/render_mpi.hpp"  // mpirun -np P drc render (issue 10)
+#include "tools/cli/render_mpi.hpp"  // mpirun -np P drc render (sort-last, DRC_MPI builds)
 #endif
 
 namespace drc::cli {
