@@ -142,111 +142,107 @@ def first_image_s(c):
     return c["prepare_s"] + c["first_frame_s"]
 
 
-def plots(R, out):
-    kernels = [k for k in ["fr_ray", "fr_slice", "full_scan", "dda", "dda_f64", "volpack"]
-               if R.select(kernel=k)]
+def plot_kernels(R):
+    return [k for k in ["fr_ray", "fr_slice", "full_scan", "dda", "dda_f64", "volpack"] if R.select(kernel=k)]
+
+
+def save(fig, out, name, R):
+    fig.tight_layout()
+    drc_results.footer(fig, [d for _, d in R.parts])
+    fig.savefig(os.path.join(out, name), dpi=100)
+    plt.close(fig)
+    return name
+
+
+def log_axes(ax, ylog=True):
+    ax.set_xscale("log", base=2)
+    if ylog:
+        ax.set_yscale("log")
+    ax.set_xlabel("N (N^3 voxels)")
+    ax.grid(True, which="both", alpha=0.3)
+
+
+def plot_time_vs_dims(R, out):
+    """Time per frame vs dims, log-log, one panel per scene, 1 thread."""
     scenes = [s for s in TARGET_SCENES + ["cloud_fill0.2"] if R.select(scene=s)]
-    files = []
-    # 1. time per frame vs dims, log-log, one panel per scene, 1 thread.
     fig, axes = plt.subplots(1, len(scenes), figsize=(4.2 * len(scenes), 4), squeeze=False)
     for ax, s in zip(axes[0], scenes):
-        for k in kernels:
+        for k in plot_kernels(R):
             ns = sorted({edge(c) for c in R.select(kernel=k, scene=s, threads=1)})
-            ys = [R.cell(k, s, n) for n in ns]
             if ns:
-                ax.plot(ns, ys, marker="o", label=k)
-        ax.set_xscale("log", base=2)
-        ax.set_yscale("log")
+                ax.plot(ns, [R.cell(k, s, n) for n in ns], marker="o", label=k)
+        log_axes(ax)
         ax.set_title(f"{s}, 1 thread")
-        ax.set_xlabel("N (N^3 voxels)")
-        ax.grid(True, which="both", alpha=0.3)
     axes[0][0].set_ylabel("time per frame [s] (median over 12 views)")
     axes[0][0].legend(fontsize=8)
-    fig.tight_layout()
-    files.append("performance_time_vs_dims.png")
-    drc_results.footer(fig, [d for _, d in R.parts])
-    fig.savefig(os.path.join(out, files[-1]), dpi=100)
-    plt.close(fig)
+    return save(fig, out, "performance_time_vs_dims.png", R)
 
-    # 2. voxel tests per second vs dims (1 thread), with the streaming-read bound.
+
+def plot_tests_per_s(R, out):
+    """Voxel tests per second vs dims (1 thread), with the streaming-read bound."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for k in [k for k in kernels if k != "volpack"]:
+    for k in [k for k in plot_kernels(R) if k != "volpack"]:
         ns = sorted({edge(c) for c in R.select(kernel=k, threads=1)})
         ys = [med(tests_per_s(c) for c in R.select(kernel=k, edge=n, threads=1)) for n in ns]
         ax.plot(ns, ys, marker="o", label=k)
     if R.stream:
         ns = sorted(R.stream)
         ax.plot(ns, [R.stream[n] for n in ns], "k--", label="streaming read (voxels/s)")
-    ax.set_xscale("log", base=2)
-    ax.set_yscale("log")
-    ax.set_xlabel("N (N^3 voxels)")
+    log_axes(ax)
     ax.set_ylabel("voxels tested or skipped per second, 1 thread")
     ax.set_title("voxels decided/s (median over scenes and views); volpack reports no count")
-    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    files.append("performance_tests_per_s.png")
-    drc_results.footer(fig, [d for _, d in R.parts])
-    fig.savefig(os.path.join(out, files[-1]), dpi=100)
-    plt.close(fig)
+    return save(fig, out, "performance_tests_per_s.png", R)
 
-    # 3. speedup 2 threads over 1 per kernel and dims.
+
+def median_ratio_by_dims(R, k, ratio, **sel):
+    """(dims, median over scenes of ratio(scene, n)) for kernel k, skipping missing cells (NaN)."""
+    ns, ys = [], []
+    for n in sorted({edge(c) for c in R.select(kernel=k, **sel)}):
+        rs = [r for s in {c["scene"] for c in R.select(kernel=k, edge=n, **sel)}
+              for r in [ratio(s, n)] if r == r]
+        if rs:
+            ns.append(n)
+            ys.append(med(rs))
+    return ns, ys
+
+
+def plot_threads(R, out):
+    """Speedup of 2 threads over 1 per kernel and dims (median over scenes)."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for k in kernels:
-        ns, ys = [], []
-        for n in sorted({edge(c) for c in R.select(kernel=k)}):
-            pairs = []
-            for s in {c["scene"] for c in R.select(kernel=k, edge=n)}:
-                t1, t2 = R.cell(k, s, n, 1), R.cell(k, s, n, 2)
-                if t1 == t1 and t2 == t2:
-                    pairs.append(t1 / t2)
-            if pairs:
-                ns.append(n)
-                ys.append(med(pairs))
+    for k in plot_kernels(R):
+        ns, ys = median_ratio_by_dims(R, k, lambda s, n: R.cell(k, s, n, 1) / R.cell(k, s, n, 2))
         if ns:
             ax.plot(ns, ys, marker="o", label=k)
     ax.axhline(1.8, color="red", lw=0.8, ls="--", label="target 1.8x")
     ax.axhline(1.0, color="grey", lw=0.8)
-    ax.set_xscale("log", base=2)
-    ax.set_xlabel("N (N^3 voxels)")
+    log_axes(ax, ylog=False)
     ax.set_ylabel("speedup, 2 threads over 1 (median over scenes)")
-    ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    files.append("performance_threads.png")
-    drc_results.footer(fig, [d for _, d in R.parts])
-    fig.savefig(os.path.join(out, files[-1]), dpi=100)
-    plt.close(fig)
+    return save(fig, out, "performance_threads.png", R)
 
-    # 4. ratio of each kernel's time per frame to VolPack's, per dims (median over scenes).
+
+def plot_vs_volpack(R, out):
+    """Each kernel's time per frame over VolPack's, per dims (median over scenes, 1 thread)."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for k in [k for k in kernels if k != "volpack"]:
-        ns, ys = [], []
-        for n in sorted({edge(c) for c in R.select(kernel=k, threads=1)}):
-            rs = []
-            for s in {c["scene"] for c in R.select(kernel=k, edge=n, threads=1)}:
-                a, b = R.cell(k, s, n), R.cell("volpack", s, n)
-                if a == a and b == b:
-                    rs.append(a / b)
-            if rs:
-                ns.append(n)
-                ys.append(med(rs))
+    for k in [k for k in plot_kernels(R) if k != "volpack"]:
+        ns, ys = median_ratio_by_dims(R, k, lambda s, n: R.cell(k, s, n) / R.cell("volpack", s, n),
+                                      threads=1)
         if ns:
             ax.plot(ns, ys, marker="o", label=k)
     ax.axhline(0.5, color="red", lw=0.8, ls="--", label="target 0.5x")
     ax.axhline(1.0, color="grey", lw=0.8)
-    ax.set_xscale("log", base=2)
-    ax.set_yscale("log")
-    ax.set_xlabel("N (N^3 voxels)")
+    log_axes(ax)
     ax.set_ylabel("time per frame / VolPack's (1 thread)")
-    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    files.append("performance_vs_volpack.png")
-    drc_results.footer(fig, [d for _, d in R.parts])
-    fig.savefig(os.path.join(out, files[-1]), dpi=100)
-    plt.close(fig)
-    return files
+    return save(fig, out, "performance_vs_volpack.png", R)
+
+
+PLOTS = [plot_time_vs_dims, plot_tests_per_s, plot_threads, plot_vs_volpack]
+
+
+def plots(R, out):
+    return [plot(R, out) for plot in PLOTS]
 
 
 def verdict(ok):
@@ -297,6 +293,40 @@ def report_skip(R, L):
         L.append("")
 
 
+def coverage(R, L):
+    """What each part of the run covers, read from its cases: kernels, scenes, dims, threads."""
+    L.append("What each part covers (from its cases; a kernel or size missing from a part was dropped from "
+             "it to fit the run in its budget; raymarch, seconds per frame from 256^3 on, is in "
+             "results/accuracy.md):")
+    L.append("")
+    L.append("| part | cases | kernels | scenes | dims | threads |")
+    L.append("|---|---|---|---|---|---|")
+    parts = list(R.parts) + ([("performance_skip.json", R.skip_doc)] if R.skip_doc is not None else [])
+    for name, doc in parts:
+        cs = doc["cases"]
+        def distinct(key):
+            out = []
+            for c in cs:
+                if key(c) not in out:
+                    out.append(key(c))
+            return out
+        kernels = distinct(lambda c: c["kernel"])
+        scenes = distinct(lambda c: c["scene"])
+        dims = sorted(distinct(dims_label), key=lambda d: [int(x) for x in d.replace("^3", "").split("x")])
+        threads = sorted(distinct(lambda c: c["threads_used"]))
+        skips = distinct(lambda c: c.get("skip", "-"))
+        extra = f" (skip: {', '.join(skips)})" if len(skips) > 1 else ""
+        L.append(f"| `{name}` | {len(cs)} | {', '.join(kernels)}{extra} | {', '.join(scenes)} | "
+                 f"{', '.join(dims)} | {', '.join(map(str, threads))} |")
+    L.append("")
+    files = {sc.get("label", sc.get("file")): sc["file"] for _, doc in parts
+             for sc in doc.get("config", {}).get("setup", {}).get("scenes", [])
+             if isinstance(sc, dict) and "file" in sc}
+    if files:
+        L.append("Volume files: " + ", ".join(f"{label} is `{f}`" for label, f in files.items()) + ".")
+        L.append("")
+
+
 def report(R, files):
     L = []
     ctx = drc_results.contexts(R.parts[0][1])[0]
@@ -325,19 +355,7 @@ def report(R, files):
                       for n in sorted(R.stream))
         L.append(f"- streaming-read bound (drc_bench stream/N, uint8, 1 thread, median): {s}")
     L.append("")
-    L.append("What each part covers, and what was dropped because it would take too long here: "
-             "`performance.json` runs fr_ray, fr_slice, full_scan, dda, dda_f64 and volpack on c60, molecule, "
-             "spheres, cloud at fill 0.05/0.2/0.5 at 64^3 and 128^3 and on the real scan at its own 128x128x84; "
-             "`performance_256.json` the same scenes at 256^3 without dda_f64 (dda's double twin, about as slow "
-             "as dda; it is the accuracy study's subject); `performance_512.json` runs fr_slice, full_scan and volpack at 512^3 on c60, molecule, "
-             "spheres and cloud 0.2 (fr_ray, dda, dda_f64 dropped: 1-2 s per frame, 12 views x 2 threads x 4 "
-             "scenes would take most of the budget); `performance_1024.json` runs fr_slice and volpack on "
-             "spheres at 1024^3, 1 thread (VolPack is single-threaded; its classification takes seconds per "
-             "case). raymarch is in no part: seconds per frame from 256^3 on (results/accuracy.md has it). "
-             "Real scan: the MRI head brainsmall (128x128x84) shipped with VolPack's examples "
-             "(`configs/volumes/brainsmall.nhdr`), the only real scan available offline. Empty-space "
-             "skipping on/off is an axis of `performance_skip.json` only (its switch landed after the main sweeps ran).")
-    L.append("")
+    coverage(R, L)
 
     # Time per frame table, 1 thread.
     kernels = [k for k in ["fr_ray", "fr_slice", "full_scan", "dda", "dda_f64", "volpack"] if R.select(kernel=k)]
