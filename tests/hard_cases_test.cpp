@@ -1,12 +1,12 @@
-// The hard cases (configs/hard_cases.json). Every registered kernel (kernel_table(), so a kernel added later is
-// covered without touching this file) runs every case of configs/hard_cases.json (read at run
-// time from DRC_SOURCE_DIR, so config and suite cannot drift) through harness/hard_cases with
-// floating-point exceptions trapped: in the calling thread for the single-thread runs, and in the
-// oneTBB workers of the 2-thread run through an observer on its task_arena (tested below). The
-// same runner writes results/hard_cases.md (`drc hardcases`).
-// Also here: the exact reference (harness/exact_traversal) against an independent brute force,
-// the config's strictness and coverage of the list, the trap machinery itself (death
-// tests), the absence of -ffast-math, and mutant kernels showing that the invariants can fail.
+// The hard cases (configs/hard_cases.json). Every registered kernel (kernel_table(), so a kernel
+// added later is covered without touching this file) runs every case of configs/hard_cases.json
+// (read at run time from DRC_SOURCE_DIR, so config and suite cannot drift) through
+// harness/hard_cases with floating-point exceptions trapped: in the calling thread for the
+// single-thread runs, and in the oneTBB workers of the 2-thread run through an observer on its
+// task_arena (tested below). The same runner writes results/hard_cases.md (`drc hardcases`). Also
+// here: the exact reference (harness/exact_traversal) against an independent brute force, the
+// config's strictness and coverage of the list, the trap machinery itself (death tests),
+// the absence of -ffast-math, and mutant kernels showing that the invariants can fail.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <oneapi/tbb/parallel_for.h>

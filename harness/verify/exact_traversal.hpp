@@ -1,5 +1,5 @@
-// The exact reference for the floating-point DDA and the hard-case suite: which voxels a real ray crosses,
-// computed in exact rational arithmetic (GMP), with no rounding anywhere.
+// The exact reference for the floating-point DDA and the hard-case suite: which voxels a real ray
+// crosses, computed in exact rational arithmetic (GMP), with no rounding anywhere.
 //
 // Voxel p is the closed unit cube [p - 1/2, p + 1/2]^3 (dda.cpp's convention); the volume box is
 // [-1/2, n_i - 1/2]. The ray is {o + t u : t >= 0} (as the DDA clips it, t >= 0), o and u rational.

@@ -1,6 +1,6 @@
-// Verification of the projections other than first_hit (mip, xray, composite) for ray-space kernels: the same
-// FR rays computed in another traversal order must give the same ray image bit for bit, and the
-// visit histogram must match what the projection reads.
+// Verification of the projections other than first_hit (mip, xray, composite) for ray-space
+// kernels: the same FR rays computed in another traversal order must give the same ray image bit
+// for bit, and the visit histogram must match what the projection reads.
 #pragma once
 #include <string>
 
