@@ -302,7 +302,7 @@ int main(int argc, char** argv) {
 #else
   benchmark::AddCustomContext("drc_simd", "scalar");
 #endif
-  // Where the numbers were measured (issue 14): the commit, dirty flag and drc's own build, beside
+  // Where the numbers were measured: the commit, dirty flag and drc's own build, beside
   // Google Benchmark's context (whose library_build_type is the Debian library's, not drc's).
   const nlohmann::json ctx = drc::run_context("drc_bench");
   for (const char* key : {"git_commit", "build_type", "flags", "compiler", "cpu"})

@@ -149,7 +149,7 @@ void add_statistics(benchmark::internal::Benchmark* b) {
 
 std::vector<Case> cases() {
   std::vector<Case> out;
-  // The head of issue 17's profile and two more views; spheres with an oblique view per major
+  // The head of the fr_bits profile and two more views; spheres with an oblique view per major
   // axis and an axis view.
   for (const auto& [name, d] : std::vector<std::pair<std::string, IVec3>>{
            {"3,-5,2", {3, -5, 2}}, {"z-oblique", {300, -600, 1000}}, {"x-axis", {1, 0, 0}}}) {

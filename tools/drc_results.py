@@ -1,4 +1,4 @@
-"""Reading drc results files in the Python tools (issue 14): each record's own context, a
+"""Reading drc results files in the Python tools: each record's own context, a
 one-line description of the contexts a set of records was measured in, and the footer every plot
 carries (commit and machine).
 

@@ -24,7 +24,7 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDRC_WERROR=ON -DDRC_MPI=$mpi "$
 cmake --build build -j "$JOBS"
 ctest --test-dir build --output-on-failure -j "$JOBS"
 
-# Tests that catch bugs (issue 20): the fast subset of tools/mutants.json, each mutant planted in
+# Tests that catch bugs (mutation tests): the fast subset of tools/mutants.json, each mutant planted in
 # a scratch copy of the tree (build-mutants/), rebuilt and run against its tests; one survivor
 # fails the run. The whole list: /usr/bin/python3 tools/mutants.py (README, results/mutants.md).
 echo "== Mutation testing, fast subset ==" >&2

@@ -1,4 +1,4 @@
-// Where and under what noise a number was measured (issue 14). A results file holds a list of
+// Where and under what noise a number was measured. A results file holds a list of
 // contexts (commit, dirty flag, build, compiler, CPU, cores, host, date, Google Benchmark's view
 // of the machine) and each case record names the one it was measured in by index, so a file
 // never claims a context for records it did not measure: resumed and merged files keep each

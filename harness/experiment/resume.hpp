@@ -1,4 +1,4 @@
-// Resume only what is the same (issue 14): a record of a previous results file is reused only
+// Resume only what is the same: a record of a previous results file is reused only
 // when its fully resolved case (every axis, timing, verify, effects, accuracy) and its context
 // (commit and dirty flag, build, CPU, host: reuse_context_fields) equal this run's; every other
 // case is measured again, and the plan says why.

@@ -1,4 +1,4 @@
-// Statistics of timing samples (issue 14): what drc needs to say whether two sets of frame times
+// Statistics of timing samples: what drc needs to say whether two sets of frame times
 // differ, and whether one set has settled. Short and distribution-free, written here because no
 // C++ statistics library fits (the formulas follow scipy.stats.mannwhitneyu and the order-statistic
 // interval of the median; tests/stats_test.cpp checks them against values scipy gives).

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# drc compare, drc table and drc export (issue 14) end to end on a small sweep: verdicts and the
+# drc compare, drc table and drc export end to end on a small sweep: verdicts and the
 # regression gate on samples scaled by known factors, matching by fields, several --filters, CSV
 # that Python's csv module reads, and one-line refusals of bad input. No timing claim is tested
 # (those belong in results files): only what the statistics must say about known data.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The results files against their JSON Schema (results/schema/results.schema.json, issue 14):
+# The results files against their JSON Schema (results/schema/results.schema.json):
 # every committed results file, a freshly produced one, a merged one, and a broken one that must
 # be refused. Usage: results_schema.sh DRC_BINARY
 set -euo pipefail

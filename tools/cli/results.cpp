@@ -1,5 +1,5 @@
 // drc table, drc export and drc compare: results files into tables that show their spread, into
-// CSV, and into a comparison of two runs case by case (issue 14). They read results files only
+// CSV, and into a comparison of two runs case by case. They read results files only
 // (harness/experiment/results_file.hpp) and refuse anything else with one line.
 #include <fmt/format.h>
 
