@@ -1,8 +1,8 @@
-// Effects on demand (a stage runs only when asked for), measured: a whole frame (cast + the image stages it asked for) of
-// fr_ray at 1 thread with the stages on and off, so that "a stage not requested costs nothing"
-// is a figure: first_hit with normals + Lambert, with normals but no shading, and with neither
-// (the warp only), and the other projections with their default stages. Registered at static
-// initialization next to bench/drc_bench.cpp's benchmarks; filter with
+// Effects on demand (a stage runs only when asked for), measured: a whole frame (cast + the image
+// stages it asked for) of fr_ray at 1 thread with the stages on and off, so that "a stage not
+// requested costs nothing" is a figure: first_hit with normals + Lambert, with normals but no
+// shading, and with neither (the warp only), and the other projections with their default stages.
+// Registered at static initialization next to bench/drc_bench.cpp's benchmarks; filter with
 //   build/bench/drc_bench --benchmark_filter='^effects/'
 //   --benchmark_enable_random_interleaving=true
 // tools/effects_bench.sh runs it into results/effects_bench.{json,md}.

@@ -10,9 +10,9 @@ void add_montage(CLI::App& app);
 void add_datasets(CLI::App& app);
 void add_convert(CLI::App& app);
 void add_run(CLI::App& app, int argc, char** argv);
-void add_results(CLI::App& app);    // table, export, compare (tools/cli/results.cpp)
+void add_results(CLI::App& app);  // table, export, compare (tools/cli/results.cpp)
 void add_hardcases(CLI::App& app, int argc, char** argv);  // tools/cli/hardcases.cpp
-void add_merge(CLI::App& app, int argc, char** argv);  // tools/cli/merge.cpp
+void add_merge(CLI::App& app, int argc, char** argv);      // tools/cli/merge.cpp
 
 /// Exit status set by the subcommand that ran (0 unless it found a failure).
 int exit_code();
