@@ -332,7 +332,50 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
       const std::int64_t ya = std::max<std::int64_t>(0, r0 + row_lo - o1);
       const std::int64_t yb = std::min<std::int64_t>(Y, r0 + row_hi - o1);
       const std::uint32_t* row_begin = sl.row_begin.data();
-      for (std::int64_t yr = ya; yr < yb; ++yr) {
+      if constexpr (!Verify) {
+        // Timed: the pieces of rows [ya, yb) are one range; walking pieces rather than rows costs
+        // nothing for empty rows and has no data-dependent branch per row (a dead row's pieces
+        // find nothing: its alive words are zero).
+        const std::uint32_t p_end = row_begin[yb];
+        for (std::uint32_t p = row_begin[ya]; p < p_end; ++p) {
+          const BitPiece piece = sl.pieces[p];
+          const std::uint32_t n = piece.len(), word = piece.word();
+          const std::int64_t q = static_cast<std::int64_t>(word) + sq;  // first word it lands on
+          if (q + static_cast<std::int64_t>(n) < 0 || q >= W) continue;
+          const std::int64_t yr = piece.row, i = yr + o1 - r0;
+          RowStep<T, Verify, Simd> step{c,
+                                        x,
+                                        yr,
+                                        i,
+                                        s,
+                                        C,
+                                        W,
+                                        Wz,
+                                        tail,
+                                        scratch.alive.data() + i * stride + kMargin,
+                                        nullptr,
+                                        c.image.at(r0 + i, c0),
+                                        tb_row_exit[i],
+                                        tb_col_exit,
+                                        scratch.live[static_cast<std::size_t>(i)],
+                                        scratch.pending,
+                                        tested,
+                                        hits,
+                                        behind};
+          const std::uint64_t* d = sl.words.data() + piece.offset;
+#if defined(DRC_FR_BITS_AVX512)
+          if constexpr (Simd) {
+            step.piece_avx512(d, word, n, q, sr, tested_v);
+          } else {
+            step.piece_portable(d, word, n, q, sr);
+          }
+#else
+          step.piece_portable(d, word, n, q, sr);
+#endif
+        }
+      }
+      // Verify: row by row, to mark every voxel of each slice row.
+      for (std::int64_t yr = ya; Verify && yr < yb; ++yr) {
         const std::int64_t i = yr + o1 - r0;
         std::int64_t& live = scratch.live[static_cast<std::size_t>(i)];
         if (kSkipDead && live == 0) continue;

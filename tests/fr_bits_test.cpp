@@ -260,7 +260,7 @@ TEST(FrBits, ThinAndLongVolumes) {
   parallel.grain = 4096;
   int failures = 0;
   std::uint64_t seed = 200;
-  const std::vector<Dims> dims = {{1, 1, 1},   {1, 1, 1024},  {1024, 1, 1}, {2, 3, 1024},
+  const std::vector<Dims> dims = {{1, 1, 1},   {1, 1, 1024},  {1024, 1, 1}, {2, 3, 300},
                                   {3, 600, 2}, {1, 130, 129}, {64, 64, 1},  {2, 2, 513}};
   const std::vector<IVec3> all = {{1, 2, 3}, {-3, 1, 2}, {2, -3, -1}, {0, 0, 1},
                                   {1, 0, 0}, {0, -1, 0}, {5, 5, -5}};

@@ -61,8 +61,8 @@ void binarize_slice(const T* slice, std::int64_t Y, std::int64_t Z, const LaneTe
         continue;
       }
       if (run == 0 || run == BitSlices::kMaxPieceWords) {
-        out.pieces.push_back(
-            {static_cast<std::uint32_t>(out.words.size()), static_cast<std::uint32_t>(w) << 3});
+        out.pieces.push_back({static_cast<std::uint32_t>(out.words.size()),
+                              static_cast<std::uint32_t>(w) << 3, static_cast<std::uint32_t>(yr)});
         run = 0;
       }
       out.words.push_back(bits);

@@ -25,11 +25,13 @@
 
 namespace drc {
 
-/// One piece: `len` (1..7) consecutive words of a row starting at word `word` (bit 64 * word is
-/// zr = 64 * word), stored at words[offset] of its slice.
+/// One piece: `len` (1..7) consecutive words of row `row` starting at word `word` (bit 64 * word
+/// is zr = 64 * word), stored at words[offset] of its slice.
 struct BitPiece {
   std::uint32_t offset;
   std::uint32_t word_len;  // word << 3 | len
+  std::uint32_t row;       // yr: a slice's pieces are in row order, so a range of rows is a
+                           // range of pieces (the cast walks pieces, not rows)
   std::uint32_t word() const { return word_len >> 3; }
   std::uint32_t len() const { return word_len & 7u; }
 };
