@@ -64,23 +64,25 @@ void effects_frame(benchmark::State& state, const std::string& scene, std::int64
   params.projection = set.projection;
   const KernelInput in{volume, view, screen, params, nullptr};
   const ParallelOptions parallel;
-  Frame frame = render_frame(kernel, in, parallel, nullptr, set.effects);
-  const StageInvocations before = stage_invocations();
+  Frame frame;
+  render_frame(kernel, in, parallel, frame, nullptr, set.effects);
+  double normals_runs = 0, shade_runs = 0;
   for (auto _ : state) {
+    StageTimes t;
     if (stages_only) {
-      finish_screen(kernel, in, frame, set.effects);
+      finish_screen(kernel, in, frame, set.effects, &t);
     } else {
-      frame = render_frame(kernel, in, parallel, nullptr, set.effects);
+      render_frame(kernel, in, parallel, frame, nullptr, set.effects, &t);
     }
+    normals_runs += t.normals_ran ? 1 : 0;
+    shade_runs += t.shade_ran ? 1 : 0;
     benchmark::DoNotOptimize(frame.screen.shade.data());
     benchmark::ClobberMemory();
   }
-  // The spy of harness/render/render.hpp: how often each stage ran per frame (0 for those not asked
-  // for).
-  const StageInvocations after = stage_invocations();
+  // How often each stage ran per frame, from the recorded stage times (0 for those not asked for).
   const auto frames = static_cast<double>(state.iterations());
-  state.counters["normals_runs"] = static_cast<double>(after.normals - before.normals) / frames;
-  state.counters["shade_runs"] = static_cast<double>(after.shade - before.shade) / frames;
+  state.counters["normals_runs"] = normals_runs / frames;
+  state.counters["shade_runs"] = shade_runs / frames;
   state.counters["pixels"] = static_cast<double>(screen.width) * screen.height;
 }
 

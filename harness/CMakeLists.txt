@@ -76,6 +76,8 @@ set_property(GLOBAL PROPERTY DRC_ROOM_ALLOWED_kernels kernels core)
 drc_check_layering(kernels "kernels;core")
 
 drc_room(render DEPS drc_core LIBS nlohmann_json::nlohmann_json)
+# The image stages' normal loop vectorizes only where sqrt need not set errno (nothing reads it).
+set_property(SOURCE render/stages.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-math-errno)
 drc_room(verify DEPS drc_render drc_io drc_kernels LIBS gmpxx gmp)
 drc_room(experiment DEPS drc_verify drc_io drc_render LIBS benchmark::benchmark)
 

@@ -126,12 +126,14 @@ TEST(EffectsConfig, RecordsListOnlyTheStagesThatRanAndVerifyEveryProjection) {
     const std::string p = rec["effects"]["projection"];
     SCOPED_TRACE(rec["id"].get<std::string>());
     EXPECT_TRUE(rec["verify"]["ok"].get<bool>()) << rec["verify"].dump();
-    EXPECT_TRUE(rec["stages_s"].contains("warp"));
     if (p == "first_hit") {
+      // Lambert shading runs inside the warp (it only feeds on the warp's normals), timed with it.
       EXPECT_TRUE(rec["stages_s"].contains("normals"));
-      EXPECT_TRUE(rec["stages_s"].contains("shade"));
+      EXPECT_TRUE(rec["stages_s"].contains("warp+shade"));
+      EXPECT_FALSE(rec["stages_s"].contains("warp") || rec["stages_s"].contains("shade"));
       EXPECT_EQ(rec["effects"]["shading"], "lambert");
     } else {
+      EXPECT_TRUE(rec["stages_s"].contains("warp"));
       EXPECT_FALSE(rec["stages_s"].contains("normals"));
       EXPECT_FALSE(rec["effects"].contains("normals"));
       if (p == "composite") {

@@ -9,7 +9,8 @@
 //   bit (maximum and first occurrence). The FrProjections tests are parameterised over them.
 // - composite: early termination at opacity threshold T changes a ray's colour by at most its
 //   remaining transmittance 1 - A_stop <= 1 - T per channel (colours in [0, 1]).
-// - stages: the StageInvocations spy shows that a stage not requested never runs.
+// - stages: the recorded stage times (StageTimes' ran flags) show that a stage not requested
+//   never runs.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -17,6 +18,7 @@
 #include <array>
 #include <cmath>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <set>
 
@@ -360,31 +362,33 @@ TEST(Effects, StagesNotRequestedNeverRun) {
     ImageEffects bare;
     bare.normals = NormalMode::none;
     bare.shading = Shading::none;
-    reset_stage_invocations();
     StageTimes t;
     const Frame f = render_frame(kernel, in, {}, nullptr, bare, &t);
-    EXPECT_EQ(stage_invocations().normals, 0u) << name;
-    EXPECT_EQ(stage_invocations().shade, 0u) << name;
-    EXPECT_FALSE(t.normals_ran || t.shade_ran);
+    EXPECT_FALSE(t.normals_ran || t.shade_ran) << name;
+    EXPECT_EQ(t.normals_s, 0.0) << name;
+    EXPECT_EQ(t.shade_s, 0.0) << name;
+    EXPECT_EQ(t.warp_ran, kernel.space == IndexSpace::rays) << name;
+    EXPECT_FALSE(stages_json(t).contains("normals") || stages_json(t).contains("shade")) << name;
     EXPECT_GT(std::count(f.screen.shade.begin(), f.screen.shade.end(), 1.0f), 0) << "hit mask";
-    reset_stage_invocations();
     render_frame(kernel, in, {}, nullptr, default_effects(Projection::first_hit), &t);
-    EXPECT_EQ(stage_invocations().normals, kernel.computes_normals ? 0u : 1u) << name;
-    EXPECT_EQ(stage_invocations().shade, 1u) << name;
-    EXPECT_TRUE(t.shade_ran);
+    EXPECT_EQ(t.normals_ran, !kernel.computes_normals) << name;
+    EXPECT_TRUE(t.shade_ran) << name;
+    // Lambert is fused into the pass that feeds it (the warp; a pixel kernel's normals) and timed
+    // with it.
+    EXPECT_TRUE(t.shade_fused) << name;
+    EXPECT_TRUE(
+        stages_json(t).contains(kernel.space == IndexSpace::rays ? "warp+shade" : "normals+shade"))
+        << stages_json(t).dump();
   }
-  // mip: no normals even though none were refused; the grey map runs.
+  // mip: no normals even though none were refused; the grey map runs as a pass of its own.
   RenderParams params;
   params.projection = Projection::mip;
   const KernelInput in{volume, view, screen, params};
-  reset_stage_invocations();
   StageTimes t;
   const Frame f =
       render_frame(find_kernel("fr_ray"), in, {}, nullptr, default_effects(Projection::mip), &t);
-  EXPECT_EQ(stage_invocations().normals, 0u);
-  EXPECT_EQ(stage_invocations().warp, 1u);
-  EXPECT_EQ(stage_invocations().shade, 1u);
-  EXPECT_TRUE(t.warp_ran && t.shade_ran && !t.normals_ran);
+  EXPECT_TRUE(t.warp_ran && t.shade_ran && !t.normals_ran && !t.shade_fused);
+  EXPECT_TRUE(stages_json(t).contains("warp") && stages_json(t).contains("shade"));
   EXPECT_FLOAT_EQ(*std::max_element(f.screen.shade.begin(), f.screen.shade.end()), 1.0f);
 }
 

@@ -178,9 +178,12 @@ nlohmann::json effects_json(const RenderParams& params, const ImageEffects& e,
 
 nlohmann::json stages_json(const StageTimes& t) {
   nlohmann::json j = nlohmann::json::object();
-  if (t.normals_ran) j["normals"] = t.normals_s;
-  if (t.warp_ran) j["warp"] = t.warp_s;
-  if (t.shade_ran) j["shade"] = t.shade_s;
+  // Shading fused into a pass is timed with it: into the warp where a warp ran, else the normals.
+  const bool into_warp = t.shade_fused && t.warp_ran;
+  const bool into_normals = t.shade_fused && !t.warp_ran && t.normals_ran;
+  if (t.normals_ran) j[into_normals ? "normals+shade" : "normals"] = t.normals_s;
+  if (t.warp_ran) j[into_warp ? "warp+shade" : "warp"] = t.warp_s;
+  if (t.shade_ran && !t.shade_fused) j["shade"] = t.shade_s;
   return j;
 }
 

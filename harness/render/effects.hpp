@@ -31,11 +31,14 @@ struct ImageEffects {
   Shading shading = Shading::lambert;
 };
 
-/// Seconds spent in each image stage of one frame (0 for a stage that did not run; the *_ran flags
-/// say which ran, so a record lists only those).
+/// Which image stages ran in one frame and the seconds of each pass (0 for a stage that did not
+/// run; the *_ran flags say which ran, so a record lists only those, and tests and benchmarks count
+/// stages from them). `shade_fused`: shading ran inside the pass before it (the warp of a
+/// first-hit ray image, or the normals of a pixel-space kernel), whose seconds include it.
 struct StageTimes {
   double normals_s = 0, warp_s = 0, shade_s = 0;
   bool normals_ran = false, warp_ran = false, shade_ran = false;
+  bool shade_fused = false;
 };
 
 NormalMode parse_normal_mode(const std::string& s);  // none|forward|central|gradient
@@ -57,7 +60,8 @@ ImageEffects default_effects(Projection p);
 /// ran; a stage that did not run has no entry.
 nlohmann::json effects_json(const RenderParams& params, const ImageEffects& e,
                             const StageTimes& ran);
-/// Seconds of each stage that ran (no entry for the others).
+/// Seconds of each pass that ran (no entry for the others): "normals", "warp", "shade", or for a
+/// pass with shading fused into it "warp+shade" / "normals+shade".
 nlohmann::json stages_json(const StageTimes& t);
 
 }  // namespace drc

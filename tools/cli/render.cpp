@@ -115,14 +115,17 @@ void run(RenderCommand& c) {
   const double prepare_s = std::chrono::duration<double>(Clock::now() - t_prepare).count();
   const KernelInput in{volume, view, screen, params, prepared.get()};
 
+  // One Frame for every frame: its buffers (and the image stages' scratch) are kept, so a steady
+  // frame allocates nothing.
   const auto t_first = Clock::now();
-  Frame frame = render_frame(kernel, in, parallel, nullptr, effects);  // warm-up
+  Frame frame;
+  render_frame(kernel, in, parallel, frame, nullptr, effects);  // warm-up
   const double first_frame_s = std::chrono::duration<double>(Clock::now() - t_first).count();
   TimeSummary times;
   StageTimes stages;
   for (int i = 0; i < c.repeat; ++i) {
     const auto t0 = Clock::now();
-    frame = render_frame(kernel, in, parallel, nullptr, effects, &stages);
+    render_frame(kernel, in, parallel, frame, nullptr, effects, &stages);
     times.seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
   }
 

@@ -1,0 +1,165 @@
+#include "harness/render/ray_geometry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+
+namespace drc {
+
+Vec3 zbuffer_point(const View& view, std::int64_t k1, std::int64_t k2, std::int64_t hit_x) {
+  const IVec3 q = view.voxel_at(k1, k2, hit_x);
+  const auto w = static_cast<double>(view.w()), a1 = static_cast<double>(view.a1()),
+             a2 = static_cast<double>(view.a2());
+  const double len2 = w * w + a1 * a1 + a2 * a2;
+  // Parameter s of the point of the real line (s, a1 s / w - k1, a2 s / w - k2) that lies on the
+  // hit voxel's plane normal to |d|.
+  const double dq = w * static_cast<double>(q[0]) + a1 * static_cast<double>(q[1]) +
+                    a2 * static_cast<double>(q[2]);
+  const double s = (dq + a1 * static_cast<double>(k1) + a2 * static_cast<double>(k2)) * w / len2;
+  const double qn[3] = {s, a1 * s / w - static_cast<double>(k1),
+                        a2 * s / w - static_cast<double>(k2)};
+  Vec3 p{};
+  const auto& ax = view.axes();
+  for (int i = 0; i < 3; ++i) {
+    const int a = ax[i];
+    p[a] = view.signs()[a] > 0 ? qn[i] : static_cast<double>(view.dims()[a] - 1) - qn[i];
+  }
+  return p;
+}
+
+std::array<double, 2> ray_coordinates(const View& view, const Vec3& p) {
+  const auto& ax = view.axes();
+  const auto& sg = view.signs();
+  const Dims& n = view.dims();
+  double q[3];
+  for (int i = 0; i < 3; ++i) {
+    const int a = ax[i];
+    q[i] = sg[a] > 0 ? p[a] : static_cast<double>(n[a] - 1) - p[a];
+  }
+  const double w = static_cast<double>(view.w());
+  return {static_cast<double>(view.a1()) * q[0] / w - q[1],
+          static_cast<double>(view.a2()) * q[0] / w - q[2]};
+}
+
+std::array<std::int64_t, 2> nearest_ray(const View& view, const Vec3& p) {
+  const auto [k1, k2] = ray_coordinates(view, p);
+  return {static_cast<std::int64_t>(std::llround(k1)), static_cast<std::int64_t>(std::llround(k2))};
+}
+
+void HitPoints::reset(const View& view) {
+  if (built_ && view.dims() == view_.dims() && view.direction() == view_.direction()) return;
+  view_ = view;
+  built_ = true;
+  const auto X = static_cast<std::size_t>(view.X());
+  const std::int64_t w = view.w(), a1 = view.a1(), a2 = view.a2();
+  // Every term of zbuffer_point's numerator, bounded: w q0, a1 q1, a2 q2 (the hit voxel is inside
+  // the volume), a1 k1, a2 k2 (the ray rectangle). Their sum bounds N; N w must stay below 2^53.
+  auto k_top = [](std::int64_t lo, std::int64_t hi) {
+    return static_cast<double>(std::max(std::llabs(lo), std::llabs(hi)));
+  };
+  const double terms = static_cast<double>(w) * static_cast<double>(view.X()) +
+                       std::fabs(static_cast<double>(a1)) *
+                           (static_cast<double>(view.Y()) + k_top(view.k1_min(), view.k1_max())) +
+                       std::fabs(static_cast<double>(a2)) *
+                           (static_cast<double>(view.Z()) + k_top(view.k2_min(), view.k2_max()));
+  const auto wd = static_cast<double>(w), a1d = static_cast<double>(a1),
+             a2d = static_cast<double>(a2);
+  const double len2 = wd * wd + a1d * a1d + a2d * a2d;
+  exact_ = terms * wd < 0x1p52 && len2 < 0x1p52;
+  s_.resize(X);
+  t1_.resize(X);
+  t2_.resize(X);
+  f1_.resize(X);
+  f2_.resize(X);
+  for (std::size_t x = 0; x < X; ++x) {
+    const auto xi = static_cast<std::int64_t>(x);
+    f1_[x] = view.F1(xi);
+    f2_[x] = view.F2(xi);
+    if (!exact_) continue;
+    const std::int64_t n = w * xi + a1 * f1_[x] + a2 * f2_[x];
+    const double s = static_cast<double>(n) * wd / len2;
+    s_[x] = s;
+    t1_[x] = a1d * s / wd;
+    t2_[x] = a2d * s / wd;
+  }
+  for (int i = 0; i < 3; ++i) {
+    const int a = view.axes()[i];
+    axis_[i] = a;
+    flip_[i] = view.signs()[a] < 0;
+    last_[i] = view.dims()[a] - 1;
+    top_[i] = static_cast<double>(last_[i]);
+  }
+  centre_ = view.volume_center();
+  u_ = view.unit_direction();
+  radius_ = view.bounding_radius();
+}
+
+PixelRayMap::PixelRayMap(const View& view, const Screen& screen) : view_(view), screen_(screen) {
+  const auto k00 = ray_coordinates(view, screen.pixel_center(0, 0));
+  // The linear part of ray_coordinates applied to one pixel step along e1 and along e2.
+  auto linear = [&](const Vec3& e) {
+    const auto& ax = view.axes();
+    const auto& sg = view.signs();
+    double q[3];
+    for (int i = 0; i < 3; ++i) q[i] = sg[ax[i]] > 0 ? e[ax[i]] : -e[ax[i]];
+    const double w = static_cast<double>(view.w());
+    return std::array<double, 2>{static_cast<double>(view.a1()) * q[0] / w - q[1],
+                                 static_cast<double>(view.a2()) * q[0] / w - q[2]};
+  };
+  const Vec3 step_x{screen.pitch * screen.e1[0], screen.pitch * screen.e1[1],
+                    screen.pitch * screen.e1[2]};
+  const Vec3 step_y{screen.pitch * screen.e2[0], screen.pitch * screen.e2[1],
+                    screen.pitch * screen.e2[2]};
+  const auto dx = linear(step_x), dy = linear(step_y);
+  for (int j = 0; j < 2; ++j) {
+    k0_[j] = k00[j];
+    dx_[j] = dx[j];
+    dy_[j] = dy[j];
+  }
+  // Both the reference and the stepped map round a few dozen times on magnitudes below `top`
+  // (screen coordinates, the volume's extent, ray coordinates): each is within ~2^-46 top of the
+  // exact affine map. A margin of 2^-30 top leaves a factor 2^16 to spare.
+  double top = static_cast<double>(std::max({view.dims()[0], view.dims()[1], view.dims()[2]}));
+  for (int i = 0; i < 3; ++i) top += std::fabs(screen.origin[i]);
+  top += (static_cast<double>(screen.width) + screen.height) * screen.pitch;
+  top += std::fabs(k0_[0]) + std::fabs(k0_[1]);
+  eps_ = std::ldexp(top + 1.0, -30);
+}
+
+int PixelRayMap::nearest_row(int y, const RayImage& rays, std::int64_t* k1, std::int64_t* k2,
+                             std::int64_t* slot) const {
+  const double b1 = k0_[0] + y * dy_[0], b2 = k0_[1] + y * dy_[1];
+  const double lo = eps_, hi = 1.0 - eps_;
+  const int width = screen_.width;
+  bool any_close = false;
+  // Round half up on the stepped coordinate; a pixel within eps of a half is marked with slot -2
+  // and redone by nearest_ray below (llround rounds half away from zero).
+  for (int x = 0; x < width; ++x) {
+    const double h1 = (b1 + x * dx_[0]) + 0.5, h2 = (b2 + x * dx_[1]) + 0.5;
+    const double f1 = std::floor(h1), f2 = std::floor(h2);
+    const double r1 = h1 - f1, r2 = h2 - f2;
+    const bool close = r1 < lo || r1 > hi || r2 < lo || r2 > hi;
+    any_close |= close;
+    k1[x] = static_cast<std::int64_t>(f1);
+    k2[x] = static_cast<std::int64_t>(f2);
+    slot[x] = close ? -2 : 0;
+  }
+  int redone = 0;
+  if (any_close) {
+    for (int x = 0; x < width; ++x) {
+      if (slot[x] != -2) continue;
+      const auto k = nearest_ray(view_, screen_.pixel_center(x, y));
+      k1[x] = k[0];
+      k2[x] = k[1];
+      ++redone;
+    }
+  }
+  const std::int64_t rows = rays.rows, cols = rays.cols;
+  for (int x = 0; x < width; ++x) {
+    const std::int64_t r = k1[x] - rays.k1_min, c = k2[x] - rays.k2_min;
+    slot[x] = (r >= 0 && r < rows && c >= 0 && c < cols) ? r * cols + c : -1;
+  }
+  return redone;
+}
+
+}  // namespace drc

@@ -1,0 +1,679 @@
+#include "harness/render/stages.hpp"
+
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/enumerable_thread_specific.h>
+#include <oneapi/tbb/parallel_for.h>
+#include <oneapi/tbb/parallel_reduce.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <vector>
+
+#include "harness/render/ray_geometry.hpp"
+
+namespace drc {
+
+namespace {
+
+// One grid row of surface points (z-buffer points of rays, or hit points of pixels).
+struct PointRow {
+  std::vector<Vec3> p;
+  std::vector<std::uint8_t> ok;  // the ray or pixel has a surface point
+  void size(std::int64_t n) {
+    p.resize(static_cast<std::size_t>(n));
+    ok.resize(static_cast<std::size_t>(n));
+  }
+};
+
+// Per-thread rows: three point rows for the normals, and the nearest rays of a screen row.
+struct ThreadRows {
+  PointRow rows[3];
+  std::vector<double> tangent[6];  // the two tangents of one row's cells, for facing_normals
+  std::vector<float> normal[3];    // one row's normals (pixel grids)
+  std::vector<std::int64_t> k1, k2, slot;
+};
+
+}  // namespace
+
+// Per-ray payload of a first-hit ray image, one slot per ray plus a sentinel slot (the last) that
+// holds a miss, so the nearest warp gathers without a test: slots outside the rectangle read it.
+struct RayPayload {
+  std::vector<float> nx, ny, nz;  // unit normal (0 where the ray misses or normals did not run)
+  std::vector<float> depth;       // continuous depth of the hit voxel, -1: miss
+  std::vector<float> value;       // value of the hit voxel, 0: miss
+  std::vector<std::int32_t> hit;  // int32 rather than bytes: the warp gathers it
+  void size(std::size_t rays) {
+    for (auto* v : {&nx, &ny, &nz, &depth, &value}) v->resize(rays + 1);
+    hit.resize(rays + 1);
+  }
+};
+
+struct StageBuffers::Impl {
+  HitPoints points;
+  RayPayload ray;
+  tbb::enumerable_thread_specific<ThreadRows> rows;
+  std::atomic<std::uint64_t> fallbacks{0};
+};
+
+StageBuffers::StageBuffers() = default;
+StageBuffers::~StageBuffers() = default;
+StageBuffers::StageBuffers(const StageBuffers&) {}
+StageBuffers& StageBuffers::operator=(const StageBuffers&) {
+  return *this;
+}
+StageBuffers::StageBuffers(StageBuffers&&) noexcept = default;
+StageBuffers& StageBuffers::operator=(StageBuffers&&) noexcept = default;
+StageBuffers::Impl& StageBuffers::impl() {
+  if (!impl_) impl_ = std::make_unique<Impl>();
+  return *impl_;
+}
+std::uint64_t StageBuffers::nearest_fallbacks() const {
+  return impl_ ? impl_->fallbacks.load() : 0;
+}
+
+namespace {
+
+constexpr std::size_t kRowGrain = 8;  // screen or ray-grid rows per task
+
+Vec3 sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+double dot(const Vec3& a, const Vec3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+// Unit normal facing the viewer from an (unnormalized) gradient of a field that grows inward.
+Vec3 facing_normal_from(const Vec3& g, const Vec3& u) {
+  const double len = std::sqrt(dot(g, g));
+  Vec3 n{-g[0] / len, -g[1] / len, -g[2] / len};
+  if (dot(n, u) > 0) n = {-n[0], -n[1], -n[2]};
+  return n;
+}
+
+// Central-difference gradient of the voxel values at p (one-sided at the borders).
+Vec3 volume_gradient(const Volume& v, const IVec3& p) {
+  const Dims& n = v.dims();
+  Vec3 g{};
+  for (int a = 0; a < 3; ++a) {
+    IVec3 lo = p, hi = p;
+    lo[a] = std::max<std::int64_t>(0, p[a] - 1);
+    hi[a] = std::min<std::int64_t>(n[a] - 1, p[a] + 1);
+    const double span = static_cast<double>(hi[a] - lo[a]);
+    g[a] = span > 0 ? (v.value(hi) - v.value(lo)) / span : 0.0;
+  }
+  return g;
+}
+
+IVec3 nearest_voxel(const Volume& v, const Vec3& p) {
+  IVec3 q{};
+  for (int a = 0; a < 3; ++a) {
+    q[a] = std::clamp<std::int64_t>(std::llround(p[a]), 0, v.dims()[a] - 1);
+  }
+  return q;
+}
+
+float lambert_shade(const float* n, const Vec3& u) {
+  const double lambert = -(n[0] * u[0] + n[1] * u[1] + n[2] * u[2]);
+  return static_cast<float>(0.12 + 0.88 * std::max(0.0, lambert));
+}
+
+double elapsed_s(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// --- Normals over a grid of surface points ---------------------------------------------------
+
+// Tangent across rows (prev, next) or along the row (c - 1, c + 1): a forward difference,
+// backward at a hole or border, zero if neither neighbour has a point; `central` takes the
+// central difference where both have one.
+Vec3 tangent_across(const PointRow& prev, const PointRow& cur, const PointRow& next, std::size_t c,
+                    bool central) {
+  if (central && next.ok[c] && prev.ok[c]) return sub(next.p[c], prev.p[c]);
+  if (next.ok[c]) return sub(next.p[c], cur.p[c]);
+  if (prev.ok[c]) return sub(cur.p[c], prev.p[c]);
+  return {0, 0, 0};
+}
+Vec3 tangent_along(const PointRow& cur, std::size_t c, std::size_t cols, bool central) {
+  const bool right = c + 1 < cols && cur.ok[c + 1], left = c > 0 && cur.ok[c - 1];
+  if (central && right && left) return sub(cur.p[c + 1], cur.p[c - 1]);
+  if (right) return sub(cur.p[c + 1], cur.p[c]);
+  if (left) return sub(cur.p[c], cur.p[c - 1]);
+  return {0, 0, 0};
+}
+
+// The normals of a grid (rows x cols) of surface points, in parallel over blocks of rows: each
+// block fills its rows' points once (with one row of halo either side) and differentiates them.
+// `fill(r, row)` fills row r's points; `gradient(r, c, point, g)` gives the volume gradient
+// (gradient mode); `store(r, c, hit, n)` receives each cell (n only where hit). `rows_first`: the
+// tangent pair is (across rows, along the row), else (along, across).
+// facing_normal over n cells at once, branch-free so that it vectorizes: the same operations in the
+// same order on every cell (a degenerate cell divides by 1 and is replaced by -u afterwards, so no
+// lane traps under feenableexcept).
+// (harness/CMakeLists.txt builds this file with -fno-math-errno: a sqrt that may set errno keeps
+// the loop scalar; the result is the same correctly rounded sqrt.)
+void facing_normals(std::size_t n, const double* ax, const double* ay, const double* az,
+                    const double* bx, const double* by, const double* bz, const Vec3& u, float* ox,
+                    float* oy, float* oz) {
+  const double u0 = u[0], u1 = u[1], u2 = u[2];
+  for (std::size_t c = 0; c < n; ++c) {
+    double n0 = ay[c] * bz[c] - az[c] * by[c];
+    double n1 = az[c] * bx[c] - ax[c] * bz[c];
+    double n2 = ax[c] * by[c] - ay[c] * bx[c];
+    const double len = std::sqrt(n0 * n0 + n1 * n1 + n2 * n2);
+    const bool degenerate = !(len > 1e-12);
+    const double l = degenerate ? 1.0 : len;
+    n0 /= l;
+    n1 /= l;
+    n2 /= l;
+    const bool away = n0 * u0 + n1 * u1 + n2 * u2 > 0;
+    n0 = degenerate ? -u0 : (away ? -n0 : n0);
+    n1 = degenerate ? -u1 : (away ? -n1 : n1);
+    n2 = degenerate ? -u2 : (away ? -n2 : n2);
+    ox[c] = static_cast<float>(n0);
+    oy[c] = static_cast<float>(n1);
+    oz[c] = static_cast<float>(n2);
+  }
+}
+
+template <class Fill, class Gradient, class Store>
+void grid_normals(std::int64_t rows, std::int64_t cols, NormalMode mode, bool rows_first,
+                  const Vec3& u, tbb::enumerable_thread_specific<ThreadRows>& scratch, Fill&& fill,
+                  Gradient&& gradient, Store&& store) {
+  const bool central = mode == NormalMode::zbuffer_central;
+  const auto ncols = static_cast<std::size_t>(cols);
+  tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, rows, kRowGrain), [&](const auto& range) {
+    ThreadRows& t = scratch.local();
+    for (PointRow& row : t.rows) row.size(cols);
+    for (auto& v : t.tangent) v.resize(ncols);
+    for (auto& v : t.normal) v.resize(ncols);
+    PointRow* prev = &t.rows[0];
+    PointRow* cur = &t.rows[1];
+    PointRow* next = &t.rows[2];
+    auto load = [&](std::int64_t r, PointRow& row) {
+      if (r < 0 || r >= rows) {
+        std::fill(row.ok.begin(), row.ok.end(), std::uint8_t{0});
+      } else {
+        fill(r, row);
+      }
+    };
+    load(range.begin() - 1, *prev);
+    load(range.begin(), *cur);
+    load(range.begin() + 1, *next);
+    // The first tangent of facing_normal's pair, then the second.
+    double* a[3] = {t.tangent[0].data(), t.tangent[1].data(), t.tangent[2].data()};
+    double* b[3] = {t.tangent[3].data(), t.tangent[4].data(), t.tangent[5].data()};
+    for (std::int64_t r = range.begin(); r < range.end(); ++r) {
+      for (std::size_t c = 0; c < ncols; ++c) {
+        Vec3 across{0, 0, 0}, along{0, 0, 0};
+        if (cur->ok[c]) {
+          across = tangent_across(*prev, *cur, *next, c, central);
+          along = tangent_along(*cur, c, ncols, central);
+        }
+        const Vec3& first = rows_first ? across : along;
+        const Vec3& second = rows_first ? along : across;
+        for (int k = 0; k < 3; ++k) {
+          a[k][c] = first[k];
+          b[k][c] = second[k];
+        }
+      }
+      store(r, a, b, t);
+      if (mode == NormalMode::gradient) {
+        // Where the volume gradient does not vanish it replaces the tangents' normal.
+        for (std::size_t c = 0; c < ncols; ++c) {
+          if (!cur->ok[c]) continue;
+          Vec3 g{};
+          gradient(r, c, cur->p[c], g);
+          if (dot(g, g) > 0) store.one(r, c, facing_normal_from(g, u));
+        }
+      }
+      store.done(r);
+      std::swap(prev, cur);
+      std::swap(cur, next);
+      if (r + 1 < range.end()) load(r + 2, *next);
+    }
+  });
+}
+
+// Per-ray normals of a first-hit ray image into the ray payload (0 where a ray misses).
+void ray_normals(const KernelInput& in, const RayImage& img, NormalMode mode,
+                 StageBuffers::Impl& b) {
+  const HitPoints& points = b.points;
+  const Vec3 u = in.view.unit_direction();
+  RayPayload& out = b.ray;
+  out.size(img.depth.size());
+  auto fill = [&](std::int64_t r, PointRow& row) {
+    const std::int64_t k1 = r + img.k1_min;
+    const std::size_t base = static_cast<std::size_t>(r * img.cols);
+    for (std::int64_t c = 0; c < img.cols; ++c) {
+      const std::size_t i = base + static_cast<std::size_t>(c);
+      const bool hit = img.depth[i] >= 0;
+      row.ok[static_cast<std::size_t>(c)] = hit;
+      if (hit) row.p[static_cast<std::size_t>(c)] = points.point(k1, c + img.k2_min, img.hit_x[i]);
+    }
+  };
+  auto gradient = [&](std::int64_t r, std::size_t c, const Vec3&, Vec3& g) {
+    const std::size_t i = static_cast<std::size_t>(r * img.cols) + c;
+    g = volume_gradient(
+        in.volume,
+        points.voxel(r + img.k1_min, static_cast<std::int64_t>(c) + img.k2_min, img.hit_x[i]));
+  };
+  struct Store {
+    const RayImage& img;
+    RayPayload& out;
+    const Vec3& u;
+    void operator()(std::int64_t r, double* const a[3], double* const b[3], ThreadRows&) const {
+      const std::size_t base = static_cast<std::size_t>(r * img.cols),
+                        n = static_cast<std::size_t>(img.cols);
+      float *ox = out.nx.data() + base, *oy = out.ny.data() + base, *oz = out.nz.data() + base;
+      facing_normals(n, a[0], a[1], a[2], b[0], b[1], b[2], u, ox, oy, oz);
+      const std::int32_t* depth = img.depth.data() + base;
+      for (std::size_t c = 0; c < n; ++c) {
+        const bool hit = depth[c] >= 0;
+        ox[c] = hit ? ox[c] : 0.0f;
+        oy[c] = hit ? oy[c] : 0.0f;
+        oz[c] = hit ? oz[c] : 0.0f;
+      }
+    }
+    void one(std::int64_t r, std::size_t c, const Vec3& n) const {
+      const std::size_t i = static_cast<std::size_t>(r * img.cols) + c;
+      out.nx[i] = static_cast<float>(n[0]);
+      out.ny[i] = static_cast<float>(n[1]);
+      out.nz[i] = static_cast<float>(n[2]);
+    }
+    void done(std::int64_t) const {}
+  } store{img, out, u};
+  grid_normals(img.rows, img.cols, mode, true, u, b.rows, fill, gradient, store);
+}
+
+// Normals of a pixel-space kernel's screen from its depth (and Lambert shading if `lambert`).
+void pixel_normals(const KernelInput& in, ScreenImage& s, NormalMode mode, bool lambert,
+                   StageBuffers::Impl& b) {
+  const Vec3 u = in.view.unit_direction();
+  const Screen& screen = in.screen;
+  auto fill = [&](std::int64_t y, PointRow& row) {
+    for (int x = 0; x < s.width; ++x) {
+      const std::size_t i = s.at(x, static_cast<int>(y));
+      row.ok[static_cast<std::size_t>(x)] = s.hit[i];
+      if (!s.hit[i]) continue;
+      const Vec3 p = screen.pixel_center(static_cast<double>(x), static_cast<double>(y));
+      Vec3& out = row.p[static_cast<std::size_t>(x)];
+      for (int a = 0; a < 3; ++a) out[a] = p[a] + s.depth[i] * u[a];
+    }
+  };
+  auto gradient = [&](std::int64_t, std::size_t, const Vec3& p, Vec3& g) {
+    g = volume_gradient(in.volume, nearest_voxel(in.volume, p));
+  };
+  struct Store {
+    ScreenImage& s;
+    const Vec3& u;
+    bool lambert;
+    void operator()(std::int64_t y, double* const a[3], double* const b[3], ThreadRows& t) const {
+      const auto w = static_cast<std::size_t>(s.width);
+      float *nx = t.normal[0].data(), *ny = t.normal[1].data(), *nz = t.normal[2].data();
+      facing_normals(w, a[0], a[1], a[2], b[0], b[1], b[2], u, nx, ny, nz);
+      const std::size_t base = static_cast<std::size_t>(y) * w;
+      for (std::size_t x = 0; x < w; ++x) {
+        if (!s.hit[base + x]) continue;  // a miss keeps what the kernel wrote
+        float* o = &s.normal[3 * (base + x)];
+        o[0] = nx[x];
+        o[1] = ny[x];
+        o[2] = nz[x];
+      }
+    }
+    void one(std::int64_t y, std::size_t x, const Vec3& n) const {
+      float* o =
+          &s.normal[3 * (static_cast<std::size_t>(y) * static_cast<std::size_t>(s.width) + x)];
+      for (int k = 0; k < 3; ++k) o[k] = static_cast<float>(n[k]);
+    }
+    void done(std::int64_t y) const {
+      if (!lambert) return;
+      const auto w = static_cast<std::size_t>(s.width);
+      for (std::size_t i = static_cast<std::size_t>(y) * w, end = i + w; i < end; ++i)
+        s.shade[i] = s.hit[i] ? lambert_shade(&s.normal[3 * i], u) : 0.0f;
+    }
+  } store{s, u, lambert};
+  grid_normals(s.height, s.width, mode, false, u, b.rows, fill, gradient, store);
+}
+
+// --- The warp: one traversal of the screen, two payloads --------------------------------------
+
+// The projection value of ray slot ri (mip: the maximum; xray: the sum; composite: opacity A).
+double projection_value(const RayImage& img, Projection p, std::size_t ri) {
+  switch (p) {
+    case Projection::first_hit:
+    case Projection::mip:
+      return img.depth[ri] >= 0 ? img.value[ri] : 0.0;
+    case Projection::xray:
+      return img.sum.empty() ? img.accum[ri] : static_cast<double>(img.sum[ri]);
+    case Projection::composite:
+      return img.rgba[4 * ri + 3];
+  }
+  return 0.0;
+}
+
+void clear_pixel(ScreenImage& s, std::size_t i) {
+  s.hit[i] = 0;
+  s.depth[i] = -1.0f;
+  s.value[i] = 0.0f;
+  s.shade[i] = 0.0f;
+  for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = 0.0f;
+}
+
+// The per-ray part of a first-hit payload: depth, value and hit of every ray (normals:
+// ray_normals), and the sentinel slot, in parallel over ray rows.
+void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b) {
+  RayPayload& out = b.ray;
+  const HitPoints& points = b.points;
+  const std::size_t n = img.depth.size();
+  out.size(n);
+  tbb::parallel_for(
+      tbb::blocked_range<std::int64_t>(0, img.rows, kRowGrain), [&](const auto& range) {
+        for (std::int64_t r = range.begin(); r < range.end(); ++r) {
+          const std::int64_t k1 = r + img.k1_min;
+          const std::size_t base = static_cast<std::size_t>(r * img.cols);
+          for (std::int64_t c = 0; c < img.cols; ++c) {
+            const std::size_t i = base + static_cast<std::size_t>(c);
+            const bool hit = img.depth[i] >= 0;
+            out.hit[i] = hit ? 1 : 0;
+            out.depth[i] =
+                hit ? static_cast<float>(points.voxel_depth(k1, c + img.k2_min, img.hit_x[i]))
+                    : -1.0f;
+            out.value[i] = hit ? img.value[i] : 0.0f;
+          }
+        }
+      });
+  out.hit[n] = 0;
+  out.depth[n] = -1.0f;
+  out.value[n] = 0.0f;
+  out.nx[n] = out.ny[n] = out.nz[n] = 0.0f;
+}
+
+// One screen row of the nearest warp of a first-hit image: a gather of each pixel's ray payload
+// (the sentinel for pixels outside the rectangle), with the Lambert shade of the gathered normal.
+template <bool kNormals, bool kLambert>
+void gather_first_hit(const RayPayload& p, const std::int64_t* slot, std::size_t width,
+                      std::size_t sentinel, const Vec3& u, ScreenImage& s, std::size_t row) {
+  std::uint8_t* hit = s.hit.data() + row;
+  float* depth = s.depth.data() + row;
+  float* value = s.value.data() + row;
+  float* shade = s.shade.data() + row;
+  float* normal = s.normal.data() + 3 * row;
+  const double u0 = u[0], u1 = u[1], u2 = u[2];
+  for (std::size_t x = 0; x < width; ++x) {
+    const std::size_t si = slot[x] < 0 ? sentinel : static_cast<std::size_t>(slot[x]);
+    const std::int32_t h = p.hit[si];
+    hit[x] = static_cast<std::uint8_t>(h);
+    depth[x] = p.depth[si];
+    value[x] = p.value[si];
+    const float n0 = kNormals ? p.nx[si] : 0.0f, n1 = kNormals ? p.ny[si] : 0.0f,
+                n2 = kNormals ? p.nz[si] : 0.0f;
+    normal[3 * x] = n0;
+    normal[3 * x + 1] = n1;
+    normal[3 * x + 2] = n2;
+    if (kLambert) {
+      const double lambert = -(n0 * u0 + n1 * u1 + n2 * u2);
+      const float lit = static_cast<float>(0.12 + 0.88 * (0.0 < lambert ? lambert : 0.0));
+      shade[x] = h ? lit : 0.0f;
+    } else {
+      shade[x] = h ? 1.0f : 0.0f;
+    }
+  }
+}
+
+// First hit: depth, value, the ray's normal (if the normals ran) and the hit mask or the Lambert
+// shade. Bilinear: weights over the hitting rays among the four; a pixel hits if they hold at least
+// half the weight, its normal is the normalized weighted sum (-u where that vanishes).
+struct FirstHitPayload {
+  const RayImage& img;
+  const HitPoints& points;
+  const RayPayload& ray;
+  bool normals;  // the normals ran
+  bool lambert;
+  Vec3 u;
+  ScreenImage& s;
+
+  void nearest_row(std::size_t row, std::size_t width, const std::int64_t* slot,
+                   const std::int64_t*, const std::int64_t*) const {
+    const std::size_t sentinel = img.depth.size();
+    if (normals && lambert)
+      return gather_first_hit<true, true>(ray, slot, width, sentinel, u, s, row);
+    if (normals) return gather_first_hit<true, false>(ray, slot, width, sentinel, u, s, row);
+    if (lambert) return gather_first_hit<false, true>(ray, slot, width, sentinel, u, s, row);
+    gather_first_hit<false, false>(ray, slot, width, sentinel, u, s, row);
+  }
+  void bilinear(std::size_t i, const std::int64_t slot[4], const std::int64_t k1[4],
+                const std::int64_t k2[4], const double wt[4]) const {
+    double wsum = 0, depth = 0, value = 0;
+    Vec3 n{0, 0, 0};
+    for (int j = 0; j < 4; ++j) {
+      if (slot[j] < 0 || img.depth[static_cast<std::size_t>(slot[j])] < 0) continue;
+      const auto ri = static_cast<std::size_t>(slot[j]);
+      wsum += wt[j];
+      depth += wt[j] * points.voxel_depth(k1[j], k2[j], img.hit_x[ri]);
+      value += wt[j] * img.value[ri];
+      if (normals) {
+        n[0] += wt[j] * ray.nx[ri];
+        n[1] += wt[j] * ray.ny[ri];
+        n[2] += wt[j] * ray.nz[ri];
+      }
+    }
+    if (wsum < 0.5) {
+      clear_pixel(s, i);
+      return;
+    }
+    s.hit[i] = 1;
+    s.depth[i] = static_cast<float>(depth / wsum);
+    s.value[i] = static_cast<float>(value / wsum);
+    const double len = std::sqrt(dot(n, n));
+    const Vec3 nn = len > 0 ? Vec3{n[0] / len, n[1] / len, n[2] / len} : Vec3{-u[0], -u[1], -u[2]};
+    float* o = &s.normal[3 * i];
+    for (int a = 0; a < 3; ++a) o[a] = static_cast<float>(nn[a]);
+    s.shade[i] = lambert ? lambert_shade(o, u) : 1.0f;
+  }
+};
+
+// mip, xray, composite: the projection value (and colour); rays outside the rectangle or missing
+// the volume count as 0, so the bilinear image is continuous. hit = value > 0; shade = the hit
+// mask (alpha for composite).
+struct ProjectionPayload {
+  const RayImage& img;
+  Projection projection;
+  ScreenImage& s;
+
+  void write(std::size_t i, double value, const double rgb[3]) const {
+    const bool colour = projection == Projection::composite;
+    s.hit[i] = value > 0 ? 1 : 0;
+    s.depth[i] = -1.0f;
+    s.value[i] = static_cast<float>(value);
+    s.shade[i] = colour ? static_cast<float>(value) : (value > 0 ? 1.0f : 0.0f);
+    for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = 0.0f;
+    if (colour) {
+      for (int a = 0; a < 3; ++a)
+        s.rgb[3 * i + a] = static_cast<float>(std::clamp(rgb[a], 0.0, 1.0));
+    }
+  }
+  void nearest_row(std::size_t row, std::size_t width, const std::int64_t* slot,
+                   const std::int64_t* k1, const std::int64_t* k2) const {
+    for (std::size_t x = 0; x < width; ++x) nearest(row + x, slot[x], k1[x], k2[x]);
+  }
+  void nearest(std::size_t i, std::int64_t slot, std::int64_t, std::int64_t) const {
+    double rgb[3] = {0, 0, 0};
+    if (slot < 0) {
+      write(i, 0.0, rgb);
+      return;
+    }
+    const auto ri = static_cast<std::size_t>(slot);
+    if (projection == Projection::composite) {
+      for (int a = 0; a < 3; ++a) rgb[a] = img.rgba[4 * ri + a];
+    }
+    write(i, projection_value(img, projection, ri), rgb);
+  }
+  void bilinear(std::size_t i, const std::int64_t slot[4], const std::int64_t*, const std::int64_t*,
+                const double wt[4]) const {
+    double value = 0, rgb[3] = {0, 0, 0};
+    for (int j = 0; j < 4; ++j) {
+      if (slot[j] < 0) continue;
+      const auto ri = static_cast<std::size_t>(slot[j]);
+      value += wt[j] * projection_value(img, projection, ri);
+      if (projection == Projection::composite) {
+        for (int a = 0; a < 3; ++a) rgb[a] += wt[j] * img.rgba[4 * ri + a];
+      }
+    }
+    write(i, value, rgb);
+  }
+};
+
+// The geometric correction: every pixel of the screen gets its payload from the nearest ray or
+// from the four rays around its ray coordinates, in parallel over screen rows.
+template <class Payload>
+void warp(const View& view, const Screen& screen, const RayImage& img, Warp mode,
+          const Payload& payload, StageBuffers::Impl& b) {
+  const PixelRayMap map(view, screen);
+  const int width = screen.width;
+  const std::int64_t rows = img.rows, cols = img.cols;
+  auto slot_of = [&](std::int64_t k1, std::int64_t k2) -> std::int64_t {
+    const std::int64_t r = k1 - img.k1_min, c = k2 - img.k2_min;
+    return (r >= 0 && r < rows && c >= 0 && c < cols) ? r * cols + c : -1;
+  };
+  b.fallbacks = 0;
+  tbb::parallel_for(tbb::blocked_range<int>(0, screen.height, kRowGrain), [&](const auto& range) {
+    ThreadRows& t = b.rows.local();
+    const auto w = static_cast<std::size_t>(width);
+    t.k1.resize(w);
+    t.k2.resize(w);
+    t.slot.resize(w);
+    for (int y = range.begin(); y < range.end(); ++y) {
+      const std::size_t row = static_cast<std::size_t>(y) * w;
+      if (mode == Warp::nearest) {
+        const int redone = map.nearest_row(y, img, t.k1.data(), t.k2.data(), t.slot.data());
+        if (redone > 0) b.fallbacks += static_cast<std::uint64_t>(redone);
+        payload.nearest_row(row, w, t.slot.data(), t.k1.data(), t.k2.data());
+        continue;
+      }
+      for (int x = 0; x < width; ++x) {
+        const double k1f = map.k1(x, y), k2f = map.k2(x, y);
+        const double f1 = std::floor(k1f), f2 = std::floor(k2f);
+        const double w1 = k1f - f1, w2 = k2f - f2;
+        std::int64_t slot[4], k1[4], k2[4];
+        double wt[4];
+        for (int j = 0; j < 4; ++j) {
+          const int d1 = j >> 1, d2 = j & 1;
+          k1[j] = static_cast<std::int64_t>(f1) + d1;
+          k2[j] = static_cast<std::int64_t>(f2) + d2;
+          slot[j] = slot_of(k1[j], k2[j]);
+          wt[j] = (d1 ? w1 : 1 - w1) * (d2 ? w2 : 1 - w2);
+        }
+        payload.bilinear(row + static_cast<std::size_t>(x), slot, k1, k2, wt);
+      }
+    }
+  });
+}
+
+// --- Shading ----------------------------------------------------------------------------------
+
+template <class Body>
+void for_pixels(const ScreenImage& s, Body&& body) {
+  tbb::parallel_for(tbb::blocked_range<int>(0, s.height, kRowGrain), [&](const auto& range) {
+    const std::size_t w = static_cast<std::size_t>(s.width);
+    for (std::size_t i = static_cast<std::size_t>(range.begin()) * w,
+                     end = static_cast<std::size_t>(range.end()) * w;
+         i < end; ++i)
+      body(i);
+  });
+}
+
+void shade_lambert(ScreenImage& s, const Vec3& u) {
+  for_pixels(
+      s, [&](std::size_t i) { s.shade[i] = s.hit[i] ? lambert_shade(&s.normal[3 * i], u) : 0.0f; });
+}
+
+// Grey map of a projection: shade = value / max value over the screen (0 where nothing).
+void shade_grey(ScreenImage& s) {
+  const float top = tbb::parallel_reduce(
+      tbb::blocked_range<std::size_t>(0, s.value.size(), 4096), 0.0f,
+      [&](const auto& r, float m) {
+        for (std::size_t i = r.begin(); i < r.end(); ++i) m = std::max(m, s.value[i]);
+        return m;
+      },
+      [](float a, float b) { return std::max(a, b); });
+  const float scale = top > 0 ? 1.0f / top : 0.0f;
+  for_pixels(s, [&](std::size_t i) { s.shade[i] = std::max(0.0f, s.value[i]) * scale; });
+}
+
+}  // namespace
+
+void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const RayImage& img,
+                      ScreenImage& s, StageBuffers& buffers, const ImageEffects& effects,
+                      StageTimes& times) {
+  using Clock = std::chrono::steady_clock;
+  StageBuffers::Impl& b = buffers.impl();
+  const Vec3 u = in.view.unit_direction();
+  times = {};
+  bool shaded = false;  // shading already ran, fused into the pass before it
+  if (kernel.space == IndexSpace::rays) {
+    const bool first_hit = in.params.projection == Projection::first_hit;
+    if (first_hit && effects.normals != NormalMode::none) {
+      const auto t0 = Clock::now();
+      b.points.reset(in.view);
+      ray_normals(in, img, effects.normals, b);
+      times.normals_s = elapsed_s(t0);
+      times.normals_ran = true;
+    }
+    const auto t0 = Clock::now();
+    if (first_hit) {
+      b.points.reset(in.view);
+      shaded = effects.shading == Shading::lambert;
+      s.rgb.clear();
+      fill_ray_payload(img, b);
+      const FirstHitPayload payload{img, b.points, b.ray, times.normals_ran, shaded, u, s};
+      warp(in.view, in.screen, img, effects.warp, payload, b);
+    } else {
+      // No surface: no normals stage; the warp carries the projection value (and colour).
+      if (in.params.projection == Projection::composite) {
+        s.rgb.resize(3 * s.value.size());
+      } else {
+        s.rgb.clear();
+      }
+      warp(in.view, in.screen, img, effects.warp, ProjectionPayload{img, in.params.projection, s},
+           b);
+    }
+    times.warp_s = elapsed_s(t0);
+    times.warp_ran = true;
+  } else if (!kernel.computes_normals && effects.normals != NormalMode::none) {
+    const auto t0 = Clock::now();
+    shaded = effects.shading == Shading::lambert;
+    pixel_normals(in, s, effects.normals, shaded, b);
+    times.normals_s = elapsed_s(t0);
+    times.normals_ran = true;
+  }
+  // Shading, only if asked; without it shade is the hit mask (the warp wrote it for ray-space
+  // kernels; pixel-space kernels filled hit themselves).
+  if (effects.shading != Shading::none) {
+    times.shade_ran = true;
+    times.shade_fused = shaded;
+    if (!shaded) {
+      const auto t0 = Clock::now();
+      if (effects.shading == Shading::lambert) {
+        shade_lambert(s, u);
+      } else {
+        shade_grey(s);
+      }
+      times.shade_s = elapsed_s(t0);
+    }
+  } else if (kernel.space == IndexSpace::pixels) {
+    for_pixels(s, [&](std::size_t i) { s.shade[i] = s.hit[i] ? 1.0f : 0.0f; });
+  }
+}
+
+std::vector<float> ray_projection_values(const RayImage& rays, Projection p) {
+  std::vector<float> out(rays.depth.size());
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i] = p == Projection::first_hit ? static_cast<float>(rays.depth[i])
+                                        : static_cast<float>(projection_value(rays, p, i));
+  }
+  return out;
+}
+
+}  // namespace drc

@@ -1,0 +1,294 @@
+// The image stages (harness/render/stages.cpp) against their reference definition
+// (tests/support/reference_stages.hpp: the per-pixel serial code they replaced):
+// - bit for bit for the nearest warp, every normal mode (none, forward, central, gradient) and
+//   shading (none, Lambert, grey), first hit and the projections, ray- and pixel-space kernels, on
+//   views that include axis-aligned ones (pixel centres on exact rounding ties, so the stepped map
+//   hands pixels to nearest_ray) and a direction near the set-up limit (the z-buffer tables'
+//   inexact case);
+// - the bilinear warp within the stepped map's margin: it weighs the stepped ray coordinates,
+//   which differ from the reference's in the last bits;
+// - the same bits for 1, 2 and 4 threads and any cast grain, and for a Frame reused across
+//   frames with other projections and stages in between (the screen is not cleared between
+//   frames: the warp writes every pixel);
+// - no allocation in a steady frame's image stages.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "harness/core/screen.hpp"
+#include "harness/render/render.hpp"
+#include "harness/scenes/scene.hpp"
+#include "harness/verify/verify_sweep.hpp"
+#include "tests/support/reference_stages.hpp"
+
+// Counts operator new while g_counting is set (the allocation test below); otherwise malloc.
+namespace {
+std::atomic<bool> g_counting{false};
+std::atomic<std::uint64_t> g_allocations{0};
+}  // namespace
+void* operator new(std::size_t n) {
+  if (g_counting.load(std::memory_order_relaxed)) g_allocations.fetch_add(1);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+namespace drc {
+namespace {
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+// First differing pixel of two screens, or "" if they are bit-identical.
+std::string screen_difference(const ScreenImage& got, const ScreenImage& want) {
+  if (got.width != want.width || got.height != want.height) return "sizes differ";
+  const auto n = static_cast<std::size_t>(want.width) * want.height;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool normal_same = std::memcmp(&got.normal[3 * i], &want.normal[3 * i], 3 * sizeof(float)) == 0;
+    if (got.hit[i] != want.hit[i] || std::memcmp(&got.depth[i], &want.depth[i], 4) != 0 ||
+        std::memcmp(&got.value[i], &want.value[i], 4) != 0 ||
+        std::memcmp(&got.shade[i], &want.shade[i], 4) != 0 || !normal_same) {
+      return fmt::format(
+          "pixel ({}, {}): hit {} vs {}, depth {} vs {}, value {} vs {}, shade {} vs {}, normal "
+          "({}, {}, {}) vs ({}, {}, {})",
+          i % want.width, i / want.width, got.hit[i], want.hit[i], got.depth[i], want.depth[i],
+          got.value[i], want.value[i], got.shade[i], want.shade[i], got.normal[3 * i],
+          got.normal[3 * i + 1], got.normal[3 * i + 2], want.normal[3 * i], want.normal[3 * i + 1],
+          want.normal[3 * i + 2]);
+    }
+  }
+  if (!same_bits(got.rgb, want.rgb)) return "rgb differs";
+  return "";
+}
+
+// The reference's screen for the frame `cast` left (the reference expects a cleared screen).
+ScreenImage reference_screen(const KernelInfo& kernel, const KernelInput& in, const Frame& cast,
+                             const ImageEffects& effects) {
+  Frame f;
+  f.rays = cast.rays;
+  f.screen = cast.screen;
+  if (kernel.space == IndexSpace::rays) f.screen.reset(in.screen.width, in.screen.height);
+  reference::finish_screen(kernel, in, f, effects);
+  return f.screen;
+}
+
+struct Case {
+  const char* kernel;
+  Projection projection;
+  ImageEffects effects;
+};
+
+std::vector<Case> nearest_cases() {
+  std::vector<Case> cases;
+  for (const char* k : {"fr_ray", "fr_slice", "dda", "raymarch"}) {
+    for (NormalMode n : {NormalMode::none, NormalMode::zbuffer_forward, NormalMode::zbuffer_central,
+                         NormalMode::gradient}) {
+      for (Shading s : {Shading::none, Shading::lambert, Shading::grey}) {
+        cases.push_back({k, Projection::first_hit, {n, Warp::nearest, s}});
+      }
+    }
+  }
+  for (Projection p : {Projection::mip, Projection::xray, Projection::composite}) {
+    cases.push_back({"fr_ray", p, default_effects(p)});
+    cases.push_back({"fr_ray", p, {NormalMode::none, Warp::nearest, Shading::none}});
+  }
+  return cases;
+}
+
+const IVec3 kDirections[] = {{1, 0, 0},  {0, -1, 0},       {0, 0, 1},   {1, 1, 1},  {-1, 1, -1},
+                             {3, -5, 2}, {1024, 300, 200}, {-7, 3, 11}, {2, 0, -5}, {-40, -31, 17}};
+
+Volume test_volume() {
+  const Dims dims{24, 20, 18};
+  return voxelize(make_scene("c60", dims, 3), dims);
+}
+
+void expect_reference(const Volume& volume, const IVec3& d, int size, const Case& c,
+                      std::uint64_t* fallbacks = nullptr) {
+  const KernelInfo& kernel = find_kernel(c.kernel);
+  const View view(volume.dims(), d);
+  const Screen screen = make_screen(view, size);
+  RenderParams params;
+  params.projection = c.projection;
+  complete_params(params, volume);
+  if ((kernel.projections & projection_bit(c.projection)) == 0) return;
+  const KernelInput in{volume, view, screen, params};
+  const std::string ctx = fmt::format(
+      "kernel {} dir ({},{},{}) projection {} normals {} warp {} shading {}", c.kernel, d[0], d[1],
+      d[2], projection_name(c.projection), normal_mode_name(c.effects.normals),
+      warp_name(c.effects.warp), shading_name(c.effects.shading));
+  Frame frame = render_frame(kernel, in, {}, nullptr, c.effects);
+  const ScreenImage want = reference_screen(kernel, in, frame, c.effects);
+  EXPECT_EQ(screen_difference(frame.screen, want), "") << ctx;
+  if (fallbacks != nullptr) *fallbacks += frame.stage_buffers.nearest_fallbacks();
+  for (int threads : {2, 4}) {
+    const ThreadLimit limit(threads);
+    Frame again = render_frame(kernel, in, {3, Partitioner::simple}, nullptr, c.effects);
+    EXPECT_EQ(screen_difference(again.screen, want), "") << ctx << " threads " << threads;
+  }
+}
+
+TEST(ImageStages, NearestEqualsReferenceBitForBit) {
+  const Volume volume = test_volume();
+  std::uint64_t fallbacks = 0;
+  for (const IVec3& d : kDirections) {
+    for (const Case& c : nearest_cases()) expect_reference(volume, d, 0, c, &fallbacks);
+  }
+  // Axis-aligned views put pixel centres on exact rounding ties: the stepped map must have handed
+  // those to nearest_ray (otherwise this test would not cover that path).
+  EXPECT_GT(fallbacks, 0u);
+}
+
+TEST(ImageStages, NonCubicRandomVolumeAndScreenSizes) {
+  const Volume volume = random_volume({37, 23, 29}, 0.02, 12345);
+  for (const IVec3& d : {IVec3{-5, 11, 2}, IVec3{0, 0, -1}, IVec3{9, 9, -9}}) {
+    for (int size : {1, 7, 64}) {
+      for (const Case& c : nearest_cases()) {
+        if (std::string(c.kernel) != "fr_ray" && std::string(c.kernel) != "dda") continue;
+        expect_reference(volume, d, size, c);
+      }
+    }
+  }
+}
+
+TEST(ImageStages, DirectionNearTheSetupLimit) {
+  // |d| ~ 2^45 on a 6^3 volume: zbuffer_point's numerator times w passes 2^53, so the z-buffer
+  // tables are not exact and the stages call zbuffer_point itself.
+  const Dims dims{6, 6, 6};
+  const Volume volume = random_volume(dims, 0.3, 7);
+  const IVec3 d{(std::int64_t{1} << 45) + 1, (std::int64_t{1} << 44) + 3, -(std::int64_t{1} << 43)};
+  HitPoints points;
+  points.reset(View(dims, d));
+  EXPECT_FALSE(points.exact());
+  for (const Case& c : nearest_cases()) {
+    if (std::string(c.kernel) == "fr_ray") expect_reference(volume, d, 0, c);
+  }
+}
+
+TEST(ImageStages, HitPointsEqualZbufferPoints) {
+  const Volume volume = test_volume();
+  for (const IVec3& d : kDirections) {
+    const View view(volume.dims(), d);
+    HitPoints points;
+    points.reset(view);
+    ASSERT_TRUE(points.exact());
+    for (std::int64_t k1 = view.k1_min(); k1 <= view.k1_max(); k1 += 3) {
+      for (std::int64_t k2 = view.k2_min(); k2 <= view.k2_max(); k2 += 2) {
+        const RaySpan span = view.ray_span(k1, k2);
+        for (std::int64_t x = span.entry; x <= span.exit; ++x) {
+          const Vec3 a = points.point(k1, k2, x), b = zbuffer_point(view, k1, k2, x);
+          ASSERT_EQ(std::memcmp(a.data(), b.data(), sizeof a), 0) << k1 << "," << k2 << "," << x;
+          ASSERT_EQ(points.voxel(k1, k2, x), view.denormalize(view.voxel_at(k1, k2, x)));
+        }
+      }
+    }
+  }
+}
+
+TEST(ImageStages, BilinearWithinTheMapMargin) {
+  const Volume volume = test_volume();
+  std::uint64_t pixels = 0, hit_changed = 0;
+  double worst = 0;
+  for (const IVec3& d : kDirections) {
+    for (Projection p : {Projection::first_hit, Projection::mip, Projection::composite}) {
+      const KernelInfo& kernel = find_kernel("fr_ray");
+      const View view(volume.dims(), d);
+      const Screen screen = make_screen(view);
+      RenderParams params;
+      params.projection = p;
+      complete_params(params, volume);
+      const KernelInput in{volume, view, screen, params};
+      ImageEffects fx = default_effects(p);
+      fx.warp = Warp::bilinear;
+      const Frame frame = render_frame(kernel, in, {}, nullptr, fx);
+      const ScreenImage want = reference_screen(kernel, in, frame, fx);
+      const ScreenImage& got = frame.screen;
+      for (std::size_t i = 0; i < want.hit.size(); ++i) {
+        ++pixels;
+        if (got.hit[i] != want.hit[i]) {
+          ++hit_changed;
+          continue;
+        }
+        const double value_diff = std::fabs(static_cast<double>(got.value[i]) - want.value[i]) /
+                                  (1.0 + std::fabs(static_cast<double>(want.value[i])));
+        const double depth_diff = std::fabs(static_cast<double>(got.depth[i]) - want.depth[i]);
+        const double shade_diff = std::fabs(static_cast<double>(got.shade[i]) - want.shade[i]);
+        worst = std::max({worst, value_diff, depth_diff, shade_diff});
+        for (int a = 0; a < 3; ++a) {
+          worst = std::max(worst, static_cast<double>(
+                                      std::fabs(got.normal[3 * i + a] - want.normal[3 * i + a])));
+        }
+      }
+    }
+  }
+  // The stepped coordinates are within 2^-30 of the reference's; a weight moves by as much, and a
+  // pixel's hit changes only where its hitting weight lies within that of one half.
+  EXPECT_LT(worst, 1e-5);
+  EXPECT_LE(hit_changed * 10000, pixels) << hit_changed << " of " << pixels;
+}
+
+TEST(ImageStages, FrameReusedAcrossProjectionsAndStages) {
+  const Volume volume = test_volume();
+  const View view(volume.dims(), {3, -5, 2});
+  const Screen screen = make_screen(view);
+  const KernelInfo& kernel = find_kernel("fr_ray");
+  Frame reused;
+  for (int round = 0; round < 2; ++round) {
+    for (const Case& c : nearest_cases()) {
+      if (std::string(c.kernel) != "fr_ray") continue;
+      for (Warp w : {Warp::nearest, Warp::bilinear}) {
+        RenderParams params;
+        params.projection = c.projection;
+        complete_params(params, volume);
+        const KernelInput in{volume, view, screen, params};
+        ImageEffects fx = c.effects;
+        fx.warp = w;
+        render_frame(kernel, in, {}, reused, nullptr, fx);
+        const Frame fresh = render_frame(kernel, in, {}, nullptr, fx);
+        ASSERT_EQ(screen_difference(reused.screen, fresh.screen), "")
+            << projection_name(c.projection) << " " << normal_mode_name(fx.normals) << " "
+            << warp_name(w) << " " << shading_name(fx.shading);
+      }
+    }
+  }
+}
+
+TEST(ImageStages, SteadyFrameAllocatesNothing) {
+  const Volume volume = test_volume();
+  const ThreadLimit limit(1);  // a worker's per-thread rows are made on its first frame
+  for (const char* name : {"fr_ray", "dda"}) {
+    for (Warp w : {Warp::nearest, Warp::bilinear}) {
+      const KernelInfo& kernel = find_kernel(name);
+      const View view(volume.dims(), {-7, 3, 11});
+      const Screen screen = make_screen(view);
+      const KernelInput in{volume, view, screen, RenderParams{}};
+      ImageEffects fx;
+      fx.warp = w;
+      Frame frame;
+      render_frame(kernel, in, {}, frame, nullptr, fx);
+      finish_screen(kernel, in, frame, fx);
+      g_allocations = 0;
+      g_counting = true;
+      finish_screen(kernel, in, frame, fx);
+      g_counting = false;
+      EXPECT_EQ(g_allocations.load(), 0u) << name << " " << warp_name(w);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace drc
