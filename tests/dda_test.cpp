@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -488,6 +489,48 @@ TEST(PixelVerify, CatchesBrokenTracesAndImages) {
   EXPECT_NE(report.first_bad.find("kernel dda dir (1,2,3) dims 4x4x4"), std::string::npos)
       << report.first_bad;
   EXPECT_NE(report.first_bad.find("pixel (4,2)"), std::string::npos) << report.first_bad;
+}
+
+// The per-pixel invariants refuse each broken pixel of a correct frame: a normal facing away from
+// the viewer, a normal that is not unit, a hit with negative depth, a shade outside [0, 1].
+TEST(PixelVerify, RefusesBrokenPixelsOfACorrectFrame) {
+  const Dims dims{6, 6, 6};
+  Volume volume(dims, DType::u8);
+  for (std::size_t i = 0; i < volume.voxel_count(); ++i) volume.set(i, 200);
+  const View view(dims, {1, 2, 3});
+  const Screen screen = make_screen(view, 12);
+  const KernelInput in{volume, view, screen, RenderParams{}};
+  const KernelInfo& kernel = find_kernel("dda");
+  const Frame frame = render_frame(kernel, in, {});
+  ASSERT_TRUE(verify_pixels(kernel, in, frame.screen).ok());
+  const Vec3 u = view.unit_direction();
+  const auto& n = frame.screen.normal;
+  std::size_t hit = 0;  // a hit pixel whose normal clearly faces the viewer
+  while (hit < frame.screen.hit.size() &&
+         (!frame.screen.hit[hit] ||
+          n[3 * hit] * u[0] + n[3 * hit + 1] * u[1] + n[3 * hit + 2] * u[2] > -0.1)) {
+    ++hit;
+  }
+  ASSERT_LT(hit, frame.screen.hit.size()) << "no pixel hits: the test is vacuous";
+  auto refused = [&](const std::function<void(ScreenImage&)>& defect, const char* what) {
+    Frame broken = frame;
+    defect(broken.screen);
+    const PixelReport r = verify_pixels(kernel, in, broken.screen);
+    EXPECT_FALSE(r.ok()) << what;
+    EXPECT_NE(r.first_bad.find(what), std::string::npos) << r.first_bad;
+  };
+  refused(
+      [&](ScreenImage& s) {
+        for (int k = 0; k < 3; ++k) s.normal[3 * hit + k] = -s.normal[3 * hit + k];
+      },
+      "faces away from the viewer");
+  refused(
+      [&](ScreenImage& s) {
+        for (int k = 0; k < 3; ++k) s.normal[3 * hit + k] *= 2;
+      },
+      "normal length");
+  refused([&](ScreenImage& s) { s.depth[hit] = -0.5f; }, "negative depth");
+  refused([&](ScreenImage& s) { s.shade[hit] = 1.5f; }, "not in [0, 1]");
 }
 
 }  // namespace
