@@ -6,6 +6,7 @@ PKGS=(g++ cmake make pkg-config libtbb-dev libbenchmark-dev nlohmann-json3-dev l
       python3-matplotlib python3-numpy python3-scipy python3-jsonschema
       clang teem-apps nifti-bin openbabel python3-nibabel
       libvolpack1-dev   # libvolpack1-dev: the optional peer kernel volpack
+      libopenvdb-dev    # libopenvdb-dev: the optional peer kernel openvdb
       ccache)           # ccache: tools/mutants.py's scratch builds reuse the Release objects
 # Optional: Open MPI for the sort-last renderer (cmake -DDRC_MPI=ON); DRC_WITH_MPI=1 ./setup.sh.
 # The default build needs no MPI.

@@ -12,13 +12,13 @@
 //       at the default grain 16, fr_slice at 16 and at 4096 (tiles = whole rows of the ray
 //       image). They sit side by side so their ratios come from one run.
 //   skip/<scene>/<n>/<view>/<mode>              fr_slice at grain 16 with empty-space skipping
-//       off, bbox only, bricks only, both (the default): time, tests and skipped apart.
+//       off, bbox only, bricks only, both (the default): time, tests and voxels proven empty apart.
 //   prepare/fr_slice/<scene>/<n>/<major>       building the slice layout (timed apart by the
 //       harness too), 1 thread.
 //   stream/<n>                                 the streaming-read bound: sum of the bytes of an
 //       n^3 uint8 volume, one thread, wall-clock time (tools/performance.sh records it beside the
 //       drc run sweeps as results/performance_stream.json).
-// Counters: tests/s = voxel value tests (Counters::visits_total) per second; voxels/s = volume
+// Counters: tests/s = voxel value tests (Counters::voxels_tested) per second; voxels/s = volume
 // voxels per second (what the streaming bound is in). Every benchmark also reports a "min"
 // statistic when run with --benchmark_repetitions: on a shared machine the minimum is the least
 // disturbed estimate. Filter with --benchmark_filter=loop/ (or frame/, stream/, prepare/).
@@ -114,11 +114,11 @@ void add_statistics(benchmark::internal::Benchmark* b) {
 }
 
 void report(benchmark::State& state, const Counters& counters, const Volume& volume) {
-  state.counters["tests/s"] = benchmark::Counter(static_cast<double>(counters.visits_total),
+  state.counters["tests/s"] = benchmark::Counter(static_cast<double>(counters.voxels_tested),
                                                  benchmark::Counter::kIsIterationInvariantRate);
   state.counters["voxels/s"] = benchmark::Counter(static_cast<double>(volume.voxel_count()),
                                                   benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["tests"] = static_cast<double>(counters.visits_total);
+  state.counters["tests"] = static_cast<double>(counters.voxels_tested);
 }
 
 // One kernel call on the whole rectangle, in this thread.
@@ -177,7 +177,7 @@ void frame_benchmark(benchmark::State& state, const std::string& kernel_name,
     benchmark::ClobberMemory();
   }
   report(state, counters, volume);
-  state.counters["skipped"] = static_cast<double>(counters.visits_skipped);
+  state.counters["proven_empty"] = static_cast<double>(counters.voxels_proven_empty);
   state.counters["threads"] = active_threads();
 }
 

@@ -168,7 +168,7 @@ void cast_tile(const KernelInput& in, const Tile& tile, const V* voxels, FrameBu
                      }
                    });
       counters.rays_crossing += r.crossed ? 1 : 0;
-      counters.visits_total += static_cast<std::uint64_t>(r.steps);
+      counters.voxels_tested += static_cast<std::uint64_t>(r.steps);
       if (!r.hit) continue;
       ++counters.rays_hit;
       const std::size_t i = image.at(static_cast<int>(x), static_cast<int>(y));

@@ -460,16 +460,16 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
   _mm512_store_si512(lanes, tested_v);
   for (std::uint64_t l : lanes) tested += l;
 #endif
-  counters.visits_total += tested;
+  counters.voxels_tested += tested;
   counters.rays_hit += hits;
   if constexpr (Verify) {
-    counters.visits_skipped += skipped;
+    counters.voxels_proven_empty += skipped;
   } else {
     // Every voxel in front of and including each hit (first hit: the tile's voxels less those
     // behind the hits), or of each ray (visit-all), was tested or skipped exactly once (the verify
     // instantiation marks each and the verifier checks it; tests demand both counts agree).
     const std::uint64_t decided = tile_voxels(v, tile) - (Early ? behind : 0);
-    counters.visits_skipped += decided - tested;
+    counters.voxels_proven_empty += decided - tested;
   }
 }
 

@@ -49,7 +49,7 @@ void cast_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBu
         if (walk.x == span.exit) break;
         walk.step();
       }
-      counters.visits_total += static_cast<std::uint64_t>(steps);
+      counters.voxels_tested += static_cast<std::uint64_t>(steps);
       counters.rays_hit += hit ? 1 : 0;
     }
   }
@@ -84,7 +84,7 @@ void project_tile(const KernelInput& in, const Tile& tile, const T* voxels, Fram
         numerator += w + a1 * (walk.y - y) + a2 * (walk.z - z);
       }
       acc.store(image, image.at(k1, k2), setup);
-      counters.visits_total += static_cast<std::uint64_t>(steps);
+      counters.voxels_tested += static_cast<std::uint64_t>(steps);
       counters.rays_hit += acc.hit() ? 1 : 0;
     }
   }

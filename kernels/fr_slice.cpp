@@ -17,7 +17,7 @@
 //   (x, yr, zr) whether it may hold one. A band sweeps only the slices where its window meets the
 //   box; a slice whose window (clipped to the box) covers no occupied brick costs O(bricks); in a
 //   row only the runs of occupied bricks are tested. Skipped voxels are never read, the image is
-//   unchanged bit for bit. visits.skipped: in timed frames, in closed form per tile as (voxels in
+//   unchanged bit for bit. visits.proven_empty: in timed frames, in closed form per tile as (voxels in
 //   front of and including each hit, or the whole span; fr-lines.md §2 spans) - tested; the verify
 //   instantiation walks every slice and marks each skipped voxel (VisitCounts::skip) so the
 //   verifier checks tested + skipped coverage voxel by voxel, and tests demand both counts agree.
@@ -33,7 +33,7 @@
 // Guarantees: integer arithmetic only; bit-identical to fr_ray in both modes: ray image (depth,
 //   hit_x, value) and every counter (rays in the rectangle and crossing the volume are counted in
 //   closed form per row, tested voxels as the active lanes of every chunk); with skipping on,
-//   visits.total + visits.skipped = fr_ray's visits.total.
+//   visits.tested + visits.proven_empty = fr_ray's visits.tested.
 // Cost: per 64 voxels one vector load + compare, a few scalar bit operations, a popcount; per row
 //   of a slice O(1) set-up; per hit O(1). The timed path never touches the visit counts: --verify
 //   runs a separate instantiation.
@@ -594,14 +594,14 @@ void sweep_tile(const Sweep<T>& s, const Tile& tile, Counters& counters) {
     sweep_band<T, Contiguous, Early, Verify, Skip>(s, b0, std::min(tile.r1, b0 + band), tile.c0,
                                                    tile.c1, scratch, count);
   }
-  counters.visits_total += count.tests;
+  counters.voxels_tested += count.tests;
   if constexpr (Skip && !Verify) {
     // Every voxel in front of and including each hit (first-hit), or of each ray (visit-all), was
     // tested or skipped exactly once (the verify instantiation marks each skipped voxel and the
     // verifier checks that coverage voxel by voxel; tests demand both counts agree).
-    counters.visits_skipped += front_voxels<Early>(s.view, tile, s.image) - count.tests;
+    counters.voxels_proven_empty += front_voxels<Early>(s.view, tile, s.image) - count.tests;
   } else {
-    counters.visits_skipped += count.skipped;
+    counters.voxels_proven_empty += count.skipped;
   }
   counters.rays_hit += count.hits;
 }
@@ -673,7 +673,7 @@ void project_tile(const Sweep<T>& s, const RenderParams& params, const Tile& til
     if (fr_carry(r1, a1, w)) ++F1;
     if (fr_carry(r2, a2, w)) ++F2;
   }
-  counters.visits_total += tests;
+  counters.voxels_tested += tests;
   for (std::int64_t k1 = b0; k1 < b1; ++k1) {
     for (std::int64_t k2 = c0; k2 < c1; ++k2) {
       counters.rays_hit += projected_hit(image, image.at(k1, k2)) ? 1 : 0;

@@ -313,7 +313,7 @@ template <class T, bool Verify, class Acc = void>
 void scan_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBuffers& out,
                Counters& counters) {
   TileScan<T, Verify, Acc> scan(in, tile, voxels, out);
-  counters.visits_total += scan.scan();
+  counters.voxels_tested += scan.scan();
   // Ray counters as fr_ray keeps them. Crossing: ray (k1, k2) meets the volume iff some x in
   // [0, X - 1] has F1(x) - k1 in [0, Y - 1] and F2(x) - k2 in [0, Z - 1] (ray_span non-empty).
   // For a k1 row the first condition holds on one x interval [xa, xb]; F2 is non-decreasing by

@@ -19,9 +19,11 @@
 //   them per ray; with refine, |depth - crossing of the interpolated field| < 1e-4 for a single
 //   crossing in the bracket. A crossing whose field goes up and down again between two samples
 //   (features thinner than h) can be missed: that is the accuracy-versus-h knob.
-// Visits: visits.total counts field evaluations (march and bisection samples), each of which
-//   reads 8 voxels; in --verify the voxel containing each evaluation point is counted. The value
-//   and gradient at the hit (shading) are not counted.
+// Counters: raymarch tests no voxel value against the threshold (visits.tested = 0): it samples
+//   the trilinear field. visits.samples counts field evaluations (march and bisection samples),
+//   visits.voxel_reads the 8 voxel loads of each; in --verify the voxel containing each evaluation
+//   point is counted (a histogram of samples per voxel). The value and gradient at the hit
+//   (shading) are not counted.
 // Cost: per sample 8 loads + 7 lerps; per hit ~log2(h / 1e-4) more samples + a gradient.
 #include <algorithm>
 #include <cmath>
@@ -234,7 +236,8 @@ void cast_tile(const KernelInput& in, const Tile& tile, const V* voxels, FrameBu
             if constexpr (Verify) visits->add(static_cast<std::size_t>(field.containing_voxel(p)));
           });
       counters.rays_crossing += r.crossed ? 1 : 0;
-      counters.visits_total += static_cast<std::uint64_t>(r.evaluations);
+      counters.samples += static_cast<std::uint64_t>(r.evaluations);
+      counters.voxel_reads += 8 * static_cast<std::uint64_t>(r.evaluations);
       if (!r.hit) continue;
       ++counters.rays_hit;
       const std::size_t i = image.at(static_cast<int>(x), static_cast<int>(y));

@@ -12,9 +12,12 @@ namespace drc {
 const std::vector<KernelInfo>& kernel_table() {
   static const std::vector<KernelInfo> table = {
       fr_ray_kernel(),   full_scan_kernel(), dda_kernel(),     dda_f64_kernel(),
-      raymarch_kernel(), fr_slice_kernel(),  fr_bits_kernel(),
+      raymarch_kernel(), fr_slice_kernel(),  fr_bits_kernel(), full_scan_scalar_kernel(),
 #ifdef DRC_HAVE_VOLPACK
       volpack_kernel(),
+#endif
+#ifdef DRC_HAVE_OPENVDB
+      openvdb_kernel(),
 #endif
   };
   return table;

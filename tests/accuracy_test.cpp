@@ -6,10 +6,14 @@
 // step behind the surface, one step moving the depth by (w + a1 + a2)/|d| <= sqrt(3). So where the
 // true surface faces the viewer within 60 degrees, |depth error| <= sqrt(3) + (sqrt(2)/2) tan 60
 // ~= 2.96 voxels. Silhouette pixels (both hit, but different parts) are outside the bound.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
+#include "harness/io/volume_source.hpp"
 #include "harness/render/render.hpp"
 #include "harness/verify/ground_truth.hpp"
 #include "harness/verify/metrics.hpp"
@@ -37,7 +41,7 @@ TEST(Accuracy, FrDepthWithinDiscretizationBoundAndFallsWithResolution) {
       const Screen screen = make_screen(view);
       RenderParams params;
       const Frame f = render_frame(find_kernel("fr_ray"), {volume, view, screen, params}, {});
-      const ScreenImage truth = ground_truth(scene, view, screen);
+      const ScreenImage truth = ground_truth(scene, view, screen, 1.0);
       int checked = 0;
       for (std::size_t i = 0; i < truth.hit.size(); ++i) {
         if (!truth.hit[i] || !f.screen.hit[i]) continue;
@@ -53,11 +57,109 @@ TEST(Accuracy, FrDepthWithinDiscretizationBoundAndFallsWithResolution) {
     const View view(dims, {3, 5, 7});
     const Screen screen = make_screen(view);
     const Frame f = render_frame(find_kernel("fr_ray"), {volume, view, screen, RenderParams{}}, {});
-    const AccuracyMetrics m = compare_to_truth(f.screen, ground_truth(scene, view, screen));
+    const AccuracyMetrics m = compare_to_truth(f.screen, ground_truth(scene, view, screen, 1.0));
     const double rel = m.depth_rmse / static_cast<double>(n);  // in units of the scene's size
     EXPECT_LT(rel, previous_rel) << "FR relative depth RMSE must fall with resolution, N = " << n;
     EXPECT_LT(m.depth_median_abs, 1.0) << n;
     previous_rel = rel;
+  }
+}
+
+// The truth honours the threshold (a primitive is object iff its value >= threshold): at a
+// threshold that excludes some of the spheres scene's 24 spheres (values 60-254), fr_ray and
+// dda_f64 are as close to the truth as at threshold 1 (silhouette under 1 %, median depth error
+// under an FR step), while the truth of every primitive is visibly wrong for them (it shows the
+// spheres the volume left out).
+TEST(Accuracy, TruthHonoursTheThreshold) {
+  const Dims dims{96, 96, 96};
+  const Scene scene = make_scene("spheres", dims, 1);
+  const Volume volume = voxelize(scene, dims);
+  const double threshold = 200;
+  const Scene kept = object_primitives(scene, threshold);
+  ASSERT_GT(kept.spheres.size(), 0u);
+  ASSERT_LT(kept.spheres.size(), scene.spheres.size());
+  for (const IVec3& d : {IVec3{3, 5, 7}, IVec3{-9, 2, 1}, IVec3{0, 0, 1}}) {
+    const View view(dims, d);
+    const Screen screen = make_screen(view);
+    RenderParams params;
+    params.threshold = threshold;
+    const ScreenImage truth = ground_truth(scene, view, screen, threshold);
+    const ScreenImage every = ground_truth(scene, view, screen, 1.0);
+    for (const char* kernel : {"fr_ray", "dda_f64"}) {
+      const Frame f = render_frame(find_kernel(kernel), {volume, view, screen, params}, {});
+      const AccuracyMetrics m = compare_to_truth(f.screen, truth);
+      EXPECT_LT(m.silhouette_pct, 1.0) << kernel << " dir " << d[0] << "," << d[1] << "," << d[2];
+      EXPECT_LT(m.depth_median_abs, 1.0) << kernel;
+      EXPECT_GT(compare_to_truth(f.screen, every).silhouette_pct, 2.0 * m.silhouette_pct + 1.0)
+          << kernel << ": the spheres below the threshold must show in the unfiltered truth";
+    }
+  }
+  // Above every value nothing is object; at or below the lowest value, everything.
+  const View view(dims, {1, 2, 3});
+  const Screen screen = make_screen(view, 32);
+  const ScreenImage none = ground_truth(scene, view, screen, 255.5);
+  EXPECT_EQ(std::count(none.hit.begin(), none.hit.end(), 1), 0);
+  EXPECT_EQ(object_primitives(scene, 60).spheres.size(), scene.spheres.size());
+}
+
+// The scene parameter value=V: a binary scene (every primitive V, outside 0), its analytic form
+// with the same values, so the fair iso-value of an interpolating kernel is V / 2.
+TEST(Accuracy, BinarySceneParameter) {
+  VolumeSource src;
+  src.scene = "c60";
+  src.dims = {32, 32, 32};
+  src.params["value"] = "220";
+  const LoadedVolume loaded = load_volume(src);
+  ASSERT_TRUE(loaded.scene.has_value());
+  for (const Sphere& sp : loaded.scene->spheres) EXPECT_EQ(sp.value, 220);
+  for (const Cylinder& c : loaded.scene->cylinders) EXPECT_EQ(c.value, 220);
+  std::uint64_t inside = 0;
+  for (std::size_t i = 0; i < loaded.volume.voxel_count(); ++i) {
+    const double v = loaded.volume.value(i);
+    ASSERT_TRUE(v == 0 || v == 220) << v;
+    inside += v > 0 ? 1 : 0;
+  }
+  EXPECT_GT(inside, 100u);
+  src.params["value"] = "300";
+  EXPECT_THROW(load_volume(src), std::invalid_argument);
+}
+
+// The FR half-step bias (README, Depth): at the hit voxel's centre fr_ray's depth is biased by
+// about |d| / (2w); taken at the FR ray's entry into the hit voxel (fr_depth = entry) the bias is
+// mostly gone. Along an axis the entry is exactly half a voxel in front of the centre.
+TEST(Accuracy, FrEntryDepthRemovesTheHalfStepBias) {
+  const Dims dims{96, 96, 96};
+  const Scene scene = one_sphere(dims);
+  const Volume volume = voxelize(scene, dims);
+  {
+    const View axis(dims, {0, 0, 1});
+    for (std::int64_t x : {0, 17, 95})
+      EXPECT_NEAR(
+          fr_entry_depth(axis, 3, -5, x),
+          axis.continuous_depth({static_cast<double>(-3 + 0), 5.0, static_cast<double>(x)}) - 0.5,
+          1e-9);
+  }
+  for (const IVec3& d : {IVec3{0, 0, 1}, IVec3{3, 5, 7}, IVec3{1, 1, 1}, IVec3{-9, 2, 1}}) {
+    const View view(dims, d);
+    const Screen screen = make_screen(view);
+    const ScreenImage truth = ground_truth(scene, view, screen, 1.0);
+    const KernelInput in{volume, view, screen, RenderParams{}};
+    ImageEffects centre, entry;
+    entry.fr_depth = FrDepth::entry;
+    const Frame fc = render_frame(find_kernel("fr_ray"), in, {}, nullptr, centre);
+    const Frame fe = render_frame(find_kernel("fr_ray"), in, {}, nullptr, entry);
+    EXPECT_EQ(fc.screen.hit, fe.screen.hit);
+    const AccuracyMetrics mc = compare_to_truth(fc.screen, truth);
+    const AccuracyMetrics me = compare_to_truth(fe.screen, truth);
+    double len = 0;
+    for (auto c : d) len += static_cast<double>(c * c);
+    const double w =
+        static_cast<double>(std::max({std::llabs(d[0]), std::llabs(d[1]), std::llabs(d[2])}));
+    const double half_step = std::sqrt(len) / (2 * w);
+    const std::string where = fmt::format("dir {},{},{}", d[0], d[1], d[2]);
+    EXPECT_NEAR(mc.depth_bias, half_step, 0.25) << where;
+    EXPECT_LT(std::fabs(me.depth_bias), 0.5 * std::fabs(mc.depth_bias)) << where;
+    EXPECT_LT(me.depth_median_abs, mc.depth_median_abs) << where;
   }
 }
 

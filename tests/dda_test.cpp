@@ -127,14 +127,14 @@ TEST(Dda, PixelRaysLeaveHolesAndRepeats) {
     const VisitReport report = visit_histogram(visits);
     std::uint64_t sum = 0;
     for (std::size_t i = 0; i < visits.size(); ++i) sum += visits[i];
-    EXPECT_EQ(sum, frame.counters.visits_total) << name;
+    EXPECT_EQ(sum, frame.counters.voxels_tested) << name;
     EXPECT_GT(report.histogram[0], 0u) << name << ": no holes";
     EXPECT_GT(report.histogram[2] + report.histogram[3], 0u) << name << ": no repeats";
     EXPECT_EQ(frame.counters.rays_rectangle,
               static_cast<std::uint64_t>(screen.width) * static_cast<std::uint64_t>(screen.height));
     const PixelReport pixels = verify_pixels(kernel, in, frame.screen);
     EXPECT_TRUE(pixels.ok()) << pixels.first_bad;
-    EXPECT_EQ(pixels.steps_total, frame.counters.visits_total) << name;
+    EXPECT_EQ(pixels.steps_total, frame.counters.voxels_tested) << name;
     EXPECT_EQ(pixels.rays_crossing, frame.counters.rays_crossing) << name;
   }
 }

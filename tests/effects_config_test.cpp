@@ -105,6 +105,27 @@ TEST(EffectsConfig, RefusalsNameTheirPathBeforeAnyWork) {
             std::string::npos);
 }
 
+// /sweep/fr_depth (the FR half-step bias, issue 16): multiplies only ray-space first-hit cases,
+// names its cases, refuses an unknown value with its path.
+TEST(EffectsConfig, FrDepthAxis) {
+  const Config cfg = config(R"(, "fr_depth": ["centre", "entry"])", R"(["c60"])",
+                            R"(["fr_ray", "dda"])");
+  ASSERT_EQ(cfg.cases.size(), 3u);  // fr_ray x 2, dda x 1
+  int entry = 0;
+  for (const Case& c : cfg.cases) {
+    if (c.effects.fr_depth == FrDepth::entry) {
+      ++entry;
+      EXPECT_EQ(c.kernel, "fr_ray");
+      EXPECT_NE(c.id.find("|dentry"), std::string::npos) << c.id;
+    }
+  }
+  EXPECT_EQ(entry, 1);
+  EXPECT_NE(config_error_path(R"(, "fr_depth": "middle")").find("/sweep/fr_depth"),
+            std::string::npos);
+  // The scene parameter value=V makes a binary scene; out of range is refused at load.
+  EXPECT_EQ(config("", R"([{"name": "c60", "params": {"value": 220}}])").cases.size(), 1u);
+}
+
 TEST(EffectsConfig, RecordsListOnlyTheStagesThatRanAndVerifyEveryProjection) {
   const auto dir = std::filesystem::temp_directory_path() / "drc_test_effects_config";
   std::filesystem::remove_all(dir);

@@ -92,7 +92,7 @@ TEST(Effects, XrayConservesMassExactlyOnFrKernels) {
           << name << " dir (" << vc.direction[0] << "," << vc.direction[1] << "," << vc.direction[2]
           << ") dims " << volume.dims()[0] << "x" << volume.dims()[1] << "x" << volume.dims()[2]
           << " seed " << vc.seed;
-      ASSERT_EQ(counters.visits_total, volume.voxel_count()) << name;
+      ASSERT_EQ(counters.voxels_tested, volume.voxel_count()) << name;
     }
   }
   EXPECT_EQ(classes.size(), 48u);
@@ -176,7 +176,7 @@ TEST(Effects, DdaXrayMassDiscrepancy) {
     }
     const std::int64_t mass = volume_sum(volume);
     const std::string where = view.describe();
-    EXPECT_EQ(visit_sum, frame.counters.visits_total) << where;
+    EXPECT_EQ(visit_sum, frame.counters.voxels_tested) << where;
     EXPECT_EQ(traced_mass, dda_mass) << where;
     // The screen has one pixel per voxel across the volume's diagonal, so its rays are denser
     // than the voxels along the faces they cross: they repeat voxels and over-count the mass.
@@ -207,7 +207,7 @@ TEST_P(FrProjections, MipEqualsFullScanBitForBit) {
     ASSERT_TRUE(a == b) << "dir (" << vc.direction[0] << "," << vc.direction[1] << ","
                         << vc.direction[2] << ") seed " << vc.seed;
     ASSERT_EQ(c_ray.rays_hit, c_scan.rays_hit);
-    ASSERT_EQ(c_ray.visits_total, volume.voxel_count()) << "mip tests every voxel once";
+    ASSERT_EQ(c_ray.voxels_tested, volume.voxel_count()) << "mip tests every voxel once";
     // The maximum of each ray against a brute-force scan of the ray's voxels.
     for (std::int64_t k1 = view.k1_min(); k1 <= view.k1_max(); ++k1) {
       for (std::int64_t k2 = view.k2_min(); k2 <= view.k2_max(); ++k2) {
@@ -284,7 +284,7 @@ TEST_P(FrProjections, CompositeEarlyTerminationIsWithinTheThresholdBound) {
       const RayImage a = cast_rays(kernel(), volume, view, early, &ce);
       const RayImage b = cast_rays(kernel(), volume, view, full, &cf);
       const RayImage s = cast_rays(find_kernel("full_scan"), volume, view, early);
-      EXPECT_LT(ce.visits_total, cf.visits_total) << "early termination must save visits";
+      EXPECT_LT(ce.voxels_tested, cf.voxels_tested) << "early termination must save visits";
       std::size_t stopped = 0;
       for (std::size_t i = 0; i < a.rgba.size() / 4; ++i) {
         const double remaining = 1.0 - a.rgba[4 * i + 3];

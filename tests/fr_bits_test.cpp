@@ -1,6 +1,6 @@
 // fr_bits (kernels/fr_bits.cpp, the bit-sliced first hit) against fr_ray, bit for bit: the ray
 // image (depth, hit_x, value) and the counters (rays.rectangle, rays.crossing, rays.hit equal;
-// visits.total + visits.skipped = fr_ray's visits.total), in first-hit and visit-all modes, for
+// visits.tested + visits.proven_empty = fr_ray's visits.tested), in first-hit and visit-all modes, for
 // the vector path and the portable 64-bit path, on every one of the 48 sign/axis classes plus axis
 // and exact-diagonal directions, dims from 1x1x1 to thin and odd shapes (runs past 64 and 512
 // bits, one 1024-long axis), uint8, uint16 and float32 with NaN voxels, thresholds that hit
@@ -51,7 +51,7 @@ Result cast_with(const KernelInfo& kernel, const Volume& volume, const View& vie
 
 std::string counters_text(const Counters& c) {
   return fmt::format("rectangle {} crossing {} hit {} visits {} skipped {}", c.rays_rectangle,
-                     c.rays_crossing, c.rays_hit, c.visits_total, c.visits_skipped);
+                     c.rays_crossing, c.rays_hit, c.voxels_tested, c.voxels_proven_empty);
 }
 
 std::string first_difference(const RayImage& a, const RayImage& b) {
@@ -74,7 +74,7 @@ std::string first_difference(const RayImage& a, const RayImage& b) {
 bool same_counters(const Counters& got, const Counters& ref) {
   return got.rays_rectangle == ref.rays_rectangle && got.rays_crossing == ref.rays_crossing &&
          got.rays_hit == ref.rays_hit &&
-         got.visits_total + got.visits_skipped == ref.visits_total && ref.visits_skipped == 0;
+         got.voxels_tested + got.voxels_proven_empty == ref.voxels_tested && ref.voxels_proven_empty == 0;
 }
 
 // A random volume of dtype t: about `fill` of the voxels above the threshold's side, the rest
@@ -161,9 +161,9 @@ int compare_case(const Volume& volume, const IVec3& d, double threshold,
       for (std::size_t i = 0; i < visits.size(); ++i) tested += visits[i];
       const Counters& c = checked.counters;
       const bool ok = report.ok() && checked.rays == ref.rays && c == got.counters &&
-                      c.visits_total == tested && c.visits_skipped == report.skipped &&
+                      c.voxels_tested == tested && c.voxels_proven_empty == report.skipped &&
                       report.skipped_twice == 0 &&
-                      (early || c.visits_total + c.visits_skipped == volume.voxel_count());
+                      (early || c.voxels_tested + c.voxels_proven_empty == volume.voxel_count());
       if (!ok) {
         ++failures;
         ADD_FAILURE() << kernel.name << " verify path: " << where << "\n  " << report.first_bad

@@ -80,7 +80,7 @@ KernelRun brute_cast(const Volume& volume, const View& view, double threshold, b
         const IVec3 p = view.denormalize(q);
         const std::size_t i = volume.index(p);
         ++out.visits[i];
-        ++out.counters.visits_total;
+        ++out.counters.voxels_tested;
         const double value = volume.value(i);
         if (!hit && value >= threshold) {
           hit = true;
@@ -131,10 +131,10 @@ bool check_against_brute_force(const Volume& volume, const View& view, double th
     EXPECT_EQ(got.counters.rays_rectangle, brute.counters.rays_rectangle) << at;
     EXPECT_EQ(got.counters.rays_crossing, brute.counters.rays_crossing) << at;
     EXPECT_EQ(got.counters.rays_hit, brute.counters.rays_hit) << at;
-    EXPECT_EQ(got.counters.visits_total, brute.counters.visits_total) << at;
+    EXPECT_EQ(got.counters.voxels_tested, brute.counters.voxels_tested) << at;
     EXPECT_EQ(brute.counters.rays_rectangle, static_cast<std::uint64_t>(view.ray_count())) << at;
     if (!early) {
-      EXPECT_EQ(got.counters.visits_total, volume.voxel_count()) << at << ": visits_total";
+      EXPECT_EQ(got.counters.voxels_tested, volume.voxel_count()) << at << ": voxels_tested";
     }
     if (!ref_diff.empty() || !diff.empty() || !(got.counters == brute.counters)) return false;
     const Dims& n = volume.dims();

@@ -79,7 +79,7 @@ std::string first_difference(const RayImage& a, const RayImage& b) {
 
 std::string counters_text(const Counters& c) {
   return fmt::format("rectangle {} crossing {} hit {} visits {} skipped {}", c.rays_rectangle,
-                     c.rays_crossing, c.rays_hit, c.visits_total, c.visits_skipped);
+                     c.rays_crossing, c.rays_hit, c.voxels_tested, c.voxels_proven_empty);
 }
 
 // The empty-space skipping switches: off, each alone, both (the default).
@@ -103,8 +103,9 @@ bool same_with_skipping(const Result& got, const Result& ref) {
   return got.rays == ref.rays && got.counters.rays_rectangle == ref.counters.rays_rectangle &&
          got.counters.rays_crossing == ref.counters.rays_crossing &&
          got.counters.rays_hit == ref.counters.rays_hit &&
-         got.counters.visits_total + got.counters.visits_skipped == ref.counters.visits_total &&
-         ref.counters.visits_skipped == 0;
+         got.counters.voxels_tested + got.counters.voxels_proven_empty ==
+             ref.counters.voxels_tested &&
+         ref.counters.voxels_proven_empty == 0;
 }
 
 const KernelInfo& fr_ray() {
@@ -128,7 +129,7 @@ int compare_case(const Volume& volume, const IVec3& d, double threshold,
                               fmt::format(" grain {} threads {}", parallel.grain, active_threads());
     const Result ref = cast_with(fr_ray(), volume, view, params, parallel, Prep::none);
     if (!early) {
-      EXPECT_EQ(ref.counters.visits_total, volume.voxel_count()) << where;
+      EXPECT_EQ(ref.counters.voxels_tested, volume.voxel_count()) << where;
     }
     // Skipping off: every counter equal, prepared and in place (no layout: nothing to skip).
     for (Prep prep : {Prep::layout, Prep::none}) {
@@ -165,7 +166,8 @@ int compare_case(const Volume& volume, const IVec3& d, double threshold,
         EXPECT_TRUE(report.ok()) << report.first_bad << " (" << where << ", " << mode.name << ")";
         EXPECT_TRUE(early ? report.front_set_exact : report.exactly_once)
             << where << " " << mode.name;
-        EXPECT_EQ(report.skipped, checked.counters.visits_skipped) << where << " " << mode.name;
+        EXPECT_EQ(report.skipped, checked.counters.voxels_proven_empty)
+            << where << " " << mode.name;
         // The verification instantiation computes the same frame as the timed one.
         EXPECT_TRUE(checked.rays == got.rays && checked.counters == got.counters)
             << where << " " << mode.name << ": verify path " << counters_text(checked.counters)
@@ -640,7 +642,7 @@ TEST(FrSlice, IndependentOfThreadsGrainAndPartitioner) {
       // independent of the tiling too.
       const Result skip_ref = cast_with(fr_slice(), volume, view, params, {}, Prep::layout);
       ASSERT_TRUE(same_with_skipping(skip_ref, ref)) << counters_text(skip_ref.counters);
-      ASSERT_GT(skip_ref.counters.visits_skipped, 0u);
+      ASSERT_GT(skip_ref.counters.voxels_proven_empty, 0u);
       for (int threads : {1, 2}) {
         const ThreadLimit limit(threads);
         for (Partitioner part : {Partitioner::automatic, Partitioner::simple, Partitioner::fixed}) {

@@ -84,7 +84,7 @@ TEST(FullScanBlocks, EqualsFrRayForEveryTypeThresholdAndOrder) {
             ASSERT_EQ(fs.counters.rays_rectangle, ref.counters.rays_rectangle) << where;
             ASSERT_EQ(fs.counters.rays_crossing, ref.counters.rays_crossing) << where;
             ASSERT_EQ(fs.counters.rays_hit, ref.counters.rays_hit) << where;
-            ASSERT_EQ(fs.counters.visits_total, volume.voxel_count()) << where;
+            ASSERT_EQ(fs.counters.voxels_tested, volume.voxel_count()) << where;
             ++checked;
           }
         }

@@ -91,7 +91,7 @@ TEST(FullScan, EqualsFrRayOverScenesAndRandomVolumes) {
       const std::string mode = early ? "first-hit" : "visit-all";
       ASSERT_EQ(compare_ray_images(reference.rays, fs.rays, where), "") << mode;
       // Every voxel once, in every mode; the ray counters are fr_ray's.
-      ASSERT_EQ(fs.counters.visits_total, volume.voxel_count()) << where << " " << mode;
+      ASSERT_EQ(fs.counters.voxels_tested, volume.voxel_count()) << where << " " << mode;
       ASSERT_EQ(fs.counters, reference.counters) << where << " " << mode;
       ++checked;
     }
@@ -122,7 +122,7 @@ TEST(FullScan, FirstHitModeStillVisitsEveryVoxelOnce) {
     const Cast fs = cast_rays(full_scan, volume, view, params, {}, &visits);
     const VisitReport report = visit_histogram(visits);
     EXPECT_EQ(report.histogram[1], volume.voxel_count()) << view.describe();
-    EXPECT_EQ(fs.counters.visits_total, volume.voxel_count()) << view.describe();
+    EXPECT_EQ(fs.counters.voxels_tested, volume.voxel_count()) << view.describe();
     EXPECT_GT(fs.counters.rays_hit, 0u) << view.describe();
     // The shared FR verifier holds full_scan to its own contract (visit-all) in first-hit mode.
     const VisitReport fr = verify_fr(volume, view, params, fs.rays, visits, "full_scan");

@@ -41,7 +41,7 @@ TEST(GroundTruth, MatchesBruteForceSampling) {
     const Scene scene = make_scene(name, dims, 5);
     const View view(dims, {3, -5, 7});
     const Screen screen = make_screen(view, 24);
-    const ScreenImage truth = ground_truth(scene, view, screen);
+    const ScreenImage truth = ground_truth(scene, view, screen, 1.0);
     // Coarse march for the first inside sample, then bisection: independent of the closed forms.
     const double step = 1e-2;
     int hits = 0;
@@ -115,6 +115,30 @@ TEST(Metrics, IdenticalAndShifted) {
   EXPECT_DOUBLE_EQ(m.depth_rmse, std::sqrt(0.5));
   EXPECT_DOUBLE_EQ(m.depth_max_abs, 1.0);
   EXPECT_NEAR(m.psnr_db, 10 * std::log10(4.0), 1e-9);
+}
+
+// p95 and the rim count: a pixel both hit 40 voxels off (a front sphere's rim over a back one) is
+// counted apart, and the RMSE without it is the other pixels'.
+TEST(Metrics, P95AndRimPixelsApart) {
+  ScreenImage truth;
+  truth.reset(20, 1);
+  for (int i = 0; i < 20; ++i) {
+    truth.hit[i] = 1;
+    truth.depth[i] = 10;
+    truth.normal[3 * i + 2] = -1;
+  }
+  ScreenImage img = truth;
+  for (int i = 0; i < 20; ++i) img.depth[i] = 10.0f + 0.1f * static_cast<float>(i);  // 0 .. 1.9
+  img.depth[7] = 50;                                                                    // a rim
+  const AccuracyMetrics m = compare_to_truth(img, truth);
+  EXPECT_EQ(m.rim_pixels, 1u);
+  EXPECT_DOUBLE_EQ(m.rim_pct, 5.0);
+  EXPECT_NEAR(m.depth_p95_abs, 40.0, 1e-4);  // the 19th of 20 sorted errors is the rim
+  EXPECT_NEAR(m.depth_median_abs, 1.1, 1e-4);
+  double sq = 0;
+  for (int i = 0; i < 20; ++i) sq += i == 7 ? 0 : 0.01 * i * i;
+  EXPECT_NEAR(m.depth_rmse_no_rim, std::sqrt(sq / 19), 1e-5);
+  EXPECT_GT(m.depth_rmse, 8.0);
 }
 
 }  // namespace

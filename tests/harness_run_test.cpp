@@ -78,7 +78,9 @@ TEST(HarnessRun, TinyConfigEndToEnd) {
     const View view(volume.dims(), dir3);
     const Screen screen = make_screen(view);
     const Frame f = render_frame(find_kernel("fr_ray"), {volume, view, screen, params}, {});
-    EXPECT_EQ(rec["visits"]["total"].get<std::uint64_t>(), f.counters.visits_total);
+    EXPECT_EQ(rec["visits"]["tested"].get<std::uint64_t>(), f.counters.voxels_tested);
+    EXPECT_EQ(rec["visits"]["proven_empty"].get<std::uint64_t>(), 0u);  // fr_ray skips nothing
+    EXPECT_EQ(rec["visits"]["decided"].get<std::uint64_t>(), f.counters.voxels_tested);
     EXPECT_EQ(rec["rays"]["hit"].get<std::uint64_t>(), f.counters.rays_hit);
     EXPECT_EQ(rec["rays"]["crossing"].get<std::uint64_t>(), f.counters.rays_crossing);
     EXPECT_EQ(rec["rays"]["rectangle"].get<std::uint64_t>(), f.counters.rays_rectangle);
@@ -93,10 +95,10 @@ TEST(HarnessRun, TinyConfigEndToEnd) {
     EXPECT_TRUE(rec["verify"]["ok"].get<bool>());
     EXPECT_TRUE(std::filesystem::exists(rec["images"]["shade"].get<std::string>()));
     if (!params.early_termination) {
-      EXPECT_EQ(f.counters.visits_total, volume.voxel_count());
-      EXPECT_TRUE(rec["visits"]["exactly_once"].get<bool>());
+      EXPECT_EQ(f.counters.voxels_tested, volume.voxel_count());
+      EXPECT_TRUE(rec["visits"]["tested_exactly_once"].get<bool>());
     } else {
-      EXPECT_TRUE(rec["visits"]["front_set_exact"].get<bool>());
+      EXPECT_TRUE(rec["visits"]["tested_front_set_exact"].get<bool>());
     }
   }
   // A rerun skips everything already present.

@@ -54,7 +54,7 @@ Result parallel_run(const KernelInfo& kernel, const KernelInput& in, const Paral
 
 std::string counters_str(const Counters& c) {
   return fmt::format("rectangle {} crossing {} hit {} visits {}", c.rays_rectangle, c.rays_crossing,
-                     c.rays_hit, c.visits_total);
+                     c.rays_hit, c.voxels_tested);
 }
 
 void check_invariance(const Volume& volume, const IVec3& d, double threshold,
@@ -76,7 +76,7 @@ void check_invariance(const Volume& volume, const IVec3& d, double threshold,
       ASSERT_TRUE(ref.rays == full_scan) << ctx << ": serial kernel call vs full-scan reference";
       ASSERT_GT(ref.counters.rays_hit, 0u) << ctx << ": the scene should be hit";
       if (!early) {
-        ASSERT_EQ(ref.counters.visits_total, volume.voxel_count()) << ctx;
+        ASSERT_EQ(ref.counters.voxels_tested, volume.voxel_count()) << ctx;
       }
       ScreenImage first_screen;
       bool have_screen = false;

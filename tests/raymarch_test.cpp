@@ -286,11 +286,11 @@ TEST(Raymarch, RayStartingInsideHitsAtTheBoxEntry) {
   }
   EXPECT_GT(hits, 20u);
   // One field evaluation per ray: the first sample hits.
-  EXPECT_EQ(frame.counters.visits_total, frame.counters.rays_crossing);
+  EXPECT_EQ(frame.counters.samples, frame.counters.rays_crossing);
   EXPECT_EQ(frame.counters.rays_hit, hits);
   std::uint64_t sum = 0;
   for (std::size_t i = 0; i < visits.size(); ++i) sum += visits[i];
-  EXPECT_EQ(sum, frame.counters.visits_total);
+  EXPECT_EQ(sum, frame.counters.samples);
 }
 
 TEST(Raymarch, VisitsCountEveryFieldEvaluation) {
@@ -312,12 +312,12 @@ TEST(Raymarch, VisitsCountEveryFieldEvaluation) {
       const Frame frame = render_frame(kernel, in, {}, &visits);
       std::uint64_t sum = 0;
       for (std::size_t i = 0; i < visits.size(); ++i) sum += visits[i];
-      EXPECT_EQ(sum, frame.counters.visits_total);
+      EXPECT_EQ(sum, frame.counters.samples);
       const PixelReport report = verify_pixels(kernel, in, frame.screen);
       ASSERT_TRUE(report.ok()) << report.first_bad;
       ASSERT_GT(frame.counters.rays_hit, 0u);
       // March samples are what the replay records; bisection adds ~log2(h / 1e-4) per hit.
-      const std::uint64_t refinement = frame.counters.visits_total - report.steps_total;
+      const std::uint64_t refinement = frame.counters.samples - report.steps_total;
       if (refine) {
         EXPECT_GE(refinement, 11 * frame.counters.rays_hit);
         EXPECT_LE(refinement, 13 * frame.counters.rays_hit);

@@ -3,7 +3,9 @@
 # the built-in scenes on this machine, renders the twelve-view montages (paper Fig. 3 and 4), and
 # ends by comparing this machine's table with the committed reference run
 # (results/paper_table_reference.json) case by case.
-# Writes results/paper_table.{json,md}, results/molecule_montage.png, results/c60_montage.png.
+# Writes results/paper_table.{json,md}, results/molecule_montage.png, results/c60_montage.png, and
+# results/voxel_cost.json (the cost per voxel of a strided FR walk and of a streamed scan,
+# drc_bench voxel_cost/, bench/memory_bench.cpp), which the table's notes quote.
 # A rerun resumes only cases measured here, at this commit, with this build (drc run says how many
 # it reuses and why it measures the others); pass --force to measure every case again.
 set -euo pipefail
@@ -11,11 +13,14 @@ cd "$(dirname "$0")/.."
 start=$SECONDS
 ./setup.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j "$(nproc)" --target drc
+cmake --build build -j "$(nproc)" --target drc drc_bench
 echo "paper_table.sh: load before the run: $(cut -d' ' -f1-3 /proc/loadavg) on $(nproc) cores" >&2
 measure_start=$SECONDS
 ./build/drc run configs/paper_table.json "$@"
 measured=$((SECONDS - measure_start))
+./build/bench/drc_bench --benchmark_filter='^voxel_cost/' --benchmark_repetitions=5 \
+  --benchmark_out=results/voxel_cost.json.tmp --benchmark_out_format=json >&2
+mv results/voxel_cost.json.tmp results/voxel_cost.json
 ./build/drc montage --scene molecule --dims 128 --views paper12 --size 200 --out results/molecule_montage.png
 ./build/drc montage --scene c60 --dims 128 --views paper12 --size 200 --out results/c60_montage.png
 /usr/bin/python3 tools/paper_table.py results/paper_table.json results/paper_table.md

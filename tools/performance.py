@@ -7,7 +7,10 @@ Inputs (results/):
   performance_256.json    drc run configs/performance_256.json   256^3: fr_ray, fr_slice, full_scan, dda, volpack
   performance_512.json    drc run configs/performance_512.json   512^3: fr_slice, full_scan, volpack
   performance_1024.json   drc run configs/performance_1024.json  1024^3 spheres: fr_slice, volpack
-  performance_stream.json drc_bench --benchmark_filter=^stream/   the streaming-read bound
+  performance_bandwidth.json drc_bench --benchmark_filter=^bandwidth/  the read bound: wide vector loads
+                          into 8 accumulators, 1 and 2 threads, working sets in L2, L3 and DRAM
+                          (bench/memory_bench.cpp); best repetition. (performance_stream.json, the
+                          byte-sum loop of earlier runs, is read only when the bandwidth file is absent.)
   performance_grain.json  drc run configs/performance_grain.json 512^3, grain 16/64/4096: the tile-size effect
   performance_skip.json   drc run configs/performance_skip.json  fr_slice with/without empty-space skipping, volpack
   performance_machine.json  load average and CPU of the run (tools/performance.sh)
@@ -97,9 +100,32 @@ class Results:
         self.skip_doc = load(sp) if os.path.exists(sp) else None
         gp = os.path.join(root, "performance_grain.json")
         self.grain_cases = load(gp)["cases"] if os.path.exists(gp) else []
-        self.stream = self._stream()
+        self.bandwidth = self._bandwidth()  # (level, threads) -> best bytes/s
+        self.stream = self._bound_by_n() if self.bandwidth else self._stream()
         mp = os.path.join(root, "performance_machine.json")
         self.machine = load(mp) if os.path.exists(mp) else {}
+
+    def _bandwidth(self):
+        p = os.path.join(self.root, "performance_bandwidth.json")
+        if not os.path.exists(p):
+            return {}
+        out = {}
+        for b in load(p)["benchmarks"]:
+            if b.get("run_type") == "aggregate":
+                continue  # the repetitions themselves; the best is the bound
+            level = b.get("run_name", b["name"]).split("/")[1]
+            th = int(b.get("threads", 1))
+            out[(level, th)] = max(out.get((level, th), 0.0), b["bytes_per_second"])
+        return out
+
+    def bound(self, n, threads=1):
+        """Read bound in voxels/s (uint8: bytes/s) for an n^3 working set: the level it fits in
+        (L2 up to 512 KiB, L3 up to 16 MiB, DRAM beyond; bench/memory_bench.cpp's sizes)."""
+        level = "L2" if n ** 3 <= 512 << 10 else ("L3" if n ** 3 <= 16 << 20 else "DRAM")
+        return self.bandwidth.get((level, threads), float("nan"))
+
+    def _bound_by_n(self):
+        return {n: self.bound(n) for n in (64, 128, 256, 512, 1024)}
 
     def _stream(self):
         p = os.path.join(self.root, "performance_stream.json")
@@ -132,10 +158,22 @@ class Results:
         return agg(key(c) for c in cs) if cs else float("nan")
 
 
+def v_tested(c):
+    v = c["visits"]
+    return v["tested"] if "tested" in v else v["total"]  # schema 1: total
+
+
+def v_proven_empty(c):
+    v = c["visits"]
+    return v["proven_empty"] if "proven_empty" in v else v.get("skipped", 0)  # schema 1: skipped
+
+
 def tests_per_s(c):
     """Voxels decided per second: tested, plus proven empty without a test (fr_slice's skipping);
     the two together are the voxels in front of each hit, the same count for every FR kernel."""
-    return (c["visits"]["total"] + c["visits"].get("skipped", 0)) / c["time"]["median_s"]
+    v = c["visits"]
+    decided = v["decided"] if "decided" in v else v["total"] + v.get("skipped", 0)  # schema 1
+    return decided / c["time"]["median_s"]
 
 
 def first_image_s(c):
@@ -187,7 +225,7 @@ def plot_tests_per_s(R, out):
         ax.plot(ns, ys, marker="o", label=k)
     if R.stream:
         ns = sorted(R.stream)
-        ax.plot(ns, [R.stream[n] for n in ns], "k--", label="streaming read (voxels/s)")
+        ax.plot(ns, [R.stream[n] for n in ns], "k--", label="read bound, vector loads (voxels/s)")
     log_axes(ax)
     ax.set_ylabel("voxels tested or skipped per second, 1 thread")
     ax.set_title("voxels decided/s (median over scenes and views); volpack reports no count")
@@ -258,7 +296,7 @@ def report_skip(R, L):
     L.append(f"A separate run at commit `{c0.get('git_commit', '?')[:12]}` ({c0.get('date', '?')}), after fr_slice's "
              "empty-space skipping (`/sweep/skip`: the occupied box and bricks of the prepared max grid) landed; "
              "1 thread, the 12 views, medians over views. Skipping changes no bit of the image "
-             "(tests/fr_slice_test.cpp); `visits.skipped` counts the voxels it proved empty without a test. "
+             "(tests/fr_slice_test.cpp); `visits.proven_empty` counts the voxels it proved empty without a test. "
              "Target 1 (fastest FR kernel <= 0.5x VolPack) and target 2 (time to first image <= 0.05x) with it:")
     L.append("")
     L.append("| scene | dims | fr_slice, no skipping | fr_slice, bbox+bricks | tests / skipped per frame | VolPack | ratio (skipping) | target 1 | first image: fr_slice / VolPack | target 2 |")
@@ -275,8 +313,8 @@ def report_skip(R, L):
             t_off = med(c["time"]["median_s"] for c in off)
             t_on = med(c["time"]["median_s"] for c in on)
             t_vp = med(c["time"]["median_s"] for c in vp)
-            tests = med(c["visits"]["total"] for c in on)
-            skipped = med(c["visits"].get("skipped", 0) for c in on)
+            tests = med(v_tested(c) for c in on)
+            skipped = med(v_proven_empty(c) for c in on)
             fi = med(first_image_s(c) for c in on) / med(first_image_s(c) for c in vp)
             r = t_on / t_vp
             total += 1
@@ -286,7 +324,7 @@ def report_skip(R, L):
                      f"{fmt_t(t_vp)} | {fmt_x(r)} | {verdict(r <= 0.5)} | {fi:.3f}x | {verdict(fi <= 0.05)} |")
     L.append("")
     if total:
-        main_skipped = sum(c["visits"].get("skipped", 0) for c in R.select(kernel="fr_slice"))
+        main_skipped = sum(v_proven_empty(c) for c in R.select(kernel="fr_slice"))
         L.append(f"With skipping, target 1 holds in {met1} of {total} cells and target 2 in {met2} of {total}; " +
                  ("the sweeps below ran fr_slice with its default, skipping on." if main_skipped else
                   "the sweeps below (run before skipping landed) are fr_slice without it."))
@@ -333,7 +371,7 @@ def report(R, files):
     L.append("# Performance: the FR kernels, the baselines and the shear-warp peer, side by side")
     L.append("")
     L.append("Generated by `tools/performance.py` from one run of `tools/performance.sh` "
-             "(the configs `configs/performance*.json` and `drc_bench --benchmark_filter=^stream/`). "
+             "(the configs `configs/performance*.json` and `drc_bench --benchmark_filter=^bandwidth/`). "
              "Each case's time is the median of its repetitions; a cell is the median over the 12 views "
              "(paper12) unless it says \"worst view\". Times are per frame as the harness runs it: the cast "
              "and, for ray-space kernels, the warp onto the screen (normals and shading off for every "
@@ -350,7 +388,15 @@ def report(R, files):
     if R.machine:
         L.append(f"- load average before/after the run: {R.machine.get('loadavg_before', '?')} / "
                  f"{R.machine.get('loadavg_after', '?')} (a shared machine: other jobs ran beside it)")
-    if R.stream:
+    if R.bandwidth:
+        s = "; ".join(f"{lv}: {R.bandwidth.get((lv, 1), float('nan')) / 1e9:.1f} GB/s with 1 thread, "
+                      f"{R.bandwidth.get((lv, 2), float('nan')) / 1e9:.1f} GB/s with 2"
+                      for lv in ("L2", "L3", "DRAM"))
+        L.append(f"- read bound (drc_bench bandwidth/: wide vector loads into 8 accumulators, best "
+                 f"repetition; working sets 256 KiB, 4 MiB, 1 GiB): {s}. A uint8 voxel is a byte, so "
+                 f"GB/s = G voxels/s; an n^3 volume is held to the level it fits in (L2 <= 512 KiB, "
+                 f"L3 <= 16 MiB, DRAM beyond)")
+    elif R.stream:
         s = ", ".join(f"{n}^3: {R.stream[n] / 1e9:.2f} G voxels/s ({R.stream[n] / 1e9:.2f} GB/s)"
                       for n in sorted(R.stream))
         L.append(f"- streaming-read bound (drc_bench stream/N, uint8, 1 thread, median): {s}")
@@ -403,7 +449,7 @@ def report(R, files):
         L.append("")
         L.append(f"{met} of {len(t1_all)} cells meet it; the worst ratio is {max(t1_all):.2f}x "
                  f"({max(t1_all) / 0.5:.1f} times the target), the best {min(t1_all):.2f}x.")
-        skipped = sum(c["visits"].get("skipped", 0) for c in R.select(kernel="fr_slice"))
+        skipped = sum(v_proven_empty(c) for c in R.select(kernel="fr_slice"))
         skip_note = ("fr_slice skipped no voxel in this run: no empty-space skipping at the run's commit"
                      if skipped == 0 else f"fr_slice's empty-space skipping proved {skipped} voxels empty "
                      "without a test over the whole run")
@@ -427,7 +473,7 @@ def report(R, files):
                 cs = R.select(kernel="fr_slice", scene=s, edge=n, threads=1)
                 if not cs or (s != REAL_SCAN and n not in (128, 256, 512)):
                     continue
-                tests = med(c["visits"]["total"] for c in cs)
+                tests = med(v_tested(c) for c in cs)
                 hits = med(c["rays"]["hit"] for c in cs)
                 rate = med(tests_per_s(c) for c in cs)
                 v = R.cell("volpack", s, n)
@@ -493,7 +539,7 @@ def report(R, files):
         L.append("")
     L.append("fr_slice's verdict is on the median over the views of that axis (all built-in scenes); fr_ray's "
              "on the worst view of all built-in scenes, at 128^3 and up (below, fixed per-frame costs dominate). "
-             "The rate is the voxels decided per second: `visits.total` (tested) + `visits.skipped` (proven empty "
+             "The rate is the voxels decided per second: `visits.tested` + `visits.proven_empty` (proven empty "
              "by fr_slice's skipping without a test), early termination on, over the whole frame time.")
     L.append("")
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The performance run (README Performance), about 20-30 minutes on a 2-core machine:
-#   the streaming-read bound (drc_bench stream/N), the sweeps configs/performance*.json
+#   the read bound (drc_bench bandwidth/: vector loads, 1 and 2 threads, L2/L3/DRAM sizes), the
+#   sweeps configs/performance*.json
 #   (every kernel but raymarch at 64^3, 128^3 and the real scan; the same but dda_f64 at 256^3;
 #   fr_slice, full_scan and volpack at 512^3; fr_slice and volpack at 1024^3; fr_slice and
 #   full_scan at three tile sizes; fr_slice with and without empty-space skipping beside volpack),
@@ -16,9 +17,9 @@ done
 force=(); [ "${FORCE:-0}" = 1 ] && force=(--force)
 loadavg() { cut -d' ' -f1-3 /proc/loadavg; }
 before=$(loadavg)
-"$B/bench/drc_bench" --benchmark_filter='^stream/' --benchmark_repetitions=5 \
-  --benchmark_out=results/performance_stream.json.tmp --benchmark_out_format=json >&2
-mv results/performance_stream.json.tmp results/performance_stream.json
+"$B/bench/drc_bench" --benchmark_filter='^bandwidth/' --benchmark_repetitions=5 \
+  --benchmark_out=results/performance_bandwidth.json.tmp --benchmark_out_format=json >&2
+mv results/performance_bandwidth.json.tmp results/performance_bandwidth.json
 for c in performance performance_256 performance_512 performance_1024 performance_grain performance_skip; do
   "$B/drc" run "configs/$c.json" "${force[@]}"
 done

@@ -14,16 +14,26 @@ struct Counters {
   std::uint64_t rays_rectangle = 0;  // (k1, k2) pairs, or screen pixels for per-pixel kernels
   std::uint64_t rays_crossing = 0;   // rays whose span inside the volume is non-empty
   std::uint64_t rays_hit = 0;        // rays that found a voxel >= threshold
-  std::uint64_t visits_total = 0;    // voxel value tests
-  std::uint64_t visits_skipped = 0;  // voxels proven empty without a test (empty-space skipping:
-                                     // outside the occupied box, in bricks below the threshold);
-                                     // tested + skipped = what the kernel would test without it
+  // One meaning per counter (issue 16). A voxel is *decided* (object or not) either by a test of
+  // its value or by a proof that it is empty without a test (empty-space skipping: outside the
+  // occupied box, in a brick whose maximum is below the threshold); decided = tested + proven
+  // empty, which is what the kernel tests without skipping. A test of several voxels at once (a
+  // vector compare of a block) tests each of them.
+  std::uint64_t voxels_tested = 0;        // voxel value tests against the threshold
+  std::uint64_t voxels_proven_empty = 0;  // voxels decided empty without a test of their value
+  // Kernels that sample a reconstructed field (raymarch) decide no voxel: they evaluate samples,
+  // each interpolated from several voxel reads.
+  std::uint64_t samples = 0;      // field evaluations (march and refinement samples)
+  std::uint64_t voxel_reads = 0;  // voxel loads those samples made (8 per trilinear sample)
+  std::uint64_t voxels_decided() const { return voxels_tested + voxels_proven_empty; }
   Counters& operator+=(const Counters& o) {
     rays_rectangle += o.rays_rectangle;
     rays_crossing += o.rays_crossing;
     rays_hit += o.rays_hit;
-    visits_total += o.visits_total;
-    visits_skipped += o.visits_skipped;
+    voxels_tested += o.voxels_tested;
+    voxels_proven_empty += o.voxels_proven_empty;
+    samples += o.samples;
+    voxel_reads += o.voxel_reads;
     return *this;
   }
   bool operator==(const Counters&) const = default;

@@ -69,7 +69,8 @@ struct RenderParams {
   TransferFunction transfer;        // composite (empty: default_transfer_function of the volume)
   double opacity_threshold = 0.99;  // composite: early ray termination once A >= this (> 1: never)
   // Empty-space skipping (first_hit; kernels that have it: fr_slice with its prepared layout).
-  // Neither changes a bit of the image; skipped voxels are counted in Counters::visits_skipped.
+  // Neither changes a bit of the image; skipped voxels are counted in
+  // Counters::voxels_proven_empty.
   bool skip_bbox = true;    // clip each slice's window to the occupied box of voxels >= threshold
   bool skip_bricks = true;  // skip bricks of the prepared max grid whose maximum is < threshold
 };

@@ -332,7 +332,7 @@ Counters global_counters(const View& view, const RayImage& image, const RenderPa
       const bool hit = projected_hit(image, i);
       c.rays_hit += hit ? 1 : 0;
       const bool stops = p.projection == Projection::first_hit && p.early_termination && hit;
-      c.visits_total +=
+      c.voxels_tested +=
           static_cast<std::uint64_t>(stops ? image.hit_x[i] - span.entry + 1 : span.length());
     }
   }
@@ -509,8 +509,11 @@ MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
       v["no_repeats"] = hist[2] == 0 && hist[3] == 0;
       const bool all = params.projection != Projection::first_hit || !params.early_termination;
       if (all) {
-        v["exactly_once"] = hist[1] == voxels && hist[0] == 0 && hist[2] == 0 && hist[3] == 0;
-        if (!v["exactly_once"].get<bool>())
+        // fr_ray on the bricks proves nothing empty: the covered set is the tested voxels.
+        v["histogram_of"] = "tests";
+        v["tested_exactly_once"] =
+            hist[1] == voxels && hist[0] == 0 && hist[2] == 0 && hist[3] == 0;
+        if (!v["tested_exactly_once"].get<bool>())
           result.first_bad = fmt::format(
               "not every voxel visited exactly once across {} ranks: histogram 0:{} 1:{} 2:{} "
               "3+:{}",
@@ -586,8 +589,8 @@ MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
       {"bytes_passed_to_reduce", bytes_sum},
       {"tree_levels", levels},
       {"bytes_per_frame_tree_model", image_bytes * static_cast<std::uint64_t>(levels)},
-      {"visits_tested", tested},
-      {"visits_behind_hits", tested - result.frame.counters.visits_total},
+      {"voxels_tested", tested},
+      {"voxels_tested_behind_hits", tested - result.frame.counters.voxels_tested},
       {"cast_s_max", cast_max},
       {"reduce_s_max", reduce_max},
       {"finish_s", finish_s},

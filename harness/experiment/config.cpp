@@ -247,7 +247,7 @@ std::string config_defaults() {
 /sweep/early_termination bool | list, true    false = visit all
 /sweep/skip              str | list,          empty-space skipping of fr_slice (first_hit):
                          "bbox,bricks"        none | bbox | bricks | bbox,bricks; the image is
-                                              the same, visits.skipped counts what it saved
+                                              the same, visits.proven_empty counts it
 /sweep/threshold         num | list, 1        voxel is object iff value >= threshold
 /sweep/step              num | list, 0.5      raymarch step h (voxel units)
 /sweep/refine            bool | list, true    raymarch bisection of the iso-crossing
@@ -255,6 +255,8 @@ std::string config_defaults() {
 /sweep/normals           str | list           forward | central (z-buffer), gradient, none;
                                               default forward for first_hit, else none
 /sweep/warp              str | list, nearest  nearest | bilinear (ray-space kernels)
+/sweep/fr_depth          str | list, centre   centre | entry: FR first-hit depth at the hit
+                                              voxel's centre or the ray's entry into it
 /sweep/shading           str | list           lambert | grey | none; default per projection:
                                               lambert for first_hit, grey for mip and xray,
                                               none for composite
@@ -430,6 +432,7 @@ Config parse_config(const json& j) {
   const bool normals_given = sw.has("normals"), shading_given = sw.has("shading");
   const auto normal_modes = names("normals", "forward", parse_normal_mode);
   const auto warps = names("warp", "nearest", parse_warp);
+  const auto fr_depths = names("fr_depth", "centre", parse_fr_depth);
   const auto shadings = names("shading", "lambert", parse_shading);
   const auto grains = ints("grain", 16, 1, std::int64_t{1} << 30);
   const auto precisions = ints("precision", kDefaultPrecision, 1, std::int64_t{1} << 40);
@@ -520,106 +523,114 @@ Config parse_config(const json& j) {
                                 for (Warp wp : kernel_is_rays(kernel)
                                                    ? warps
                                                    : std::vector<Warp>{warps.front()}) {
-                                  for (Shading sh : shs) {
-                                    for (double mu : proj == Projection::xray
-                                                         ? attenuations
-                                                         : std::vector<double>{0.0}) {
-                                      for (double opq :
-                                           proj == Projection::composite
-                                               ? opacities
-                                               : std::vector<double>{opacities.front()}) {
-                                        for (auto ss : kernel_is_rays(kernel)
-                                                           ? std::vector<std::int64_t>{1}
-                                                           : supersamples) {
-                                          ImageEffects fx{nm, wp, sh};
-                                          try {
-                                            check_effects(fx, proj);
-                                          } catch (const std::invalid_argument& e) {
-                                            throw ConfigError(normals_given   ? "/sweep/normals"
-                                                              : shading_given ? "/sweep/shading"
-                                                                              : "/sweep/projection",
-                                                              e.what());
-                                          }
-                                          Case c;
-                                          c.params.projection = proj;
-                                          c.params.attenuation = mu;
-                                          c.params.opacity_threshold = opq;
-                                          c.params.transfer = transfer;
-                                          try {
-                                            RenderParams checked = c.params;
-                                            if (checked.transfer.points.empty())
-                                              checked.transfer = default_transfer_function(1.0);
-                                            check_kernel_projection(find_kernel(kernel), checked);
-                                          } catch (const std::invalid_argument& e) {
-                                            throw ConfigError(
-                                                asked ? "/sweep/projection" : "/sweep/kernels",
-                                                fmt::format("{} (scene {})", e.what(),
-                                                            scene.label));
-                                          }
-                                          c.effects = fx;
-                                          c.size = static_cast<int>(size);
-                                          c.supersample = static_cast<int>(ss);
-                                          c.scene = si;
-                                          c.dims = dims;
-                                          c.kernel = kernel;
-                                          c.view = view;
-                                          c.precision = s;
-                                          c.threads = static_cast<int>(th);
-                                          c.grain = g;
-                                          c.partitioner = part;
-                                          c.params.early_termination = early;
-                                          c.params.threshold = thr;
-                                          c.params.step = step;
-                                          c.params.refine = refine;
-                                          c.id = fmt::format(
-                                              "{}|{}x{}x{}|{}|{}|S{}|t{}|g{}|{}|{}|thr{}",
-                                              scene.label, dims[0], dims[1], dims[2], kernel,
-                                              view.label, view.quantize ? s : 0, th, g,
-                                              partitioner_name(part),
-                                              early ? "first_hit" : "visit_all", thr);
-                                          if (marches)
-                                            c.id += fmt::format("|h{}|{}", step,
-                                                                refine ? "refine" : "norefine");
-                                          if (size != 0) c.id += fmt::format("|px{}", size);
-                                          const KernelInfo& info = find_kernel(kernel);
-                                          if (nm != NormalMode::zbuffer_forward &&
-                                              !info.computes_normals) {
-                                            c.id += fmt::format("|n{}", normal_mode_name(nm));
-                                          }
-                                          if (wp != Warp::nearest &&
-                                              info.space == IndexSpace::rays) {
-                                            c.id += fmt::format("|w{}", warp_name(wp));
-                                          }
-                                          if (sh != Shading::lambert)
-                                            c.id += fmt::format("|s{}", shading_name(sh));
-                                          if (ss != 1) c.id += fmt::format("|ss{}", ss);
-                                          if (proj != Projection::first_hit)
-                                            c.id += fmt::format("|p{}", projection_name(proj));
-                                          if (proj == Projection::xray && mu != 0.0)
-                                            c.id += fmt::format("|mu{}", mu);
-                                          if (proj == Projection::composite)
-                                            c.id += fmt::format("|A{}", opq);
-                                          if (dims[0] > 0) try {
-                                              (void)View(dims, c.direction());
+                                  for (FrDepth fd :
+                                       kernel_is_rays(kernel) && proj == Projection::first_hit
+                                           ? fr_depths
+                                           : std::vector<FrDepth>{FrDepth::centre}) {
+                                    for (Shading sh : shs) {
+                                      for (double mu : proj == Projection::xray
+                                                           ? attenuations
+                                                           : std::vector<double>{0.0}) {
+                                        for (double opq :
+                                             proj == Projection::composite
+                                                 ? opacities
+                                                 : std::vector<double>{opacities.front()}) {
+                                          for (auto ss : kernel_is_rays(kernel)
+                                                             ? std::vector<std::int64_t>{1}
+                                                             : supersamples) {
+                                            ImageEffects fx{nm, wp, sh, fd};
+                                            try {
+                                              check_effects(fx, proj);
+                                            } catch (const std::invalid_argument& e) {
+                                              throw ConfigError(normals_given ? "/sweep/normals"
+                                                                : shading_given
+                                                                    ? "/sweep/shading"
+                                                                    : "/sweep/projection",
+                                                                e.what());
+                                            }
+                                            Case c;
+                                            c.params.projection = proj;
+                                            c.params.attenuation = mu;
+                                            c.params.opacity_threshold = opq;
+                                            c.params.transfer = transfer;
+                                            try {
+                                              RenderParams checked = c.params;
+                                              if (checked.transfer.points.empty())
+                                                checked.transfer = default_transfer_function(1.0);
+                                              check_kernel_projection(find_kernel(kernel), checked);
                                             } catch (const std::invalid_argument& e) {
                                               throw ConfigError(
-                                                  "/sweep/views",
-                                                  fmt::format("{}: {}", view.label, e.what()));
+                                                  asked ? "/sweep/projection" : "/sweep/kernels",
+                                                  fmt::format("{} (scene {})", e.what(),
+                                                              scene.label));
                                             }
-                                          // "scene" and the scene's projection named explicitly are
-                                          // one case. /sweep/skip: fr_slice only (no other kernel
-                                          // skips empty space).
-                                          for (std::size_t ki = 0;
-                                               ki < (kernel == "fr_slice" ? skips.size() : 1);
-                                               ++ki) {
-                                            Case cs = c;
-                                            cs.params.skip_bbox = skips[ki].first;
-                                            cs.params.skip_bricks = skips[ki].second;
-                                            if (!(cs.params.skip_bbox && cs.params.skip_bricks)) {
-                                              cs.id += "|skip-" + skip_name(cs.params);
+                                            c.effects = fx;
+                                            c.size = static_cast<int>(size);
+                                            c.supersample = static_cast<int>(ss);
+                                            c.scene = si;
+                                            c.dims = dims;
+                                            c.kernel = kernel;
+                                            c.view = view;
+                                            c.precision = s;
+                                            c.threads = static_cast<int>(th);
+                                            c.grain = g;
+                                            c.partitioner = part;
+                                            c.params.early_termination = early;
+                                            c.params.threshold = thr;
+                                            c.params.step = step;
+                                            c.params.refine = refine;
+                                            c.id = fmt::format(
+                                                "{}|{}x{}x{}|{}|{}|S{}|t{}|g{}|{}|{}|thr{}",
+                                                scene.label, dims[0], dims[1], dims[2], kernel,
+                                                view.label, view.quantize ? s : 0, th, g,
+                                                partitioner_name(part),
+                                                early ? "first_hit" : "visit_all", thr);
+                                            if (marches)
+                                              c.id += fmt::format("|h{}|{}", step,
+                                                                  refine ? "refine" : "norefine");
+                                            if (size != 0) c.id += fmt::format("|px{}", size);
+                                            const KernelInfo& info = find_kernel(kernel);
+                                            if (nm != NormalMode::zbuffer_forward &&
+                                                !info.computes_normals) {
+                                              c.id += fmt::format("|n{}", normal_mode_name(nm));
                                             }
-                                            if (case_ids.insert(cs.id).second)
-                                              cfg.cases.push_back(std::move(cs));
+                                            if (wp != Warp::nearest &&
+                                                info.space == IndexSpace::rays) {
+                                              c.id += fmt::format("|w{}", warp_name(wp));
+                                            }
+                                            if (sh != Shading::lambert)
+                                              c.id += fmt::format("|s{}", shading_name(sh));
+                                            if (fd != FrDepth::centre)
+                                              c.id += fmt::format("|d{}", fr_depth_name(fd));
+                                            if (ss != 1) c.id += fmt::format("|ss{}", ss);
+                                            if (proj != Projection::first_hit)
+                                              c.id += fmt::format("|p{}", projection_name(proj));
+                                            if (proj == Projection::xray && mu != 0.0)
+                                              c.id += fmt::format("|mu{}", mu);
+                                            if (proj == Projection::composite)
+                                              c.id += fmt::format("|A{}", opq);
+                                            if (dims[0] > 0) try {
+                                                (void)View(dims, c.direction());
+                                              } catch (const std::invalid_argument& e) {
+                                                throw ConfigError(
+                                                    "/sweep/views",
+                                                    fmt::format("{}: {}", view.label, e.what()));
+                                              }
+                                            // "scene" and the scene's projection named explicitly
+                                            // are one case. /sweep/skip: fr_slice only (no other
+                                            // kernel skips empty space).
+                                            for (std::size_t ki = 0;
+                                                 ki < (kernel == "fr_slice" ? skips.size() : 1);
+                                                 ++ki) {
+                                              Case cs = c;
+                                              cs.params.skip_bbox = skips[ki].first;
+                                              cs.params.skip_bricks = skips[ki].second;
+                                              if (!(cs.params.skip_bbox && cs.params.skip_bricks)) {
+                                                cs.id += "|skip-" + skip_name(cs.params);
+                                              }
+                                              if (case_ids.insert(cs.id).second)
+                                                cfg.cases.push_back(std::move(cs));
+                                            }
                                           }
                                         }
                                       }

@@ -43,9 +43,16 @@ nlohmann::json screen_json(const Screen& s) {
 }
 
 nlohmann::json counters_json(const Counters& c) {
+  nlohmann::json visits = {{"tested", c.voxels_tested},
+                           {"proven_empty", c.voxels_proven_empty},
+                           {"decided", c.voxels_decided()}};
+  if (c.samples > 0 || c.voxel_reads > 0) {
+    visits["samples"] = c.samples;
+    visits["voxel_reads"] = c.voxel_reads;
+  }
   return {{"rays",
            {{"rectangle", c.rays_rectangle}, {"crossing", c.rays_crossing}, {"hit", c.rays_hit}}},
-          {"visits", {{"total", c.visits_total}, {"skipped", c.visits_skipped}}}};
+          {"visits", visits}};
 }
 
 nlohmann::json time_json(const TimeSummary& t) {
@@ -56,16 +63,32 @@ nlohmann::json time_json(const TimeSummary& t) {
           {"all_s", t.seconds}};
 }
 
+namespace {
+nlohmann::json histogram_json(const std::array<std::uint64_t, 4>& h) {
+  return {{"0", h[0]}, {"1", h[1]}, {"2", h[2]}, {"3+", h[3]}};
+}
+}  // namespace
+
 void add_verification(nlohmann::json& visits, const VisitReport& r, bool early_termination) {
-  visits["histogram"] = {
-      {"0", r.histogram[0]}, {"1", r.histogram[1]}, {"2", r.histogram[2]}, {"3+", r.histogram[3]}};
-  if (r.skipped > 0) visits["skipped_checked"] = r.skipped;  // voxels skipped, each covered once
+  // What the per-voxel histogram counts: voxel tests, or (kernels that test none) field samples
+  // by the voxel that contains them.
+  const bool sampled = visits.value("tested", std::uint64_t{0}) == 0 &&
+                       visits.value("samples", std::uint64_t{0}) > 0;
+  visits["histogram_of"] = sampled ? "samples" : "tests";
+  visits["histogram"] = histogram_json(r.histogram);
+  if (r.skipped > 0) {
+    visits["decided_histogram"] = histogram_json(r.decided_histogram);
+    visits["proven_empty_checked"] = r.skipped;  // voxels proven empty, each decided once
+  }
   if (r.checked_fr) {
-    if (early_termination) {
-      visits["front_set_exact"] = r.front_set_exact;
+    // The verdict's name says the set it covers and the contract it was held to.
+    const std::string set = r.covered_set();
+    if (r.visit_all) {
+      visits[set + "_exactly_once"] = r.exactly_once;
     } else {
-      visits["exactly_once"] = r.exactly_once;
+      visits[set + "_front_set_exact"] = r.front_set_exact;
     }
+    (void)early_termination;
     visits["ray_image_exact"] = r.image_exact;
     visits["verified"] = r.ok();
     if (!r.first_bad.empty()) visits["first_failure"] = r.first_bad;

@@ -19,7 +19,7 @@ struct TimeSummary {
 
 nlohmann::json view_json(const View& view);
 nlohmann::json screen_json(const Screen& screen);
-/// `rays.*` and `visits.total` of fr-lines.md §6, under the names the issues fix.
+/// `rays.*` and `visits.tested/proven_empty/decided` of fr-lines.md §6 (one meaning each).
 nlohmann::json counters_json(const Counters& c);
 nlohmann::json time_json(const TimeSummary& t);
 /// Adds `histogram`, `exactly_once` / `front_set_exact` and the verdict to a visits block.

@@ -141,7 +141,7 @@ std::optional<ScreenImage> truth_for(const SceneSetup& setup, const LoadedVolume
   if (auto it = cache.find(key); it != cache.end()) return it->second;
   std::optional<ScreenImage> truth;
   if (loaded.scene) {
-    truth = ground_truth(*loaded.scene, view, screen);
+    truth = ground_truth(*loaded.scene, view, screen, threshold);
   } else if (setup.source.scene == "marschner_lobb" && setup.source.params.empty()) {
     auto f = [&](const Vec3& p) {
       const Vec3 q = marschner_lobb_coords(n, p);
@@ -288,16 +288,20 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     Frame frame;
     ScreenImage shown;
     StageTimes stages;
+    std::vector<double> cast_seconds;  // the cast of every frame, apart from the image stages
     auto one_frame = [&]() {
       prepare_frame(kernel, in, frame);  // the buffers of the case's projection
       FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
+      const auto t_cast = Clock::now();
       cast(kernel, in, parallel, buffers, frame.counters);
+      cast_seconds.push_back(seconds_since(t_cast));
       finish_screen(kernel, in, frame, c.effects, &stages);
       if (c.supersample > 1) shown = box_downsample(frame.screen, c.supersample);
     };
     t0 = Clock::now();
     one_frame();
     const double first_frame_s = seconds_since(t0);
+    cast_seconds.clear();
 
     // The timed trial: Google Benchmark owns the loop; the machine's state around it is recorded.
     const NoiseProbe before = NoiseProbe::now();
@@ -341,6 +345,8 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     rec["volume"] = {{"dtype", dtype_name(volume.dtype())}, {"load_s", load_s}};
     rec["prepare_s"] = prepare_s;
     rec["first_frame_s"] = first_frame_s;
+    // The cast alone (median over the timed frames); time - cast_s is the image stages' share.
+    rec["cast_s"] = TimeSummary{cast_seconds}.median();
     rec["time"] = time_json(times);
     rec["time"]["iterations"] = trial.iterations;
     rec["time"]["median_ci_s"] = {trial.median_interval.lo, trial.median_interval.hi};

@@ -14,7 +14,10 @@
 namespace drc {
 
 // 2: per-record provenance (contexts + record.context), resolved case, noise, median interval.
-inline constexpr int kResultsSchemaVersion = 2;
+// 3: one meaning per counter: visits.tested / proven_empty / decided (+ samples, voxel_reads),
+//    verdicts named by the set they cover (tested_|decided_exactly_once, ..._front_set_exact),
+//    cast_s.
+inline constexpr int kResultsSchemaVersion = 3;
 
 struct RunOptions {
   bool force = false;                       // rerun cases already in the results file

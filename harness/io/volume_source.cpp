@@ -233,9 +233,18 @@ LoadedVolume load_builtin(const VolumeSource& source) {
     throw std::invalid_argument(fmt::format("unknown scene '{}': known scenes are {}", source.scene,
                                             fmt::join(known, ", ")));
   }
-  ParamReader(source.params, "scene " + source.scene).finish();
+  ParamReader params(source.params, "scene " + source.scene);
+  // value=V: every primitive takes the value V, a binary volume (V inside, 0 outside) whose fair
+  // iso-value for an interpolating kernel is V / 2 (the accuracy study's setting).
+  const bool binary = params.has("value");
+  const double value = params.real("value", 255, 1, 255);
+  params.finish();
   check_budget(source.dims, 1, source.max_bytes, "scene " + source.scene);
   out.scene = make_scene(source.scene, source.dims, source.seed);
+  if (binary) {
+    for (Sphere& s : out.scene->spheres) s.value = value;
+    for (Cylinder& c : out.scene->cylinders) c.value = value;
+  }
   out.volume = voxelize(*out.scene, source.dims);
   out.format = "scene";
   return out;

@@ -26,6 +26,16 @@ Warp parse_warp(const std::string& s) {
   throw std::invalid_argument(fmt::format("unknown warp '{}': expected nearest or bilinear", s));
 }
 
+FrDepth parse_fr_depth(const std::string& s) {
+  if (s == "centre") return FrDepth::centre;
+  if (s == "entry") return FrDepth::entry;
+  throw std::invalid_argument(fmt::format("unknown fr_depth '{}': expected centre or entry", s));
+}
+
+const char* fr_depth_name(FrDepth d) {
+  return d == FrDepth::centre ? "centre" : "entry";
+}
+
 Shading parse_shading(const std::string& s) {
   if (s == "none") return Shading::none;
   if (s == "lambert") return Shading::lambert;
@@ -172,6 +182,8 @@ nlohmann::json effects_json(const RenderParams& params, const ImageEffects& e,
   }
   if (ran.normals_ran) j["normals"] = normal_mode_name(e.normals);
   if (ran.warp_ran) j["warp"] = warp_name(e.warp);
+  if (ran.warp_ran && params.projection == Projection::first_hit)
+    j["fr_depth"] = fr_depth_name(e.fr_depth);
   if (ran.shade_ran) j["shading"] = shading_name(e.shading);
   return j;
 }

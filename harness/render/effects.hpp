@@ -17,6 +17,14 @@ enum class Warp {
   nearest,   // nearest ray per screen pixel
   bilinear,  // bilinear over the four surrounding rays; a pixel hits if >= half its weight does
 };
+/// The continuous depth a ray-space (FR) first hit reports on the screen. The hit voxel's centre
+/// (the paper's z-buffer) lies on average half an FR step behind the surface the voxel samples:
+/// a bias of about |d| / (2 w) voxel (+0.5 along an axis, +0.87 along (1, 1, 1)). `entry` reports
+/// where the FR ray's real line (fr-lines.md §5) enters the hit voxel's cube instead.
+enum class FrDepth {
+  centre,  // continuous depth of the hit voxel's centre
+  entry,   // continuous depth of the FR ray's real line where it enters the hit voxel
+};
 enum class Shading {
   none,     // no shading stage: shade = hit mask (written by the warp); composite keeps its colour
   lambert,  // ambient 0.12 + diffuse 0.88 with a headlight
@@ -29,6 +37,7 @@ struct ImageEffects {
   NormalMode normals = NormalMode::zbuffer_forward;
   Warp warp = Warp::nearest;
   Shading shading = Shading::lambert;
+  FrDepth fr_depth = FrDepth::centre;
 };
 
 /// Which image stages ran in one frame and the seconds of each pass (0 for a stage that did not
@@ -44,9 +53,11 @@ struct StageTimes {
 NormalMode parse_normal_mode(const std::string& s);  // none|forward|central|gradient
 Warp parse_warp(const std::string& s);               // nearest|bilinear
 Shading parse_shading(const std::string& s);         // none|lambert|grey
+FrDepth parse_fr_depth(const std::string& s);        // centre|entry
 const char* normal_mode_name(NormalMode m);
 const char* warp_name(Warp w);
 const char* shading_name(Shading s);
+const char* fr_depth_name(FrDepth d);
 
 /// Throws std::invalid_argument for combinations that cannot work (Lambert without normals).
 void check_effects(const ImageEffects& e);

@@ -27,6 +27,29 @@ Vec3 zbuffer_point(const View& view, std::int64_t k1, std::int64_t k2, std::int6
   return p;
 }
 
+double fr_entry_depth(const View& view, std::int64_t k1, std::int64_t k2, std::int64_t hit_x) {
+  const IVec3 q = view.voxel_at(k1, k2, hit_x);
+  const auto w = static_cast<double>(view.w());
+  const double a[3] = {w, static_cast<double>(view.a1()), static_cast<double>(view.a2())};
+  // The real line: normalized (s, a1 s / w + b1, a2 s / w + b2), b = c / w - 1/2 - k, whose
+  // rounding is the ray (y = floor(a1 s / w + c / w) - k1 at integer s).
+  const double off = static_cast<double>(view.c()) / w - 0.5;
+  const double b[3] = {0.0, off - static_cast<double>(k1), off - static_cast<double>(k2)};
+  double s = static_cast<double>(q[0]) - 0.5;  // the entry into the voxel's x slab
+  for (int i = 1; i < 3; ++i) {
+    if (a[i] == 0) continue;
+    s = std::max(s, (static_cast<double>(q[i]) - 0.5 - b[i]) * w / a[i]);
+  }
+  const double qn[3] = {s, a[1] * s / w + b[1], a[2] * s / w + b[2]};
+  Vec3 p{};
+  const auto& ax = view.axes();
+  for (int i = 0; i < 3; ++i) {
+    const int axis = ax[i];
+    p[axis] = view.signs()[axis] > 0 ? qn[i] : static_cast<double>(view.dims()[axis] - 1) - qn[i];
+  }
+  return view.continuous_depth(p);
+}
+
 std::array<double, 2> ray_coordinates(const View& view, const Vec3& p) {
   const auto& ax = view.axes();
   const auto& sg = view.signs();

@@ -21,6 +21,12 @@ namespace drc {
 /// points over the ray grid are forward differences of the discrete z-buffer.
 Vec3 zbuffer_point(const View& view, std::int64_t k1, std::int64_t k2, std::int64_t hit_x);
 
+/// Continuous depth (View::continuous_depth) of the point where the real line of FR ray (k1, k2)
+/// (fr-lines.md §5, with its offset c / w - 1/2) enters the cube of its voxel at normalized major
+/// coordinate hit_x: the latest of its entries into the voxel's three slabs, within half an FR step
+/// in front of the voxel's centre plane (ImageEffects::fr_depth = entry).
+double fr_entry_depth(const View& view, std::int64_t k1, std::int64_t k2, std::int64_t hit_x);
+
 /// Continuous ray coordinates (k1, k2) of a screen point (original frame): the real line through
 /// it along d meets the normalized plane x = 0 at (0, -k1, -k2) (§5).
 std::array<double, 2> ray_coordinates(const View& view, const Vec3& p);
@@ -57,6 +63,10 @@ class HitPoints {
     IVec3 p;
     for (int i = 0; i < 3; ++i) p[axis_[i]] = flip_[i] ? last_[i] - q[i] : q[i];
     return p;
+  }
+  /// fr_entry_depth of the same ray and voxel (the FR ray's entry into it).
+  double entry_depth(std::int64_t k1, std::int64_t k2, std::int64_t x) const {
+    return fr_entry_depth(view_, k1, k2, x);
   }
   /// view.continuous_depth of that voxel, bit for bit.
   double voxel_depth(std::int64_t k1, std::int64_t k2, std::int64_t x) const {

@@ -363,7 +363,7 @@ void clear_pixel(ScreenImage& s, std::size_t i) {
 
 // The per-ray part of a first-hit payload: depth, value and hit of every ray (normals:
 // ray_normals), and the sentinel slot, in parallel over ray rows.
-void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b) {
+void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
   RayPayload& out = b.ray;
   const HitPoints& points = b.points;
   const std::size_t n = img.depth.size();
@@ -377,9 +377,10 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b) {
             const std::size_t i = base + static_cast<std::size_t>(c);
             const bool hit = img.depth[i] >= 0;
             out.hit[i] = hit ? 1 : 0;
-            out.depth[i] =
-                hit ? static_cast<float>(points.voxel_depth(k1, c + img.k2_min, img.hit_x[i]))
-                    : -1.0f;
+            const std::int64_t k2 = c + img.k2_min;
+            out.depth[i] = !hit    ? -1.0f
+                           : entry ? static_cast<float>(points.entry_depth(k1, k2, img.hit_x[i]))
+                                   : static_cast<float>(points.voxel_depth(k1, k2, img.hit_x[i]));
             out.value[i] = hit ? img.value[i] : 0.0f;
           }
         }
@@ -431,6 +432,7 @@ struct FirstHitPayload {
   const RayPayload& ray;
   bool normals;  // the normals ran
   bool lambert;
+  bool entry;  // ImageEffects::fr_depth == entry
   Vec3 u;
   ScreenImage& s;
 
@@ -451,7 +453,8 @@ struct FirstHitPayload {
       if (slot[j] < 0 || img.depth[static_cast<std::size_t>(slot[j])] < 0) continue;
       const auto ri = static_cast<std::size_t>(slot[j]);
       wsum += wt[j];
-      depth += wt[j] * points.voxel_depth(k1[j], k2[j], img.hit_x[ri]);
+      depth += wt[j] * (entry ? points.entry_depth(k1[j], k2[j], img.hit_x[ri])
+                              : points.voxel_depth(k1[j], k2[j], img.hit_x[ri]));
       value += wt[j] * img.value[ri];
       if (normals) {
         n[0] += wt[j] * ray.nx[ri];
@@ -626,8 +629,9 @@ void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const Ray
       b.points.reset(in.view);
       shaded = effects.shading == Shading::lambert;
       s.rgb.clear();
-      fill_ray_payload(img, b);
-      const FirstHitPayload payload{img, b.points, b.ray, times.normals_ran, shaded, u, s};
+      const bool entry = effects.fr_depth == FrDepth::entry;
+      fill_ray_payload(img, b, entry);
+      const FirstHitPayload payload{img, b.points, b.ray, times.normals_ran, shaded, entry, u, s};
       warp(in.view, in.screen, img, effects.warp, payload, b);
     } else {
       // No surface: no normals stage; the warp carries the projection value (and colour).

@@ -87,10 +87,23 @@ float headlight_shade(const Vec3& n, const Vec3& u) {
   return static_cast<float>(0.12 + 0.88 * std::max(0.0, -dot(n, u)));
 }
 
-TruthHit intersect_scene(const Scene& scene, const Vec3& o, const Vec3& u) {
+Scene object_primitives(const Scene& scene, double threshold) {
+  Scene out;
+  out.name = scene.name;
+  for (const Sphere& s : scene.spheres) {
+    if (s.value >= threshold) out.spheres.push_back(s);
+  }
+  for (const Cylinder& c : scene.cylinders) {
+    if (c.value >= threshold) out.cylinders.push_back(c);
+  }
+  return out;
+}
+
+TruthHit intersect_scene(const Scene& scene, const Vec3& o, const Vec3& u, double threshold) {
   TruthHit best;
   double tmin = kInf;
   for (const Sphere& s : scene.spheres) {
+    if (!(s.value >= threshold)) continue;
     const double t = hit_sphere(s, o, u);
     if (t < tmin) {
       tmin = t;
@@ -99,6 +112,7 @@ TruthHit intersect_scene(const Scene& scene, const Vec3& o, const Vec3& u) {
     }
   }
   for (const Cylinder& c : scene.cylinders) {
+    if (!(c.value >= threshold)) continue;
     Vec3 n{};
     const double t = hit_cylinder(c, o, u, n);
     if (t < tmin) {
@@ -115,7 +129,9 @@ TruthHit intersect_scene(const Scene& scene, const Vec3& o, const Vec3& u) {
   return best;
 }
 
-ScreenImage ground_truth(const Scene& scene, const View& /*view*/, const Screen& screen) {
+ScreenImage ground_truth(const Scene& all, const View& /*view*/, const Screen& screen,
+                         double threshold) {
+  const Scene scene = object_primitives(all, threshold);
   ScreenImage s;
   s.reset(screen.width, screen.height);
   for (int y = 0; y < screen.height; ++y) {

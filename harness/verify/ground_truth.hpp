@@ -7,6 +7,7 @@
 // sampling of the analytic function along each ray plus bisection to 1e-9 voxel.
 #pragma once
 #include <functional>
+#include <limits>
 
 #include "harness/core/frame.hpp"
 #include "harness/core/screen.hpp"
@@ -21,12 +22,21 @@ struct TruthHit {
   double value = 0;
 };
 
-/// First hit of the ray o + t u (t >= 0) with the scene's union of primitives.
-TruthHit intersect_scene(const Scene& scene, const Vec3& o, const Vec3& u);
+/// First hit of the ray o + t u (t >= 0) with the scene's union of the primitives that are object
+/// at `threshold`: a primitive is object iff its value is >= threshold, as a voxel is (a voxel
+/// takes the value of the last primitive containing it, so where an object primitive overlaps a
+/// later primitive below the threshold the voxels say "empty" and this truth says "object"; the
+/// built-in scenes keep such overlaps to a few voxels).
+TruthHit intersect_scene(const Scene& scene, const Vec3& o, const Vec3& u,
+                         double threshold = -std::numeric_limits<double>::infinity());
 
-/// The truth on the screen: hit, depth (-1 on a miss), normal, value, Lambert shade with the same
-/// headlight the renderers use.
-ScreenImage ground_truth(const Scene& scene, const View& view, const Screen& screen);
+/// The primitives of `scene` that are object at `threshold` (value >= threshold).
+Scene object_primitives(const Scene& scene, double threshold);
+
+/// The truth on the screen at `threshold`: hit, depth (-1 on a miss), normal, value, Lambert shade
+/// with the same headlight the renderers use.
+ScreenImage ground_truth(const Scene& scene, const View& view, const Screen& screen,
+                         double threshold);
 
 /// Voxel coordinates of an N0xN1xN2 sampling (voxel centres on integers) to the cube [-1, 1]^3:
 /// p_i -> -1 + 2 p_i / (N_i - 1), the mapping harness/scenes/generators.cpp samples marschner_lobb

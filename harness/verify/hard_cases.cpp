@@ -410,8 +410,8 @@ bool same_screen(const ScreenImage& a, const ScreenImage& b) {
          same_bits(a.value, b.value) && same_bits(a.shade, b.shade);
 }
 std::string counters_str(const Counters& c) {
-  return fmt::format("rectangle {} crossing {} hit {} visits {} skipped {}", c.rays_rectangle,
-                     c.rays_crossing, c.rays_hit, c.visits_total, c.visits_skipped);
+  return fmt::format("rectangle {} crossing {} hit {} tested {} proven empty {}", c.rays_rectangle,
+                     c.rays_crossing, c.rays_hit, c.voxels_tested, c.voxels_proven_empty);
 }
 
 // Mirrored views skip different voxels (bricks sit on the mirrored layout's grid): what must be
@@ -419,7 +419,7 @@ std::string counters_str(const Counters& c) {
 bool same_but_skipping(const Counters& a, const Counters& b) {
   return a.rays_rectangle == b.rays_rectangle && a.rays_crossing == b.rays_crossing &&
          a.rays_hit == b.rays_hit &&
-         a.visits_total + a.visits_skipped == b.visits_total + b.visits_skipped;
+         a.voxels_tested + a.voxels_proven_empty == b.voxels_tested + b.voxels_proven_empty;
 }
 
 // One frame: prepare, cast, image stages, each under the FP check.
@@ -575,8 +575,9 @@ std::optional<RayImages> run_ray_view(ViewRun& run, const HardView& hv, int scre
     const Frame fv = threads1(kernel, in, &visits, rec, run.mode, "1 thread, verify path");
     std::uint64_t sum = 0;
     for (std::size_t i = 0; i < visits.size(); ++i) sum += visits[i];
-    rec.check(Invariant::bounds, sum == fv.counters.visits_total, [&] {
-      return fmt::format("{} visits counted, {} landed on voxels", fv.counters.visits_total, sum);
+    rec.check(Invariant::bounds, sum == fv.counters.voxels_tested + fv.counters.samples, [&] {
+      return fmt::format("{} voxel tests and {} samples counted, {} landed on voxels",
+                         fv.counters.voxels_tested, fv.counters.samples, sum);
     });
     const VisitReport report = verify_fr(volume, view, params, fv.rays, visits, kernel.name);
     // Stated bound: no voxel tested twice, so at most n0 n1 n2 tests (each ray at most X), and in
@@ -584,13 +585,13 @@ std::optional<RayImages> run_ray_view(ViewRun& run, const HardView& hv, int scre
     const bool all = !early || !kernel.honours_early_termination;
     rec.check(Invariant::steps,
               report.histogram[2] + report.histogram[3] == 0 &&
-                  f1.counters.visits_total <= voxels &&
+                  f1.counters.voxels_tested <= voxels &&
                   (!all || !kernel.exactly_once ||
-                   f1.counters.visits_total + f1.counters.visits_skipped ==
+                   f1.counters.voxels_tested + f1.counters.voxels_proven_empty ==
                        voxels),  // skipped: proven empty
               [&] {
                 return fmt::format("{} tests for {} voxels, {} voxels tested twice or more",
-                                   f1.counters.visits_total, voxels,
+                                   f1.counters.voxels_tested, voxels,
                                    report.histogram[2] + report.histogram[3]);
               });
     if (kernel.exactly_once) {
@@ -924,7 +925,7 @@ const char* invariant_meaning(Invariant i) {
       return "no NaN or Inf anywhere in the RayImage, the ScreenImage (depth, value, normal, "
              "shade) or a trace; a miss has depth -1";
     case Invariant::bounds:
-      return "every visit lands on a voxel of the volume: FR visit counts sum to visits.total, "
+      return "every visit lands on a voxel of the volume: FR visit counts sum to visits.tested, "
              "traces never leave the index range (the ASan+UBSan build also checks every read)";
     case Invariant::steps:
       return "stated bounds: FR kernels test no voxel twice (<= n0 n1 n2 tests, = in visit-all "

@@ -40,8 +40,21 @@ AccuracyMetrics compare_to_truth(const ScreenImage& img, const ScreenImage& trut
   if (m.both_hit) {
     m.depth_rmse = std::sqrt(depth_sq / static_cast<double>(m.both_hit));
     m.depth_bias = bias / static_cast<double>(m.both_hit);
-    std::nth_element(abs_err.begin(), abs_err.begin() + abs_err.size() / 2, abs_err.end());
+    std::sort(abs_err.begin(), abs_err.end());
     m.depth_median_abs = abs_err[abs_err.size() / 2];
+    m.depth_p95_abs = abs_err[std::min(
+        abs_err.size() - 1, static_cast<std::size_t>(0.95 * static_cast<double>(abs_err.size())))];
+    double sq_no_rim = 0;
+    for (double e : abs_err) {
+      if (e > kRimDepthVoxels) {
+        ++m.rim_pixels;
+      } else {
+        sq_no_rim += e * e;
+      }
+    }
+    const std::uint64_t kept = m.both_hit - m.rim_pixels;
+    m.depth_rmse_no_rim = kept ? std::sqrt(sq_no_rim / static_cast<double>(kept)) : 0.0;
+    m.rim_pct = 100.0 * static_cast<double>(m.rim_pixels) / static_cast<double>(m.both_hit);
     double sum = 0;
     for (double a : angles) sum += a;
     m.normal_mean_deg = sum / static_cast<double>(angles.size());
@@ -60,6 +73,10 @@ nlohmann::json metrics_json(const AccuracyMetrics& m) {
           {"depth_max_abs", m.depth_max_abs},
           {"depth_median_abs", m.depth_median_abs},
           {"depth_bias", m.depth_bias},
+          {"depth_p95_abs", m.depth_p95_abs},
+          {"depth_rmse_no_rim", m.depth_rmse_no_rim},
+          {"rim_pixels", m.rim_pixels},
+          {"rim_pct", m.rim_pct},
           {"normal_mean_deg", m.normal_mean_deg},
           {"normal_p95_deg", m.normal_p95_deg},
           {"psnr_db", m.psnr_db},

@@ -83,6 +83,7 @@ VisitReport visit_histogram(const VisitCounts& visits) {
   VisitReport r;
   for (std::size_t i = 0; i < visits.size(); ++i) {
     ++r.histogram[std::min<std::size_t>(visits[i], 3)];
+    ++r.decided_histogram[std::min<std::size_t>(visits[i] + visits.skipped(i), 3)];
     r.skipped += visits.skipped(i);
     r.skipped_twice += visits.skipped(i) + visits[i] > 1 && visits.skipped(i) > 0 ? 1 : 0;
   }
@@ -99,6 +100,7 @@ VisitReport verify_fr(const Volume& volume, const View& view, const RenderParams
   }
   VisitReport r = visit_histogram(visits);
   r.checked_fr = true;
+  r.visit_all = !params.early_termination;
   const Dims& n = volume.dims();
   const IVec3& d = view.direction();
   const std::string where =

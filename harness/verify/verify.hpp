@@ -16,17 +16,22 @@ namespace drc {
 RayImage reference_ray_image(const Volume& volume, const View& view, double threshold);
 
 struct VisitReport {
-  std::array<std::uint64_t, 4> histogram{};  // voxels visited (tested) 0, 1, 2, 3+ times
-  std::uint64_t skipped = 0;                 // voxels counted as skipped (empty-space skipping)
+  std::array<std::uint64_t, 4> histogram{};          // voxels tested 0, 1, 2, 3+ times
+  std::array<std::uint64_t, 4> decided_histogram{};  // voxels tested or proven empty 0..3+ times
+  std::uint64_t skipped = 0;                         // voxels counted as proven empty (skipping)
   std::uint64_t skipped_twice = 0;  // voxels skipped more than once, or both skipped and tested
   bool checked_fr = false;          // the FR checks below were made
   bool image_exact = false;         // ray image == reference_ray_image
-  // With skipping, "visited" below is tested + skipped: each voxel either tested or skipped, never
-  // both, never twice; and each ray's hit voxel tested.
-  bool exactly_once = false;     // visit-all mode: every voxel visited exactly once
-  bool front_set_exact = false;  // first-hit mode: visited set == voxels in front of + each hit
+  bool visit_all = false;           // held to the visit-all contract (exactly_once), else first hit
+  // The set the verdicts cover: the voxels *decided* (tested or proven empty), which is the voxels
+  // tested when nothing was proven empty (covered_set()). Each voxel of it is tested or proven
+  // empty, never both, never twice; and each ray's hit voxel is tested.
+  bool exactly_once = false;     // visit-all: every voxel of the volume decided exactly once
+  bool front_set_exact = false;  // first hit: decided set == voxels in front of + each hit
   std::string first_bad;         // replayable description of the first failure, empty if none
   bool ok() const;
+  /// "tested" when no voxel was proven empty, else "decided".
+  const char* covered_set() const { return skipped > 0 ? "decided" : "tested"; }
 };
 
 /// Histogram only (per-pixel kernels: their holes and repeats are measured, not asserted).

@@ -121,22 +121,24 @@ VerifySweepResult run_verify_sweep(const std::vector<const KernelInfo*>& kernels
                           prepared_run ? " (prepared)" : "", vc.direction[0], vc.direction[1],
                           vc.direction[2], vc.dims[0], vc.dims[1], vc.dims[2]);
           std::string bad = report.first_bad;
-          if (bad.empty() && !early && c.visits_total + c.visits_skipped != volume.voxel_count()) {
-            bad = fmt::format("{}: visits.total {} + visits.skipped {} != {}", what, c.visits_total,
-                              c.visits_skipped, volume.voxel_count());
+          if (bad.empty() && !early &&
+              c.voxels_tested + c.voxels_proven_empty != volume.voxel_count()) {
+            bad = fmt::format("{}: visits.tested {} + visits.proven_empty {} != {}", what,
+                              c.voxels_tested, c.voxels_proven_empty, volume.voxel_count());
           }
           if (bad.empty() && c.rays_rectangle != static_cast<std::uint64_t>(view.ray_count())) {
             bad = fmt::format("{}: rays.rectangle {} != {}", what, c.rays_rectangle,
                               view.ray_count());
           }
-          // visits.total and visits.skipped must count what the per-voxel counts saw, in first-hit
-          // mode too.
+          // visits.tested and visits.proven_empty must count what the per-voxel counts saw, in
+          // first-hit mode too.
           std::uint64_t counted = 0;
           for (std::size_t v = 0; v < visits.size(); ++v) counted += visits[v];
-          if (bad.empty() && (c.visits_total != counted || c.visits_skipped != report.skipped)) {
+          if (bad.empty() &&
+              (c.voxels_tested != counted || c.voxels_proven_empty != report.skipped)) {
             bad = fmt::format(
-                "{}: visits.total {} != {} counted per voxel, or visits.skipped {} != {}", what,
-                c.visits_total, counted, c.visits_skipped, report.skipped);
+                "{}: visits.tested {} != {} counted per voxel, or visits.proven_empty {} != {}",
+                what, c.voxels_tested, counted, c.voxels_proven_empty, report.skipped);
           }
           if (!bad.empty() || !report.ok()) {
             ++result.failures;

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # A raw volume written by a tool we did not write (numpy) renders through the CLI, and the JSON's
 # counters equal what fr-lines.md §1-3, §6 predicts, recomputed here in numpy from the spec and the
-# JSON's integer direction: rays.rectangle, rays.crossing, rays.hit, visits.total, the verification
+# JSON's integer direction: rays.rectangle, rays.crossing, rays.hit, visits.tested, the verification
 # verdicts and the visit histogram, in first-hit and visit-all modes; the dims and dtype come from
 # the file name (and, for a plain name, from --dims/--dtype).
 # Usage: cli_raw_volume.sh /path/to/drc. Exits 77 (ctest: skipped) if /usr/bin/python3 lacks numpy.
@@ -94,21 +94,21 @@ v = rec["visits"]
 expect("visits.verified", v.get("verified"), True)
 expect("visits.ray_image_exact", v.get("ray_image_exact"), True)
 if mode == "first-hit":
-    expect("visits.total", v["total"], int(visited.sum()))
-    expect("visits.front_set_exact", v.get("front_set_exact"), True)
+    expect("visits.tested", v["tested"], int(visited.sum()))
+    expect("visits.tested_front_set_exact", v.get("tested_front_set_exact"), True)
     expect("visits.histogram", v["histogram"], {"0": total - int(visited.sum()), "1": int(visited.sum()), "2": 0, "3+": 0})
-    if not v["total"] < total:
+    if not v["tested"] < total:
         problems.append("first-hit mode visited every voxel: early termination did nothing")
 else:
-    expect("visits.total", v["total"], total)
-    expect("visits.exactly_once", v.get("exactly_once"), True)
+    expect("visits.tested", v["tested"], total)
+    expect("visits.tested_exactly_once", v.get("tested_exactly_once"), True)
     expect("visits.histogram", v["histogram"], {"0": 0, "1": total, "2": 0, "3+": 0})
 if problems:
     print(f"FAIL {name} ({path}, direction {d}):", file=sys.stderr)
     for m in problems:
         print("  " + m, file=sys.stderr)
     sys.exit(1)
-print(f"ok   {name}: direction {d}, rays.hit {rec['rays']['hit']}, visits.total {v['total']}")
+print(f"ok   {name}: direction {d}, rays.hit {rec['rays']['hit']}, visits.tested {v['tested']}")
 PYEOF
 }
 png_ok() {  # png_ok FILE: exists and starts with the PNG signature

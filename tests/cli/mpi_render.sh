@@ -18,14 +18,14 @@ rng = np.random.default_rng(3)
 v = (rng.random((27, 22, 19)) ** 3 * 255).astype(np.uint8)   # z, y, x: x fastest on disk
 v.tofile('$dir/noise_19x22x27_uint8.raw')"
 
-same_counters() {  # same_counters A.json B.json: rays.* and visits.total equal
+same_counters() {  # same_counters A.json B.json: rays.* and visits.tested equal
   $PY - "$1" "$2" <<'PYEOF'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:3])
 for k in ("rectangle", "crossing", "hit"):
     assert a["rays"][k] == b["rays"][k], f"rays.{k}: {a['rays'][k]} vs {b['rays'][k]}"
-assert a["visits"]["total"] == b["visits"]["total"], f"visits.total {a['visits']['total']} vs {b['visits']['total']}"
-assert b["mpi"]["visits_tested"] >= b["visits"]["total"]
+assert a["visits"]["tested"] == b["visits"]["tested"], f"visits.tested {a['visits']['tested']} vs {b['visits']['tested']}"
+assert b["mpi"]["voxels_tested"] >= b["visits"]["tested"]
 PYEOF
 }
 
@@ -68,7 +68,7 @@ one, mpi = (json.load(open(p))["visits"] for p in sys.argv[1:3])
 mode = sys.argv[3]
 assert mpi["verified"] is True, mpi
 if mode:  # every voxel once
-    assert mpi["exactly_once"] is True and one["histogram"] == mpi["histogram"], (one["histogram"], mpi["histogram"])
+    assert mpi["tested_exactly_once"] is True and one["histogram"] == mpi["histogram"], (one["histogram"], mpi["histogram"])
 else:
     assert mpi["ray_image_exact"] is True and mpi["no_repeats"] is True
     assert mpi["histogram"]["2"] == 0 and mpi["histogram"]["3+"] == 0

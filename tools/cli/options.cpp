@@ -178,7 +178,7 @@ void RenderOptions::add_kernel(CLI::App* cmd) {
                 "Walk every ray to its exit (visit all)");
   cmd->add_option("--skip", skip,
                   "Empty-space skipping (first_hit, fr_slice): none, bbox (occupied box), bricks "
-                  "(max grid), bbox,bricks; the image is the same, visits.skipped counts what "
+                  "(max grid), bbox,bricks; the image is the same, visits.proven_empty counts what "
                   "was proven empty untested")
       ->capture_default_str();
   cmd->add_option("--threads", threads, "Cap oneTBB's threads (default: all cores)")
@@ -211,6 +211,10 @@ void RenderOptions::add_kernel(CLI::App* cmd) {
       "Normal estimate: forward|central (z-buffer differences), gradient (volume), none "
       "(default: forward for first_hit, none for the other projections)");
   cmd->add_option("--warp", warp, "Ray image to screen: nearest or bilinear")
+      ->capture_default_str();
+  cmd->add_option("--fr-depth", fr_depth,
+                  "FR first-hit depth on the screen: centre (the hit voxel's centre, half an FR "
+                  "step behind the surface on average) or entry (the ray's entry into it)")
       ->capture_default_str();
   cmd->add_option("--shading", shading,
                   "lambert (headlight), grey (normalized value map) or none (hit mask; "
@@ -349,6 +353,7 @@ ImageEffects RenderOptions::effects() const {
   ImageEffects e = default_effects(p);
   if (!c.normals.empty()) e.normals = parse_normal_mode(c.normals);
   e.warp = parse_warp(c.warp.empty() ? warp : c.warp);
+  e.fr_depth = parse_fr_depth(fr_depth);
   if (!c.shading.empty()) e.shading = parse_shading(c.shading);
   check_effects(e, p);
   return e;

@@ -48,6 +48,7 @@ struct RenderOptions {
   // Empty normals/shading/projection: the defaults of the projection (default_effects) and of
   // the scene (scene_default_projection). --effects KEY=VALUE,... sets the same keys.
   std::string normals, warp = "nearest", shading, projection, effects_spec, transfer;
+  std::string fr_depth = "centre";
   double attenuation = 0.0, opacity_threshold = 0.99;
   std::string format, resample, filter = "trilinear";
   std::string skip = "bbox,bricks";        // --skip: empty-space skipping switches (parse_skip)

@@ -198,12 +198,14 @@ void run(RenderCommand& c) {
   }
   if (!c.json.empty()) outputs.add(c.json, rec.dump(2) + "\n");
   outputs.commit();
-  std::fprintf(stderr, "%s: %s median %.3f ms, rays hit %llu of %llu, visits %llu, skipped %llu\n",
-               kernel.name.c_str(), view.describe().c_str(), 1e3 * times.median(),
-               static_cast<unsigned long long>(frame.counters.rays_hit),
-               static_cast<unsigned long long>(frame.counters.rays_rectangle),
-               static_cast<unsigned long long>(frame.counters.visits_total),
-               static_cast<unsigned long long>(frame.counters.visits_skipped));
+  std::fprintf(
+      stderr,
+      "%s: %s median %.3f ms, rays hit %llu of %llu, voxels tested %llu, proven empty %llu\n",
+      kernel.name.c_str(), view.describe().c_str(), 1e3 * times.median(),
+      static_cast<unsigned long long>(frame.counters.rays_hit),
+      static_cast<unsigned long long>(frame.counters.rays_rectangle),
+      static_cast<unsigned long long>(frame.counters.voxels_tested),
+      static_cast<unsigned long long>(frame.counters.voxels_proven_empty));
   if (kernel.prepare != nullptr) {
     std::fprintf(stderr, "%s: prepare %.3f ms (apart from frames), first frame %.3f ms\n",
                  kernel.name.c_str(), 1e3 * prepare_s, 1e3 * first_frame_s);

@@ -89,13 +89,14 @@ void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
     outputs.commit();
     std::fprintf(
         stderr,
-        "%s on %d MPI ranks: %s median %.3f ms, rays hit %llu of %llu, visits %llu (%llu tested), "
+        "%s on %d MPI ranks: %s median %.3f ms, rays hit %llu of %llu, voxels tested %llu (%llu by "
+        "the ranks), "
         "%llu bytes reduced\n",
         job.kernel.c_str(), session.size(), view.describe().c_str(), 1e3 * times.median(),
         static_cast<unsigned long long>(frame.counters.rays_hit),
         static_cast<unsigned long long>(frame.counters.rays_rectangle),
-        static_cast<unsigned long long>(frame.counters.visits_total),
-        static_cast<unsigned long long>(r.mpi["visits_tested"].get<std::uint64_t>()),
+        static_cast<unsigned long long>(frame.counters.voxels_tested),
+        static_cast<unsigned long long>(r.mpi["voxels_tested"].get<std::uint64_t>()),
         static_cast<unsigned long long>(r.mpi["bytes_passed_to_reduce"].get<std::uint64_t>()));
     if (!r.verified) set_exit_code(1);
   } catch (const std::exception& e) {
