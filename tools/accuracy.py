@@ -196,7 +196,11 @@ def main():
               "truth honours the threshold (a primitive is object iff its value >= threshold). "
               "`depth=entry` is fr_ray with its depth taken where the FR ray enters the hit voxel "
               "(`fr_depth: entry`) instead of at the voxel's centre, which sits half an FR step, "
-              "|d| / (2w) voxel, behind the surface on average.", ""]
+              "|d| / (2w) voxel, behind the surface on average. The spheres scene at threshold 200 checks the "
+              "threshold-true truth (its 24 spheres have values 60-254; those below 200 are left out of the "
+              "volume and the truth alike); its spheres differ in value, so no single threshold is "
+              "raymarch's fair iso there. `c60` (atoms 220, bonds 120) at 60 and 110 shows what an unfair "
+              "iso-value costs raymarch and that the binary kernels do not move.", ""]
     for scene in scenes:
         sc = sorted((c for c in cases if c["study"] == scene), key=lambda c: c["time"]["median_s"])
         d = sc[0]["dims"]
