@@ -15,6 +15,7 @@ option(DRC_NATIVE "Tune for this machine (-march=native)" ON)
 option(DRC_BUILD_TESTS "Build the tests" ON)
 option(DRC_BUILD_BENCH "Build the micro-benchmarks" ON)
 option(DRC_FUZZ "Build the libFuzzer targets of tests/fuzz (clang++ only; tests/fuzz/run_fuzz.sh)" OFF)
+option(DRC_PYTHON "Build the Python module drc (pybind11, for /usr/bin/python3) when pybind11 is found" ON)
 option(DRC_MPI "Sort-last rendering on MPI: mpirun -np P drc render (Open MPI; harness/dist/mpi_render.hpp)" OFF)
 
 add_compile_options(-Wall -Wextra)
@@ -36,6 +37,14 @@ add_compile_options(-fno-fast-math)
 # a loop was inlined, so the same accumulator (harness/core/projection.hpp) gave fr_ray and full_scan
 # composite images one ulp apart. Kernels that share arithmetic must round the same way.
 add_compile_options(-ffp-contract=off)
+
+if(DRC_PYTHON)
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Interpreter the module is built for")
+  find_package(pybind11 CONFIG QUIET)
+  if(NOT pybind11_FOUND)
+    message(STATUS "pybind11 not found: no Python module (apt-get install pybind11-dev python3-dev)")
+  endif()
+endif()
 
 find_package(TBB REQUIRED)
 find_package(fmt REQUIRED)
@@ -59,6 +68,10 @@ if(DRC_MPI)
   target_sources(drc PRIVATE ${PROJECT_SOURCE_DIR}/tools/cli/render_mpi.cpp)
   target_link_libraries(drc PRIVATE drc_dist)
   target_compile_definitions(drc PRIVATE DRC_MPI=1)
+endif()
+
+if(DRC_PYTHON AND pybind11_FOUND)
+  add_subdirectory(python)
 endif()
 
 if(DRC_BUILD_TESTS)

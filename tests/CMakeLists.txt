@@ -41,3 +41,10 @@ if(DRC_CLANGXX AND NOT DRC_SANITIZE)
   set_tests_properties(fuzz_loaders PROPERTIES LABELS fuzz TIMEOUT 1200 SKIP_RETURN_CODE 77
                        ENVIRONMENT DRC_FUZZ_BUILD=${CMAKE_BINARY_DIR}/fuzz)
 endif()
+
+# The Python module against the CLI (python/): every kernel, numpy in memory vs `drc render` on
+# the same raw bytes; bad arrays and keywords; Ctrl-C in drc.run. Needs the module's build.
+if(TARGET drc_python)
+  add_test(NAME python_module COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_drc.py $<TARGET_FILE:drc>)
+  set_tests_properties(python_module PROPERTIES ENVIRONMENT PYTHONPATH=${CMAKE_BINARY_DIR}/python TIMEOUT 600)
+endif()

@@ -33,7 +33,8 @@ echo "== Mutation testing, fast subset ==" >&2
 if ((sanitize)); then
   echo "== ASan+UBSan build ==" >&2
   # Warnings are errors in the Release build above; this build is for the runtime checks.
-  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDRC_SANITIZE=ON \
+  # No Python module here: an ASan extension would need libasan preloaded into the interpreter.
+  cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDRC_SANITIZE=ON -DDRC_PYTHON=OFF \
         -DDRC_BUILD_BENCH=OFF >/dev/null
   cmake --build build-asan -j "$JOBS"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \

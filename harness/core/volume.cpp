@@ -73,7 +73,21 @@ Volume::Volume(const Dims& dims, DType type, std::uint64_t max_bytes) : dims_(di
   }
 }
 
+Volume Volume::view_of(const Dims& dims, DType type, void* data, std::shared_ptr<void> owner) {
+  for (auto d : dims) {
+    if (d <= 0) throw std::invalid_argument("volume dims must be positive");
+  }
+  if (data == nullptr) throw std::invalid_argument("volume view of no data");
+  Volume v;
+  v.dims_ = dims;
+  v.dtype_ = type;
+  v.external_ = data;
+  v.external_owner_ = std::move(owner);
+  return v;
+}
+
 void* Volume::raw_bytes() {
+  if (external_ != nullptr) return external_;
   switch (dtype_) {
     case DType::u8:
       return u8_.data();
@@ -86,27 +100,20 @@ void* Volume::raw_bytes() {
 }
 
 double Volume::value(std::size_t i) const {
-  switch (dtype_) {
-    case DType::u8:
-      return u8_[i];
-    case DType::u16:
-      return u16_[i];
-    case DType::f32:
-      return f32_[i];
-  }
-  return 0;
+  return with_voxels(*this, [&](const auto* d) { return static_cast<double>(d[i]); });
 }
 
 void Volume::set(std::size_t i, double v) {
   switch (dtype_) {
     case DType::u8:
-      u8_[i] = static_cast<std::uint8_t>(std::clamp(std::round(v), 0.0, 255.0));
+      data<std::uint8_t>()[i] = static_cast<std::uint8_t>(std::clamp(std::round(v), 0.0, 255.0));
       break;
     case DType::u16:
-      u16_[i] = static_cast<std::uint16_t>(std::clamp(std::round(v), 0.0, 65535.0));
+      data<std::uint16_t>()[i] =
+          static_cast<std::uint16_t>(std::clamp(std::round(v), 0.0, 65535.0));
       break;
     case DType::f32:
-      f32_[i] = static_cast<float>(v);
+      data<float>()[i] = static_cast<float>(v);
       break;
   }
 }

@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -28,6 +29,12 @@ class Volume {
 
   static constexpr std::uint64_t kDefaultMaxBytes = std::uint64_t{16} << 30;
 
+  /// A volume over memory it does not own (a numpy array in the Python module): `data` holds
+  /// dims[0]*dims[1]*dims[2] voxels of `type`, x fastest, and stays valid while `owner` lives.
+  /// Copies share that memory. Nothing is copied, so a kernel reads the caller's array in place.
+  static Volume view_of(const Dims& dims, DType type, void* data, std::shared_ptr<void> owner);
+  bool is_view() const { return external_ != nullptr; }
+
   const Dims& dims() const { return dims_; }
   DType dtype() const { return dtype_; }
   std::uint64_t voxel_count() const {
@@ -41,6 +48,12 @@ class Volume {
 
   template <class T>
   T* data() {
+    if (external_ != nullptr) {
+      const bool match = (std::is_same_v<T, std::uint8_t> && dtype_ == DType::u8) ||
+                         (std::is_same_v<T, std::uint16_t> && dtype_ == DType::u16) ||
+                         (std::is_same_v<T, float> && dtype_ == DType::f32);
+      return match ? static_cast<T*>(external_) : nullptr;
+    }
     if constexpr (std::is_same_v<T, std::uint8_t>) return u8_.data();
     if constexpr (std::is_same_v<T, std::uint16_t>) return u16_.data();
     if constexpr (std::is_same_v<T, float>) return f32_.data();
@@ -67,6 +80,8 @@ class Volume {
   std::vector<std::uint8_t> u8_;
   std::vector<std::uint16_t> u16_;
   std::vector<float> f32_;
+  void* external_ = nullptr;              // view_of: the caller's voxels
+  std::shared_ptr<void> external_owner_;  // keeps them alive
 };
 
 /// Calls f(const T* data) with the volume's voxels typed. Kernels pick their inner loop here,

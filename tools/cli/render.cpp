@@ -10,11 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "harness/core/fr_walk.hpp"
-#include "harness/experiment/record.hpp"
+#include "harness/experiment/render_job.hpp"
 #include "harness/io/image_io.hpp"
-#include "harness/verify/pixel_verify.hpp"
-#include "harness/verify/projection_verify.hpp"
-#include "harness/verify/verify.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
 #ifdef DRC_MPI
@@ -106,86 +103,34 @@ void run(RenderCommand& c) {
     print_ray(view, volume, c.ray);
     return;
   }
-  const Screen screen = make_screen(view, c.opt.size, up);
-  const ThreadLimit limit(c.opt.threads);
-  // The kernel's per-volume preparation (fr_slice's slice layout) runs once, timed apart; frames
-  // reuse it. prepare_s + first_frame_s is the time to the first image.
-  const auto t_prepare = Clock::now();
-  const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, params);
-  const double prepare_s = std::chrono::duration<double>(Clock::now() - t_prepare).count();
-  const KernelInput in{volume, view, screen, params, prepared.get()};
-
-  // One Frame for every frame: its buffers (and the image stages' scratch) are kept, so a steady
-  // frame allocates nothing.
-  const auto t_first = Clock::now();
-  Frame frame;
-  render_frame(kernel, in, parallel, frame, nullptr, effects);  // warm-up
-  const double first_frame_s = std::chrono::duration<double>(Clock::now() - t_first).count();
-  TimeSummary times;
-  StageTimes stages;
-  for (int i = 0; i < c.repeat; ++i) {
-    const auto t0 = Clock::now();
-    render_frame(kernel, in, parallel, frame, nullptr, effects, &stages);
-    times.seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-  }
-
-  nlohmann::json rec;
-  rec["kernel"] = kernel.name;
-  rec["volume"] = {{"source", c.opt.volume_source().describe()},
-                   {"dims", volume.dims()},
-                   {"dtype", dtype_name(volume.dtype())},
-                   {"load_s", load_s}};
-  rec["direction"] = dir;
+  RenderRequest req;
+  req.kernel = &kernel;
+  req.params = params;
+  req.parallel = parallel;
+  req.effects = effects;
+  req.direction = dir;
+  req.up = up;
+  req.size = c.opt.size;
+  req.threads = c.opt.threads;
+  req.repeat = c.repeat;
+  req.verify = c.verify;
+  req.extra["volume"] = {{"source", c.opt.volume_source().describe()},
+                         {"dims", volume.dims()},
+                         {"dtype", dtype_name(volume.dtype())},
+                         {"load_s", load_s}};
   if (c.opt.dir.empty()) {
-    rec["angles"] = {{"azimuth", c.opt.azimuth.value_or(0)},
-                     {"elevation", c.opt.elevation.value_or(0)}};
+    req.extra["angles"] = {{"azimuth", c.opt.azimuth.value_or(0)},
+                           {"elevation", c.opt.elevation.value_or(0)}};
   }
-  rec["precision"] = c.opt.precision;
-  rec["threshold"] = params.threshold;
-  rec["early_termination"] = params.early_termination;
-  rec["skip"] = skip_name(params);
-  rec["threads"] = active_threads();
-  rec["grain"] = parallel.grain;
-  rec["partitioner"] = partitioner_name(parallel.partitioner);
-  rec["view"] = view_json(view);
-  rec["screen"] = screen_json(screen);
-  rec["time"] = time_json(times);
-  rec["effects"] = effects_json(params, effects, stages);
-  rec["stages_s"] = stages_json(stages);
-  rec["prepare_s"] = prepare_s;
-  rec["first_frame_s"] = first_frame_s;
-  const nlohmann::json counts = counters_json(frame.counters);
-  rec["rays"] = counts["rays"];
-  rec["visits"] = counts["visits"];
-
-  bool failed = false;
-  if (c.verify) {
-    VisitCounts visits(volume.voxel_count());
-    const Frame checked = render_frame(kernel, in, parallel, &visits);
-    const bool rays = kernel.space == IndexSpace::rays;
-    VisitReport report = rays && params.projection == Projection::first_hit
-                             ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
-                             : visit_histogram(visits);
-    if (rays && params.projection != Projection::first_hit) {
-      // mip, xray, composite: the same rays in another order, the exact visit set, mass.
-      report.first_bad = verify_projection(kernel, in, parallel, checked.rays, visits, report);
-      rec["visits"]["projection_checks"] = projection_checks(params);
-      rec["visits"]["verified"] = report.first_bad.empty();
-    }
-    add_verification(rec["visits"], report, params.early_termination);
-    if (!report.ok() || !report.first_bad.empty()) {
-      failed = true;
-      std::fprintf(stderr, "drc: verification failed: %s\n", report.first_bad.c_str());
-    }
-    if (kernel.space == IndexSpace::pixels) {  // the timed trial's screen, replayed ray by ray
-      const PixelReport pixels = verify_pixels(kernel, in, frame.screen);
-      rec["visits"]["pixel_invariants"] = pixel_report_json(pixels);
-      if (!pixels.ok()) {
-        failed = true;
-        std::fprintf(stderr, "drc: verification failed: %s\n", pixels.first_bad.c_str());
-      }
-    }
+  req.extra["precision"] = c.opt.precision;
+  const RenderOutcome job = run_render_job(volume, req);
+  const Frame& frame = job.frame;
+  const Screen& screen = job.screen;
+  const nlohmann::json& rec = job.record;
+  for (const std::string& failure : job.failures) {
+    std::fprintf(stderr, "drc: verification failed: %s\n", failure.c_str());
   }
+  const bool failed = !job.failures.empty();
 
   OutputSet outputs;  // all or none
   if (!c.out.empty()) outputs.add(c.out, encode_png(projection_image(frame.screen)));
@@ -201,14 +146,14 @@ void run(RenderCommand& c) {
   std::fprintf(
       stderr,
       "%s: %s median %.3f ms, rays hit %llu of %llu, voxels tested %llu, proven empty %llu\n",
-      kernel.name.c_str(), view.describe().c_str(), 1e3 * times.median(),
+      kernel.name.c_str(), view.describe().c_str(), 1e3 * job.median_s,
       static_cast<unsigned long long>(frame.counters.rays_hit),
       static_cast<unsigned long long>(frame.counters.rays_rectangle),
       static_cast<unsigned long long>(frame.counters.voxels_tested),
       static_cast<unsigned long long>(frame.counters.voxels_proven_empty));
   if (kernel.prepare != nullptr) {
     std::fprintf(stderr, "%s: prepare %.3f ms (apart from frames), first frame %.3f ms\n",
-                 kernel.name.c_str(), 1e3 * prepare_s, 1e3 * first_frame_s);
+                 kernel.name.c_str(), 1e3 * job.prepare_s, 1e3 * job.first_frame_s);
   }
   if (failed) set_exit_code(1);
 }

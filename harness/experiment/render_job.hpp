@@ -1,0 +1,48 @@
+// One frame of one volume through one kernel, as `drc render` and the Python module `drc.render`
+// make it: prepare (timed apart), a warm-up frame (the first image), `repeat` timed frames, the
+// optional untimed verification pass, and the frame's JSON record. The caller owns the volume and
+// every byte of output; this function writes nothing.
+#pragma once
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "harness/core/frame.hpp"
+#include "harness/core/kernel.hpp"
+#include "harness/core/screen.hpp"
+#include "harness/core/view.hpp"
+#include "harness/render/effects.hpp"
+#include "harness/render/render.hpp"
+
+namespace drc {
+
+struct RenderRequest {
+  const KernelInfo* kernel = nullptr;
+  RenderParams params;  // completed (complete_params) and checked against the kernel
+  ParallelOptions parallel;
+  ImageEffects effects;
+  IVec3 direction{0, 0, 1};
+  Vec3 up{0, 0, 0};  // zero: the screen's default up
+  int size = 0;      // screen width = height; 0: the volume diagonal
+  int threads = 0;   // oneTBB cap; 0: all cores
+  int repeat = 1;    // timed frames after the warm-up
+  bool verify = false;
+  /// Fields the caller knows and the job does not (volume source and load time, angles,
+  /// precision); merged into the record as given.
+  nlohmann::json extra = nlohmann::json::object();
+};
+
+struct RenderOutcome {
+  std::unique_ptr<View> view;
+  Screen screen;
+  Frame frame;  // the last timed frame
+  nlohmann::json record;
+  double median_s = 0, prepare_s = 0, first_frame_s = 0;
+  std::vector<std::string> failures;  // verification failures, one line each; empty: passed
+};
+
+/// Throws std::invalid_argument on a request the kernel refuses (before any work).
+RenderOutcome run_render_job(const Volume& volume, const RenderRequest& request);
+
+}  // namespace drc
