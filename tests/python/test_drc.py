@@ -179,7 +179,8 @@ class BadInput(unittest.TestCase):
             (ValueError, "give a view", lambda: drc.render(good)),
             (ValueError, "threads", lambda: drc.render(good, direction=(1, 2, 3), threads=-1)),
             (TypeError, "bad type", lambda: drc.render(good, direction="1,2,3x")),
-            (RuntimeError, "", lambda: drc.load("/nonexistent/v_2x2x2_uint8.raw")),
+            ((ValueError, RuntimeError), "cannot open",
+             lambda: drc.load("/nonexistent/v_2x2x2_uint8.raw")),
             (TypeError, "unknown keyword", lambda: drc.run({"experiment": "x"}, bogus=1)),
         ]
         for exc, text, call in cases:
