@@ -8,7 +8,7 @@ PKGS=(g++ cmake make pkg-config libtbb-dev libbenchmark-dev nlohmann-json3-dev l
       libvolpack1-dev   # libvolpack1-dev: the optional peer kernel volpack
       libopenvdb-dev    # libopenvdb-dev: the optional peer kernel openvdb
       ccache            # ccache: tools/mutants.py's scratch builds reuse the Release objects
-      pybind11-dev python3-dev python3-pandas)  # the Python module (python/), pandas for drc.results.frame
+      pybind11-dev python3-dev python3-pandas time)  # the Python module (python/), pandas for drc.results.frame; time: tests/cli/bad_input.sh
 # Optional: Open MPI for the sort-last renderer (cmake -DDRC_MPI=ON); DRC_WITH_MPI=1 ./setup.sh.
 # The default build needs no MPI.
 if [[ "${DRC_WITH_MPI:-0}" == 1 ]]; then PKGS+=(libopenmpi-dev openmpi-bin); fi

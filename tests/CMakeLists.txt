@@ -20,6 +20,15 @@ add_test(NAME cli_shard_merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/shard
 # (committed, fresh, merged) against results/schema/results.schema.json.
 add_test(NAME cli_compare_table_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_table_export.sh $<TARGET_FILE:drc>)
 add_test(NAME results_schema COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/results_schema.sh $<TARGET_FILE:drc>)
+# Bad input never costs data (issue 15): 200+ refusals over commands, files, outputs, configs and
+# merge, a full disk, FIFOs, device nodes, concurrent runs and a 50-kill soak; bombs' peak memory
+# (/usr/bin/time -v) and hang bounds checked (both relaxed in the sanitizer build).
+add_test(NAME cli_bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/bad_input.sh $<TARGET_FILE:drc>)
+if(DRC_SANITIZE)
+  set_tests_properties(cli_bad_input PROPERTIES ENVIRONMENT DRC_SANITIZED=1 TIMEOUT 1800)
+else()
+  set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 900)
+endif()
 # Sort-last MPI rendering: only in DRC_MPI builds, label mpi (ctest -L mpi).
 if(DRC_MPI)
   add_test(NAME mpi_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_render.sh $<TARGET_FILE:drc>)

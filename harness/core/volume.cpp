@@ -155,44 +155,4 @@ RawSpec parse_raw_name(const std::string& path) {
   return spec;
 }
 
-Volume load_raw(const std::string& path, const Dims& dims, DType type, std::uint64_t max_bytes) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw std::runtime_error(fmt::format("cannot open volume '{}': no such file", path));
-  }
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) throw std::runtime_error(fmt::format("cannot read size of '{}': {}", path, ec.message()));
-  for (int i = 0; i < 3; ++i) {
-    if (dims[i] <= 0) {
-      throw std::runtime_error(fmt::format("volume '{}': dims must be positive, got {}x{}x{}", path,
-                                           dims[0], dims[1], dims[2]));
-    }
-  }
-  const unsigned __int128 expected = static_cast<unsigned __int128>(dims[0]) *
-                                     static_cast<unsigned __int128>(dims[1]) *
-                                     static_cast<unsigned __int128>(dims[2]) * dtype_size(type);
-  if (expected != size) {
-    throw std::runtime_error(fmt::format("volume '{}' has {} bytes but {}x{}x{} {} needs {:.0f}",
-                                         path, size, dims[0], dims[1], dims[2], dtype_name(type),
-                                         static_cast<double>(expected)));
-  }
-  Volume v(dims, type, max_bytes);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(fmt::format("cannot open volume '{}'", path));
-  in.read(static_cast<char*>(v.raw_bytes()), static_cast<std::streamsize>(v.byte_size()));
-  if (!in) throw std::runtime_error(fmt::format("volume '{}' is truncated", path));
-  return v;
-}
-
-void save_raw(const Volume& v, const std::string& path) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error(fmt::format("cannot write '{}'", path));
-    out.write(static_cast<const char*>(v.raw_bytes()), static_cast<std::streamsize>(v.byte_size()));
-    if (!out) throw std::runtime_error(fmt::format("write to '{}' failed", path));
-  }
-  std::filesystem::rename(tmp, path);
-}
-
 }  // namespace drc

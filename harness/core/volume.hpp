@@ -129,10 +129,4 @@ struct RawSpec {
 /// Dims and type from an Open SciVis style name such as "bonsai_256x256x256_uint8.raw".
 RawSpec parse_raw_name(const std::string& path);
 
-/// Loads a raw file (x fastest, little-endian). Throws std::runtime_error with a one-line message
-/// on a missing file or a size that is not dims * sizeof(type).
-Volume load_raw(const std::string& path, const Dims& dims, DType type,
-                std::uint64_t max_bytes = Volume::kDefaultMaxBytes);
-void save_raw(const Volume& v, const std::string& path);
-
 }  // namespace drc

@@ -288,6 +288,10 @@ std::string config_defaults() {
 )";
 }
 
+// A sweep past this many cases is refused (the largest in configs/ has ~3000): a few list values
+// per axis multiply quickly, and a config must not take the memory or the time of the machine.
+constexpr std::size_t kMaxExpandedCases = 100000;
+
 Config parse_config(const json& j) {
   Config cfg;
   cfg.source = j;
@@ -488,6 +492,7 @@ Config parse_config(const json& j) {
 
   // Cartesian product, scene and dims outermost so one volume serves a run of cases.
   std::set<std::string> case_ids;
+  std::size_t expanded = 0;  // cases formed, duplicates included: bounds the work of a bad sweep
   for (std::size_t si = 0; si < cfg.scenes.size(); ++si) {
     const SceneSetup& scene = cfg.scenes[si];
     const std::vector<Dims> scene_dims =
@@ -628,6 +633,12 @@ Config parse_config(const json& j) {
                                               if (!(cs.params.skip_bbox && cs.params.skip_bricks)) {
                                                 cs.id += "|skip-" + skip_name(cs.params);
                                               }
+                                              if (++expanded > kMaxExpandedCases) {
+                                                throw ConfigError(
+                                                    "/sweep",
+                                                    fmt::format("the sweep expands past {} cases",
+                                                                kMaxExpandedCases));
+                                              }
                                               if (case_ids.insert(cs.id).second)
                                                 cfg.cases.push_back(std::move(cs));
                                             }
@@ -656,15 +667,7 @@ Config parse_config(const json& j) {
 }
 
 Config load_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, "cannot open config file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw ConfigError(path, fmt::format("not valid JSON: {}", e.what()));
-  }
-  return parse_config(j);
+  return parse_config(read_json_file(path));  // strict: no FIFO, no duplicate keys
 }
 
 }  // namespace drc

@@ -2,21 +2,20 @@
 
 #include <fmt/format.h>
 
-#include <fstream>
 #include <stdexcept>
+
+#include "harness/io/json_reader.hpp"
 
 namespace drc {
 
 using nlohmann::json;
 
 json read_results_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(fmt::format("cannot open results file '{}'", path));
   json doc;
   try {
-    doc = json::parse(in);
-  } catch (const json::exception& e) {
-    throw std::runtime_error(fmt::format("'{}' is not valid JSON: {}", path, e.what()));
+    doc = read_json_file(path);  // a regular file (a FIFO never blocks), no duplicate keys
+  } catch (const ConfigError& e) {
+    throw std::runtime_error(fmt::format("results file '{}': {}", path, e.what()));
   }
   const auto not_results = [&](const std::string& why) {
     return std::runtime_error(

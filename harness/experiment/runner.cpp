@@ -13,6 +13,7 @@
 #include <optional>
 #include <thread>
 
+#include "harness/experiment/output_guard.hpp"
 #include "harness/experiment/provenance.hpp"
 #include "harness/experiment/record.hpp"
 #include "harness/experiment/resume.hpp"
@@ -216,6 +217,12 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
 
   // What is reused and why the rest is measured (harness/experiment/resume.hpp).
   const json context = run_context(options.command_line);
+  // drc run owns only its own results (harness/experiment/output_guard.hpp): a file there that is
+  // not this experiment's results is refused (checked before the lock, so a refusal leaves no lock
+  // file), then one run at a time holds the output until this function returns.
+  read_own_results(config.output, config.experiment, options.force);
+  const OutputLock lock(config.output);
+  remove_stale_temporaries(config.output);  // what a killed run of this output left
   const ResumePlan plan = plan_resume(config, load_previous(config.output), context, options.force);
   summary.reuse_summary = plan.summary();
   if (!options.quiet) {

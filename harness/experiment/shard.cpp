@@ -12,6 +12,7 @@
 #include "harness/experiment/provenance.hpp"
 #include "harness/experiment/runner.hpp"
 #include "harness/io/image_io.hpp"
+#include "harness/io/json_reader.hpp"
 
 namespace drc {
 
@@ -242,11 +243,9 @@ std::size_t merge_result_files(const std::string& output, const std::vector<std:
                                const std::string& command_line) {
   std::vector<json> docs;
   for (const std::string& path : inputs) {
-    std::ifstream in(path);
-    if (!in) throw std::runtime_error(fmt::format("merge: cannot open shard file '{}'", path));
     try {
-      docs.push_back(json::parse(in));
-    } catch (const json::exception& e) {
+      docs.push_back(read_json_file(path));  // strict: a regular file, no duplicate keys
+    } catch (const ConfigError& e) {
       throw std::runtime_error(fmt::format("merge: '{}' is not valid JSON: {}", path, e.what()));
     }
   }

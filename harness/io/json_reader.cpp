@@ -1,10 +1,88 @@
 #include "harness/io/json_reader.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
+#include <vector>
+
+#include "harness/io/load_common.hpp"
 
 namespace drc {
 
 using nlohmann::json;
+
+namespace {
+
+// Where the parser is, for messages: one frame per open object or array.
+struct Frame {
+  bool object = false;
+  std::set<std::string> keys;
+  std::string key;
+  std::size_t index = 0;
+};
+
+std::string pointer(const std::vector<Frame>& stack, std::size_t depth) {
+  std::string p;
+  for (std::size_t i = 0; i < depth && i < stack.size(); ++i) {
+    p += "/" + (stack[i].object ? stack[i].key : std::to_string(stack[i].index));
+  }
+  return p.empty() ? "/" : p;
+}
+
+}  // namespace
+
+json parse_json_strict(std::string_view text) {
+  std::vector<Frame> stack;
+  auto element_done = [&] {
+    if (!stack.empty() && !stack.back().object) ++stack.back().index;
+  };
+  const json::parser_callback_t cb = [&](int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        stack.push_back(Frame{event == json::parse_event_t::object_start, {}, {}, 0});
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = stack.back();
+        f.key = parsed.get<std::string>();
+        if (!f.keys.insert(f.key).second) {
+          throw ConfigError(pointer(stack, stack.size()), "key given twice in one object");
+        }
+        break;
+      }
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        stack.pop_back();
+        element_done();
+        break;
+      case json::parse_event_t::value:
+        element_done();
+        break;
+    }
+    return true;
+  };
+  try {
+    return json::parse(text.begin(), text.end(), cb);
+  } catch (const json::parse_error& e) {
+    throw ConfigError("/", fmt::format("not valid JSON: {}", e.what()));
+  }
+}
+
+json read_json_file(const std::string& path) {
+  std::string text;
+  try {
+    text = read_file_text(path, kMaxJsonFileBytes);
+  } catch (const std::runtime_error& e) {
+    throw ConfigError(path, e.what());
+  }
+  try {
+    return parse_json_strict(text);
+  } catch (const ConfigError& e) {
+    if (e.path() == "/") throw ConfigError(path, std::string(e.what()).substr(3));
+    throw ConfigError(e.path(),
+                      std::string(e.what()).substr(e.path().size() + 2) + " (in " + path + ")");
+  }
+}
 
 JsonObject::JsonObject(const json& j, std::string path) : j_(j), path_(std::move(path)) {
   if (!j_.is_object()) throw ConfigError(path_.empty() ? "/" : path_, "expected an object");

@@ -8,6 +8,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace drc {
 
@@ -21,6 +22,20 @@ class ConfigError : public std::runtime_error {
  private:
   std::string path_;
 };
+
+/// Parses JSON text strictly: a syntax error, or a key given twice in one object (which
+/// nlohmann's parser would silently resolve to the last value), throws ConfigError at the JSON
+/// path where it is ("/cases/3/kernel: key given twice").
+nlohmann::json parse_json_strict(std::string_view text);
+
+/// Results files, configs and shards are text this size at most (a 10^5-case sweep takes ~100 MB).
+inline constexpr std::uint64_t kMaxJsonFileBytes = std::uint64_t{1} << 30;
+
+/// Reads and parses a JSON file: a regular file (a FIFO or device is refused without blocking),
+/// recorded as an input of this command (no output may replace it), at most kMaxJsonFileBytes.
+/// Errors are ConfigError whose path is the file for I/O and syntax, the JSON path for a
+/// duplicate key, each message naming the file.
+nlohmann::json read_json_file(const std::string& path);
 
 /// Reads an object's keys, remembering which were read; finish() reports the rest.
 class JsonObject {

@@ -1,7 +1,10 @@
 #include "harness/io/load_common.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
@@ -13,6 +16,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+
+#include "harness/io/atomic_file.hpp"
 
 namespace drc {
 
@@ -129,31 +134,99 @@ decltype(auto) with_sample_type(SampleType t, F&& f) {
 
 }  // namespace
 
-Bytes read_file_bytes(const std::string& path, std::uint64_t max_bytes) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw LoadError(fmt::format("cannot open '{}': no such file", path));
+InputFile::InputFile(const std::string& path, bool is_input) : path_(path) {
+  // O_NONBLOCK: opening a FIFO without a writer would otherwise wait forever.
+  fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd_ < 0) {
+    throw LoadError(fmt::format("cannot open '{}': {}", path, std::strerror(errno)));
   }
-  const std::uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) throw LoadError(fmt::format("cannot read the size of '{}': {}", path, ec.message()));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    throw LoadError(fmt::format("cannot read '{}': {}", path, std::strerror(err)));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd_);
+    const char* kind = S_ISDIR(st.st_mode)    ? "a directory"
+                       : S_ISFIFO(st.st_mode) ? "a FIFO"
+                       : S_ISCHR(st.st_mode)  ? "a character device"
+                       : S_ISBLK(st.st_mode)  ? "a block device"
+                       : S_ISSOCK(st.st_mode) ? "a socket"
+                                              : "not a regular file";
+    throw LoadError(
+        fmt::format("cannot read '{}': it is {}; drc reads only regular files", path, kind));
+  }
+  const int flags = ::fcntl(fd_, F_GETFL);
+  if (flags >= 0) ::fcntl(fd_, F_SETFL, flags & ~O_NONBLOCK);
+  size_ = static_cast<std::uint64_t>(st.st_size);
+  if (is_input) register_input(path);
+}
+
+InputFile::~InputFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void InputFile::read_at(std::uint64_t offset, void* dst, std::size_t n) const {
+  auto* p = static_cast<char*>(dst);
+  while (n > 0) {
+    const ssize_t r =
+        ::pread(fd_, p, std::min<std::size_t>(n, 1u << 30), static_cast<off_t>(offset));
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) throw LoadError(fmt::format("cannot read '{}': {}", path_, std::strerror(errno)));
+    if (r == 0) throw LoadError(fmt::format("cannot read '{}': short read", path_));
+    p += r;
+    n -= static_cast<std::size_t>(r);
+    offset += static_cast<std::uint64_t>(r);
+  }
+}
+
+Bytes InputFile::head(std::size_t n) const {
+  Bytes b(static_cast<std::size_t>(std::min<std::uint64_t>(n, size_)));
+  read_at(0, b.data(), b.size());
+  return b;
+}
+
+Bytes read_file_bytes(const std::string& path, std::uint64_t max_bytes) {
+  const InputFile in(path);
+  const std::uint64_t size = in.size();
   if (size > max_bytes) {
-    throw LoadError(fmt::format("'{}' has {:.3g} GiB, over the memory limit of {:.3g} GiB", path,
-                                gib(size), gib(max_bytes)));
+    throw LoadError(
+        max_bytes >= (std::uint64_t{1} << 26)
+            ? fmt::format("'{}' has {:.3g} GiB, over the memory limit of {:.3g} GiB", path,
+                          gib(size), gib(max_bytes))
+            : fmt::format("'{}' has {} bytes, more than the {} allowed (what its header "
+                          "declares, within the memory limit)",
+                          path, size, max_bytes));
   }
   Bytes bytes(static_cast<std::size_t>(size));
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(fmt::format("cannot open '{}'", path));
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size));
-  if (static_cast<std::uintmax_t>(in.gcount()) != size) {
-    throw LoadError(fmt::format("cannot read '{}': short read", path));
-  }
+  in.read_at(0, bytes.data(), bytes.size());
   return bytes;
+}
+
+std::string read_file_text(const std::string& path, std::uint64_t max_bytes, bool is_input) {
+  const InputFile in(path, is_input);
+  if (in.size() > max_bytes) {
+    throw LoadError(
+        fmt::format("'{}' has {} bytes, more than the {} allowed", path, in.size(), max_bytes));
+  }
+  std::string text(static_cast<std::size_t>(in.size()), '\0');
+  in.read_at(0, text.data(), text.size());
+  return text;
+}
+
+Bytes read_file_head(const std::string& path, std::size_t n) {
+  return InputFile(path).head(n);
 }
 
 std::string companion_path(const std::string& path, const std::string& name) {
   const std::filesystem::path p(name);
   if (p.is_absolute()) return name;
   return (std::filesystem::path(path).parent_path() / p).string();
+}
+
+std::uint64_t gzip_size_bound(std::uint64_t inflated) {
+  return inflated + inflated / 2048 + 65536;
 }
 
 bool is_gzip(ByteSpan b) {
@@ -325,6 +398,14 @@ Volume decode_samples(ByteSpan data, const Dims& dims, const SampleLayout& layou
       // float32 holds integers up to 2^24 and float32 sources exactly; other values round.
       exact = (layout.type == SampleType::f32 && !scaled) ||
               (s.all_integral && std::max(std::fabs(s.lo), std::fabs(s.hi)) <= 16777216.0);
+    }
+    if (target == DType::f32 && scaled && s.lo <= s.hi &&
+        std::max(std::fabs(s.lo), std::fabs(s.hi)) > std::numeric_limits<float>::max()) {
+      throw LoadError(fmt::format(
+          "{}: the scaling {} * v + {} takes values to {} ({}), past float32: every such voxel "
+          "would be inf",
+          what, layout.slope, layout.inter, std::fabs(s.lo) > std::fabs(s.hi) ? s.lo : s.hi,
+          range));
     }
     note = fmt::format("{}: {} voxels stored as {} ({}, {})", what, source, dtype_name(target),
                        range, exact ? "exact" : "rounded to the nearest float32");

@@ -33,13 +33,45 @@ struct LoadOptions {
   std::function<Bytes(const std::string& name, std::uint64_t max_bytes)> read_companion;
 };
 
-/// The whole file, refused before reading when it is larger than max_bytes.
+/// An input file opened for reading: refused unless it is a regular file (a FIFO, device, socket
+/// or directory is named and refused without blocking: the open is non-blocking), recorded as an
+/// input of this command (register_input: no output may replace it), its size from fstat.
+class InputFile {
+ public:
+  /// `is_input`: the file is an input of the command (no output may replace it); false for a file
+  /// read only to check it (drc run reading the results it is about to replace).
+  explicit InputFile(const std::string& path, bool is_input = true);
+  ~InputFile();
+  InputFile(const InputFile&) = delete;
+  InputFile& operator=(const InputFile&) = delete;
+  std::uint64_t size() const { return size_; }
+  const std::string& path() const { return path_; }
+  /// Reads exactly n bytes at `offset` (LoadError on a short read: the file shrank).
+  void read_at(std::uint64_t offset, void* dst, std::size_t n) const;
+  /// Up to n bytes from the start (fewer when the file is shorter).
+  Bytes head(std::size_t n) const;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+  std::uint64_t size_ = 0;
+};
+
+/// The whole file, refused before reading when it is larger than max_bytes (the memory limit, or
+/// the most that what a header declares allows: the message gives both numbers).
 Bytes read_file_bytes(const std::string& path, std::uint64_t max_bytes);
+/// The whole file as text, refused before reading when larger than max_bytes (configs, results).
+std::string read_file_text(const std::string& path, std::uint64_t max_bytes, bool is_input = true);
+/// Up to the first n bytes of a file (an InputFile: regular files only, never blocks).
+Bytes read_file_head(const std::string& path, std::size_t n);
 
 /// `name` relative to the directory of `path`, unless it is absolute.
 std::string companion_path(const std::string& path, const std::string& name);
 
 bool is_gzip(ByteSpan bytes);
+/// What a compressed stream of `inflated` bytes may take at most (deflate's stored blocks add
+/// 5 bytes per 16 KiB, gzip a header and trailer), with room for a file name in the header.
+std::uint64_t gzip_size_bound(std::uint64_t inflated);
 /// Inflates a gzip (or zlib) stream. With `exact_size`, the output must be exactly that long
 /// (allocated once, after checking it against max_bytes); without, it may grow to max_bytes.
 /// Throws LoadError on a corrupt or truncated stream or output past the bound.

@@ -25,6 +25,12 @@
 
 namespace drc {
 
+/// Bounds of a molecule file: the text a .pdb/.xyz (or its gzip stream, inflated) may hold and the
+/// atoms a molecule may have (a PDB file holds at most 99,999 by its fixed columns; a few million
+/// atoms already fill any volume drc renders).
+inline constexpr std::uint64_t kMaxMoleculeText = std::uint64_t{64} << 20;
+inline constexpr std::int64_t kMaxAtoms = 2'000'000;
+
 struct Atom {
   std::string element;  // "C", "Fe", ... ("X" when unknown)
   Vec3 position;        // ångström

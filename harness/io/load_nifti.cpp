@@ -79,23 +79,23 @@ std::string img_name(const std::string& path) {
 
 }  // namespace
 
-LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
-  const std::string what = fmt::format("nifti '{}'", opt.path);
-  Bytes inflated;
-  ByteSpan bytes = input;
-  if (is_gzip(input)) {
-    try {
-      inflated = gunzip(input, opt.max_bytes);
-    } catch (const LoadError& e) {
-      throw LoadError(fmt::format("{}: {}", what, e.what()));
-    }
-    bytes = inflated;
-  }
+namespace {
+
+// What the header declares, checked: dims, sample type, where the data start, how many bytes.
+struct NiftiInfo {
+  Dims dims{1, 1, 1};
+  const NiftiType* type = nullptr;
+  bool swap = false, single = false;
+  std::uint64_t offset = 0, needed = 0;
+};
+
+NiftiInfo read_header(ByteSpan bytes, const std::string& what, std::uint64_t max_bytes) {
   if (bytes.empty()) throw LoadError(fmt::format("{}: the file is empty", what));
   if (bytes.size() < kHeaderSize) {
     throw LoadError(fmt::format(
         "{}: {} bytes, shorter than the 348-byte NIfTI-1 header (truncated)", what, bytes.size()));
   }
+  NiftiInfo info;
   Reader r{bytes, false};
   const auto sizeof_hdr = r.get<std::int32_t>(0);
   if (sizeof_hdr != 348) {
@@ -109,11 +109,12 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
           fmt::format("{}: not a NIfTI-1 file (sizeof_hdr is {}, not 348)", what, sizeof_hdr));
     }
   }
+  info.swap = r.swap;
   char magic[4];
   std::memcpy(magic, bytes.data() + kMagic, 4);
-  const bool single = std::memcmp(magic, "n+1\0", 4) == 0;
+  info.single = std::memcmp(magic, "n+1\0", 4) == 0;
   const bool pair = std::memcmp(magic, "ni1\0", 4) == 0;
-  if (!single && !pair) {
+  if (!info.single && !pair) {
     throw LoadError(
         fmt::format("{}: no NIfTI-1 magic ('n+1' or 'ni1'); ANALYZE 7.5 headers are not "
                     "supported",
@@ -123,12 +124,11 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
   if (ndim < 1 || ndim > 7) {
     throw LoadError(fmt::format("{}: dim[0] = {} is not in 1..7", what, ndim));
   }
-  Dims dims{1, 1, 1};
   for (int i = 1; i <= ndim; ++i) {
     const int d = r.get<std::int16_t>(kDim + 2 * static_cast<std::size_t>(i));
     if (d < 1) throw LoadError(fmt::format("{}: dim[{}] = {} is not positive", what, i, d));
     if (i <= 3) {
-      dims[static_cast<std::size_t>(i - 1)] = d;
+      info.dims[static_cast<std::size_t>(i - 1)] = d;
     } else if (d != 1) {
       throw LoadError(
           fmt::format("{}: dim[{}] = {}: {}-D data (time series or vectors) are not "
@@ -145,16 +145,58 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
   if (bitpix != static_cast<int>(8 * sample_size(*t->type))) {
     throw LoadError(fmt::format("{}: bitpix {} contradicts datatype {}", what, bitpix, t->name));
   }
-  LoadedVolume out;
-  out.format = "nifti";
-  const std::uint64_t count = check_budget(dims, sample_size(*t->type), opt.max_bytes, what);
-  const std::uint64_t needed = count * sample_size(*t->type);
-
+  info.type = t;
+  const std::uint64_t count = check_budget(info.dims, sample_size(*t->type), max_bytes, what);
+  info.needed = count * sample_size(*t->type);
   const float vox = r.get<float>(kVoxOffset);
   if (!std::isfinite(vox) || vox < 0 || vox != std::floor(vox) || vox > 9.0e15f) {
     throw LoadError(fmt::format("{}: vox_offset {} is not a byte offset", what, vox));
   }
-  const auto offset = static_cast<std::uint64_t>(vox);
+  info.offset = static_cast<std::uint64_t>(vox);
+  if (info.single && info.offset < kHeaderSize) {
+    throw LoadError(fmt::format("{}: vox_offset {} lies inside the header", what, info.offset));
+  }
+  return info;
+}
+
+// A .hdr of a pair holds the header and its extensions, never more than this.
+constexpr std::uint64_t kMaxPairHeader = 1 << 24;
+
+}  // namespace
+
+std::uint64_t nifti_file_bound(ByteSpan head, const std::string& what, std::uint64_t max_bytes) {
+  const bool gz = is_gzip(head);
+  const Bytes inflated = gz ? gunzip_prefix(head, kHeaderSize) : Bytes();
+  const NiftiInfo info = read_header(gz ? ByteSpan(inflated) : head, what, max_bytes);
+  const std::uint64_t declared = info.single ? info.offset + info.needed : kMaxPairHeader;
+  return std::min(max_bytes, gz ? gzip_size_bound(declared) : declared);
+}
+
+LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
+  const std::string what = fmt::format("nifti '{}'", opt.path);
+  Bytes inflated;
+  ByteSpan bytes = input;
+  if (is_gzip(input)) {
+    // Inflate the header first: the stream is inflated only as far as the header declares.
+    const Bytes head = gunzip_prefix(input, kHeaderSize);
+    const NiftiInfo info = read_header(head, what, opt.max_bytes);
+    try {
+      inflated = info.single ? gunzip(input, opt.max_bytes, info.offset + info.needed)
+                             : gunzip(input, std::min(opt.max_bytes, kMaxPairHeader));
+    } catch (const LoadError& e) {
+      throw LoadError(fmt::format("{}: {}", what, e.what()));
+    }
+    bytes = inflated;
+  }
+  const NiftiInfo info = read_header(bytes, what, opt.max_bytes);
+  const Reader r{bytes, info.swap};
+  const bool pair = !info.single;
+  const Dims& dims = info.dims;
+  const NiftiType* t = info.type;
+  const std::uint64_t needed = info.needed;
+  const std::uint64_t offset = info.offset;
+  LoadedVolume out;
+  out.format = "nifti";
   Bytes companion;
   ByteSpan data_file = bytes;
   if (pair) {
@@ -162,11 +204,17 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
       throw LoadError(
           fmt::format("{}: the image file of this .hdr/.img pair cannot be read here", what));
     }
-    companion = opt.read_companion(img_name(opt.path), opt.max_bytes);
-    if (is_gzip(companion)) companion = gunzip(companion, opt.max_bytes);
+    const std::uint64_t declared = offset + needed;
+    companion =
+        opt.read_companion(img_name(opt.path), std::min(opt.max_bytes, gzip_size_bound(declared)));
+    if (is_gzip(companion)) {
+      try {
+        companion = gunzip(companion, opt.max_bytes, declared);
+      } catch (const LoadError& e) {
+        throw LoadError(fmt::format("{}: {}", what, e.what()));
+      }
+    }
     data_file = companion;
-  } else if (offset < kHeaderSize) {
-    throw LoadError(fmt::format("{}: vox_offset {} lies inside the header", what, offset));
   }
   if (offset > data_file.size() || data_file.size() - offset < needed) {
     throw LoadError(

@@ -17,7 +17,14 @@
 
 namespace drc {
 
-/// Parses a whole NIfTI-1 file held in memory, gzip-compressed or not.
+/// The most bytes a NIfTI-1 file starting with `head` (its first bytes, at least the header or
+/// the first bytes of its gzip stream) may hold by what its header declares: vox_offset plus the
+/// data (a .nii), the header with extensions (a .hdr), or the most a gzip stream of that takes.
+/// Throws LoadError as parse_nifti would on a bad header.
+std::uint64_t nifti_file_bound(ByteSpan head, const std::string& what, std::uint64_t max_bytes);
+
+/// Parses a whole NIfTI-1 file held in memory, gzip-compressed or not. A gzip stream is inflated
+/// only as far as its header declares (a bomb stops at the declared size).
 LoadedVolume parse_nifti(ByteSpan bytes, const LoadOptions& opt);
 
 }  // namespace drc

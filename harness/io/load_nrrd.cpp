@@ -218,6 +218,12 @@ bool store_text_value(double v, std::byte* dst) {
 // Text encoding: whitespace-separated numbers, written out in the native byte order.
 Bytes decode_text(ByteSpan data, SampleType type, std::uint64_t count, const std::string& what) {
   const std::size_t size = sample_size(type);
+  // n values need at least 2n - 1 characters: refuse before allocating for them.
+  if (count > (static_cast<std::uint64_t>(data.size()) + 1) / 2) {
+    throw LoadError(
+        fmt::format("{}: {} bytes of text data cannot hold the {} values the sizes give", what,
+                    data.size(), count));
+  }
   Bytes out(static_cast<std::size_t>(count) * size);
   const std::string_view text = as_text(data);
   std::size_t pos = 0;
@@ -288,6 +294,10 @@ Bytes decode_text(ByteSpan data, SampleType type, std::uint64_t count, const std
 }
 
 Bytes decode_hex(ByteSpan data, std::uint64_t bytes, const std::string& what) {
+  if (bytes > static_cast<std::uint64_t>(data.size()) / 2) {
+    throw LoadError(fmt::format("{}: {} bytes of hex data cannot hold the {} bytes the sizes give",
+                                what, data.size(), bytes));
+  }
   Bytes out;
   out.reserve(static_cast<std::size_t>(bytes));
   int half = -1;
@@ -317,7 +327,62 @@ Bytes decode_hex(ByteSpan data, std::uint64_t bytes, const std::string& what) {
   return out;
 }
 
+// The most bytes the encoded data (after line skip) may take, by what the header declares; no
+// bound (max_bytes) where the format allows any amount (byte skip -1, line skip).
+std::uint64_t data_bound(const NrrdHeader& h, std::uint64_t count, std::uint64_t needed,
+                         std::uint64_t max_bytes) {
+  if (h.line_skip > 0 || h.byte_skip < 0) return max_bytes;
+  const auto skip = static_cast<std::uint64_t>(h.byte_skip);
+  std::optional<std::uint64_t> bound;
+  if (h.encoding == "raw") {
+    bound = checked_product({1, skip + needed});
+  } else if (h.encoding == "gzip") {
+    bound = skip + needed < (std::uint64_t{1} << 62) ? std::optional(gzip_size_bound(skip + needed))
+                                                     : std::nullopt;
+  } else if (h.encoding == "hex") {
+    bound = checked_product({4, needed});  // two digits a byte, with room for any spacing
+    if (bound) *bound += skip + 4096;
+  } else {  // text: 64 characters a value is generous
+    bound = checked_product({64, count});
+    if (bound) *bound += skip + 4096;
+  }
+  return bound ? std::min(*bound, max_bytes) : max_bytes;
+}
+
+// The sizes' product, or nullopt when it overflows (parse_nrrd refuses it then).
+std::optional<std::uint64_t> sample_count(const NrrdHeader& h) {
+  std::uint64_t n = 1;
+  for (const std::int64_t s : h.sizes) {
+    const auto p = checked_product({n, static_cast<std::uint64_t>(s)});
+    if (!p || s <= 0) return std::nullopt;
+    n = *p;
+  }
+  return n;
+}
+
+// A detached header (.nhdr) holds only text fields: never more than this.
+constexpr std::uint64_t kMaxDetachedHeader = 1 << 24;
+
 }  // namespace
+
+std::uint64_t nrrd_file_bound(ByteSpan head, const std::string& what, std::uint64_t max_bytes) {
+  NrrdHeader h;
+  try {
+    h = parse_nrrd_header(head, what);
+  } catch (const LoadError&) {
+    if (head.size() < (1u << 16)) throw;  // the whole file was there: parse_nrrd says the same
+    return max_bytes;                     // a header longer than the head: no bound from it
+  }
+  if (!h.data_file.empty()) return std::min(max_bytes, kMaxDetachedHeader);
+  const auto count = sample_count(h);
+  if (!count) return max_bytes;
+  const auto needed = checked_product({*count, sample_size(h.type)});
+  if (!needed) return max_bytes;
+  const std::uint64_t bound = data_bound(h, *count, *needed, max_bytes);
+  return bound >= max_bytes - std::min<std::uint64_t>(max_bytes, h.data_offset)
+             ? max_bytes
+             : h.data_offset + bound;
+}
 
 NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
   const std::string_view text = as_text(bytes);
@@ -562,7 +627,7 @@ LoadedVolume parse_nrrd(ByteSpan bytes, const LoadOptions& opt) {
       throw LoadError(
           fmt::format("{}: detached data file '{}' cannot be read here", what, shown(h.data_file)));
     }
-    companion = opt.read_companion(h.data_file, opt.max_bytes);
+    companion = opt.read_companion(h.data_file, data_bound(h, count, needed, opt.max_bytes));
     data = companion;
   }
   data = skip_lines(data, h.line_skip, what);

@@ -38,6 +38,13 @@ struct NrrdHeader {
 /// Parses the header only. Throws LoadError naming `what` on a malformed or unsupported header.
 NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what);
 
+/// The most bytes a NRRD file starting with `head` (its first 64 KiB) may hold by what its header
+/// declares: the header and the encoded data (raw: exactly; gzip: what a stream of the declared
+/// bytes may take; hex, text: a generous bound), the header alone when the data are detached, or
+/// max_bytes where nothing bounds it (byte skip -1, line skip, a header longer than the head).
+/// Throws LoadError as parse_nrrd would on a bad header.
+std::uint64_t nrrd_file_bound(ByteSpan head, const std::string& what, std::uint64_t max_bytes);
+
 /// Parses a whole NRRD file held in memory (detached data through opt.read_companion).
 LoadedVolume parse_nrrd(ByteSpan bytes, const LoadOptions& opt);
 

@@ -120,6 +120,9 @@ Molecule parse_pdb(ByteSpan bytes, const std::string& what, bool keep_water) {
       element = element_from_name(columns(line, 13, 16));
     }
     atom.element = symbol_case(element);
+    if (m.atoms.size() >= static_cast<std::size_t>(kMaxAtoms)) {
+      throw LoadError(fmt::format("{}: more than {} atoms", what, kMaxAtoms));
+    }
     m.atoms.push_back(std::move(atom));
   }
   if (waters > 0) {

@@ -25,6 +25,22 @@ Volume parse_raw(ByteSpan bytes, const Dims& dims, DType type, std::uint64_t max
   return v;
 }
 
+Volume load_raw(const std::string& path, const Dims& dims, DType type, std::uint64_t max_bytes) {
+  const InputFile in(path);
+  const std::string what = fmt::format("raw '{}'", path);
+  check_budget(dims, dtype_size(type), max_bytes, what);
+  const std::uint64_t expected = static_cast<std::uint64_t>(dims[0]) *
+                                 static_cast<std::uint64_t>(dims[1]) *
+                                 static_cast<std::uint64_t>(dims[2]) * dtype_size(type);
+  if (expected != in.size()) {
+    throw LoadError(fmt::format("volume '{}' has {} bytes but {}x{}x{} {} needs {}", path,
+                                in.size(), dims[0], dims[1], dims[2], dtype_name(type), expected));
+  }
+  Volume v(dims, type, max_bytes);
+  if (expected > 0) in.read_at(0, v.raw_bytes(), static_cast<std::size_t>(expected));
+  return v;
+}
+
 std::string open_scivis_name(const std::string& stem, const Volume& v) {
   const Dims& d = v.dims();
   return fmt::format("{}_{}x{}x{}_{}.raw", stem, d[0], d[1], d[2], dtype_name(v.dtype()));

@@ -1,7 +1,6 @@
 // Raw volumes (x fastest, little-endian, no header) from memory, and the writer behind
 // `drc convert`: Open SciVis names (name_XxYxZ_type.raw), no overwrite unless forced, written to a
 // temporary file in the same directory and renamed into place, so no partial file ever appears.
-// (Loading raw files from disk without a copy is load_raw() of volume.hpp.)
 #pragma once
 #include <string>
 
@@ -12,6 +11,11 @@ namespace drc {
 /// The bytes must be exactly dims * sizeof(type); the budget is checked before allocating.
 Volume parse_raw(ByteSpan bytes, const Dims& dims, DType type, std::uint64_t max_bytes,
                  const std::string& what);
+
+/// Loads a raw file (x fastest, little-endian) straight into the volume: the file's size must be
+/// dims * sizeof(type), checked (with the budget) before allocating; a FIFO or device is refused.
+Volume load_raw(const std::string& path, const Dims& dims, DType type,
+                std::uint64_t max_bytes = Volume::kDefaultMaxBytes);
 
 /// "stem_XxYxZ_type.raw" for the volume.
 std::string open_scivis_name(const std::string& stem, const Volume& v);

@@ -12,7 +12,6 @@ namespace drc {
 namespace {
 
 constexpr double kMaxCoordinate = 1e6;  // Å
-constexpr std::int64_t kMaxAtoms = 50'000'000;
 
 std::vector<std::string_view> fields(std::string_view line) {
   std::vector<std::string_view> out;
@@ -111,6 +110,20 @@ Molecule parse_xyz(ByteSpan bytes, const std::string& what) {
       atom.position[static_cast<std::size_t>(a)] = v;
     }
     m.atoms.push_back(std::move(atom));
+  }
+  // What follows the atoms: nothing, blank lines, or the next frame of a trajectory (its count).
+  while (next_line(line)) {
+    const auto f = fields(line);
+    if (f.empty()) continue;
+    std::int64_t next = 0;
+    auto [ptr, ec] = std::from_chars(f[0].data(), f[0].data() + f[0].size(), next);
+    if (f.size() == 1 && ec == std::errc() && ptr == f[0].data() + f[0].size()) {
+      m.notes.push_back(fmt::format("{}: read the first frame only", what));
+      break;
+    }
+    throw LoadError(
+        fmt::format("{}: line {}: '{}' follows the {} atoms announced (wrong atom count?)", what,
+                    line_no, printable(line), count));
   }
   return m;
 }

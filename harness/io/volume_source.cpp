@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "harness/io/atomic_file.hpp"
 #include "harness/io/load_common.hpp"
 #include "harness/io/load_molecule.hpp"
 #include "harness/io/load_nifti.hpp"
@@ -186,11 +187,7 @@ std::string format_from_content(const Bytes& head) {
 }
 
 Bytes read_head(const std::string& path, std::size_t n) {
-  std::ifstream in(path, std::ios::binary);
-  Bytes b(n);
-  in.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(n));
-  b.resize(static_cast<std::size_t>(in.gcount()));
-  return b;
+  return read_file_head(path, n);
 }
 
 LoadOptions load_options(const VolumeSource& s) {
@@ -198,17 +195,44 @@ LoadOptions load_options(const VolumeSource& s) {
   opt.path = s.file;
   opt.max_bytes = s.max_bytes;
   const std::string file = s.file;
-  opt.read_companion = [file](const std::string& name, std::uint64_t max_bytes) {
-    return read_file_bytes(companion_path(file, name), max_bytes);
+  const std::uint64_t memory = s.max_bytes;
+  opt.read_companion = [file, memory](const std::string& name, std::uint64_t limit) {
+    const std::string path = companion_path(file, name);
+    const std::uint64_t size = InputFile(path).size();
+    if (size > limit && limit < memory) {
+      throw LoadError(
+          fmt::format("data file '{}' of '{}' has {} bytes, more than the {} its header declares",
+                      path, file, size, limit));
+    }
+    return read_file_bytes(path, limit);
   };
   return opt;
 }
 
-Bytes read_maybe_gzip(const std::string& path, std::uint64_t max_bytes) {
-  Bytes b = read_file_bytes(path, max_bytes);
-  if (!is_gzip(b)) return b;
+// A file that may be gzip-compressed, inflated to at most `inflated_limit` bytes (what its
+// header or name declares; the inflation stops one chunk past it).
+Bytes read_maybe_gzip(const std::string& path, std::uint64_t max_bytes,
+                      std::uint64_t inflated_limit, std::optional<std::uint64_t> exact = {}) {
+  const std::uint64_t limit = std::min(max_bytes, inflated_limit);
+  const std::uint64_t size = InputFile(path).size();
+  const std::uint64_t compressed_limit = std::min(max_bytes, gzip_size_bound(limit));
+  const char* why = exact ? "its dims declare" : "this kind of file may hold";
+  if (size > compressed_limit) {
+    throw LoadError(
+        fmt::format("'{}' has {} bytes, more than even a gzip stream of the {} bytes {} "
+                    "can take",
+                    path, size, limit, why));
+  }
+  Bytes b = read_file_bytes(path, compressed_limit);
+  if (!is_gzip(b)) {
+    if (b.size() > limit) {
+      throw LoadError(
+          fmt::format("'{}' has {} bytes, more than the {} bytes {}", path, b.size(), limit, why));
+    }
+    return b;
+  }
   try {
-    return gunzip(b, max_bytes);
+    return exact ? gunzip(b, max_bytes, *exact) : gunzip(b, limit);
   } catch (const LoadError& e) {
     throw LoadError(fmt::format("'{}': {}", path, e.what()));
   }
@@ -250,7 +274,22 @@ LoadedVolume load_builtin(const VolumeSource& source) {
   return out;
 }
 
+// The whole file, once its size is checked against what its header declares (`bound`).
+Bytes read_declared(const std::string& path, std::uint64_t bound, std::uint64_t max_bytes,
+                    const std::string& what) {
+  const std::uint64_t size = InputFile(path).size();
+  if (size > bound && bound < max_bytes) {
+    throw LoadError(fmt::format("{}: the file has {} bytes, more than the {} its header declares",
+                                what, size, bound));
+  }
+  return read_file_bytes(path, bound);
+}
+
+// What is read of a file before its header says how large it may be.
+constexpr std::size_t kHeadBytes = 1 << 16;
+
 LoadedVolume load_file(const VolumeSource& source) {
+  register_input(source.file);
   const bool raw_hints = source.dims[0] > 0 || source.dtype.has_value();
   const std::string format = detect_format(source.file, source.format, raw_hints);
   if (source.dtype && format != "raw") {
@@ -283,23 +322,32 @@ LoadedVolume load_file(const VolumeSource& source) {
     if (!dtype) dtype = spec.found ? spec.dtype : DType::u8;
     check_budget(dims, dtype_size(*dtype), source.max_bytes, what);
     if (is_gzip(read_head(source.file, 2))) {
-      out.volume = parse_raw(read_maybe_gzip(source.file, source.max_bytes), dims, *dtype,
-                             source.max_bytes, what);
+      const std::uint64_t needed = static_cast<std::uint64_t>(dims[0]) *
+                                   static_cast<std::uint64_t>(dims[1]) *
+                                   static_cast<std::uint64_t>(dims[2]) * dtype_size(*dtype);
+      out.volume = parse_raw(read_maybe_gzip(source.file, source.max_bytes, needed, needed), dims,
+                             *dtype, source.max_bytes, what);
     } else {
       out.volume = load_raw(source.file, dims, *dtype, source.max_bytes);
     }
   } else if (format == "nrrd") {
     ParamReader(source.params, "nrrd").finish();
-    out = parse_nrrd(read_file_bytes(source.file, source.max_bytes), load_options(source));
+    const std::uint64_t bound =
+        nrrd_file_bound(read_head(source.file, kHeadBytes), what, source.max_bytes);
+    out =
+        parse_nrrd(read_declared(source.file, bound, source.max_bytes, what), load_options(source));
   } else if (format == "nifti") {
     ParamReader(source.params, "nifti").finish();
-    out = parse_nifti(read_file_bytes(source.file, source.max_bytes), load_options(source));
+    const std::uint64_t bound =
+        nifti_file_bound(read_head(source.file, kHeadBytes), what, source.max_bytes);
+    out = parse_nifti(read_declared(source.file, bound, source.max_bytes, what),
+                      load_options(source));
   } else {
     const bool pdb = format == "pdb";
     ParamReader p(source.params, format);
     const MoleculeGrid grid = molecule_grid(p, source.dims, pdb);
     p.finish();
-    const Bytes bytes = read_maybe_gzip(source.file, source.max_bytes);
+    const Bytes bytes = read_maybe_gzip(source.file, source.max_bytes, kMaxMoleculeText);
     const Molecule m = pdb ? parse_pdb(bytes, what, grid.water) : parse_xyz(bytes, what);
     out = voxelize_molecule(m, grid, source.max_bytes, what);
   }
@@ -318,10 +366,7 @@ std::string detect_format(const std::string& path, const std::string& forced,
     throw std::invalid_argument(
         fmt::format("unknown format '{}': expected raw, nrrd, nifti, pdb or xyz", forced));
   }
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    throw std::invalid_argument(fmt::format("cannot open '{}': no such file", path));
-  }
+  (void)InputFile(path);  // a regular file (a FIFO or device is refused, never waited on)
   const std::string by_name =
       format_from_extension(std::filesystem::path(path).filename().string());
   if (!by_name.empty()) return by_name;

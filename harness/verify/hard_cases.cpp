@@ -832,14 +832,7 @@ HardCaseConfig parse_hard_cases(const json& j) {
 }
 
 HardCaseConfig load_hard_cases(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot open hard-case config " + path + ": no such file");
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw ConfigError("/", path + " is not valid JSON: " + e.what());
-  }
+  const json j = read_json_file(path);  // strict: no FIFO, no duplicate keys
   try {
     return parse_hard_cases(j);
   } catch (const ConfigError& e) {

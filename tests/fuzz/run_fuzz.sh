@@ -4,13 +4,13 @@
 # committed corpus stays small. Exits 1 on any crash, leak or timeout (the input is kept in
 # <build>/artifacts/<target>/: fix the bug, then add the input to the committed corpus), 77 when
 # clang++ is missing (ctest: skipped).
-# Usage: tests/fuzz/run_fuzz.sh [SECONDS_PER_TARGET]   (default 12: about a minute for all five)
+# Usage: tests/fuzz/run_fuzz.sh [SECONDS_PER_TARGET]   (default 12: about a minute and a half for all seven)
 # Env: DRC_FUZZ_BUILD (default <repo>/build-fuzz), JOBS (default 2).
 set -uo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 BUILD=${DRC_FUZZ_BUILD:-$ROOT/build-fuzz}
 SECONDS_PER_TARGET=${1:-12}
-TARGETS=(nrrd nifti pdb xyz gzip)
+TARGETS=(nrrd nifti pdb xyz gzip results config)
 CXX_CLANG=$(command -v clang++ || true)
 if [[ -z $CXX_CLANG ]]; then
   echo "SKIP run_fuzz: clang++ not found (setup.sh installs clang)"

@@ -1,5 +1,6 @@
 // drc montage: a view preset of one volume rendered into one PNG grid (the paper's Fig. 3 and 4).
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <cstdio>
 
@@ -35,15 +36,16 @@ void run(MontageCommand& c) {
   const LoadedVolume loaded = load_volume(c.opt.volume_source());
   const ThreadLimit limit(c.opt.threads);
   std::vector<Image8> tiles;
+  const bool progress = ::isatty(2) != 0;  // a terminal: a log keeps only the outcome
   for (std::size_t i = 0; i < views.size(); ++i) {
     const View view(loaded.volume.dims(), views[i].direction);
     const Screen screen = make_screen(view, c.opt.size, up);
     const Frame frame =
         render_frame(kernel, {loaded.volume, view, screen, params}, parallel, nullptr, effects);
     tiles.push_back(shade_image(frame.screen));
-    std::fprintf(stderr, "\rmontage: view %zu of %zu", i + 1, views.size());
+    if (progress) std::fprintf(stderr, "\rmontage: view %zu of %zu", i + 1, views.size());
   }
-  std::fprintf(stderr, "\n");
+  if (progress) std::fprintf(stderr, "\n");
   write_png(c.out, montage(tiles, c.columns));
   fmt::print("wrote {} ({} views, kernel {})\n", c.out, views.size(), kernel.name);
 }

@@ -30,12 +30,13 @@ struct RenderCommand {
 };
 
 void print_ray(const View& view, const Volume& volume, const std::string& spec) {
-  std::int64_t k1 = 0, k2 = 0;
-  int consumed = 0;
-  if (std::sscanf(spec.c_str(), "%ld,%ld%n", &k1, &k2, &consumed) != 2 ||
-      consumed != static_cast<int>(spec.size())) {
+  const auto comma = spec.find(',');
+  if (comma == std::string::npos) {
     throw std::invalid_argument(fmt::format("bad --ray '{}': expected K1,K2", spec));
   }
+  constexpr std::int64_t kBig = std::int64_t{1} << 62;
+  const std::int64_t k1 = parse_integer(spec.substr(0, comma), "--ray K1", -kBig, kBig);
+  const std::int64_t k2 = parse_integer(spec.substr(comma + 1), "--ray K2", -kBig, kBig);
   fmt::print("{}\n", view.describe());
   if (k1 < view.k1_min() || k1 > view.k1_max() || k2 < view.k2_min() || k2 > view.k2_max()) {
     throw std::invalid_argument(

@@ -14,6 +14,7 @@
 #include "harness/experiment/record.hpp"
 #include "harness/experiment/runner.hpp"
 #include "harness/experiment/shard.hpp"
+#include "harness/io/load_common.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
 
@@ -42,6 +43,17 @@ void run(const RunCommand& c) {
   if (shard) {
     apply_shard(cfg, *shard);
     cfg.output = shard_output_path(cfg.output, *shard);
+  }
+  // Every file the config names is checked (a regular file, readable: a FIFO never blocks) before
+  // any work, folder or output; each becomes an input no output may replace.
+  for (std::size_t i = 0; i < cfg.scenes.size(); ++i) {
+    const std::string& file = cfg.scenes[i].source.file;
+    if (file.empty()) continue;
+    try {
+      const InputFile probe(file);
+    } catch (const LoadError& e) {
+      throw ConfigError(fmt::format("/setup/scenes/{}", i), e.what());
+    }
   }
   if (c.explain) {
     fmt::print("{}\n", config_defaults());
