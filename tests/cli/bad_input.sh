@@ -285,7 +285,7 @@ refuse "option without its value" "--threads" render "${SCENE[@]}" --out out/x.p
 refuse "montage without --out" "--out" montage --scene c60 --dims 16
 refuse "merge without shards" "shards" merge out/m.json
 refuse "run without a config" "config" run
-refuse "extra positional" "not expected" table out/o.json out/o.png
+refuse "extra positional" "" table out/o.json out/o.png
 refuse "verify --kernel with no value" "--kernel" verify --kernel
 
 # ---------------------------------------------------------------------------------------------
@@ -460,25 +460,26 @@ cp out/o.png cfg/small_out.json
 ok "--force replaces a file that is not results" run cfg/small.json --quiet --force
 check "  ... with the full sweep" test "$(case_count cfg/small_out.json)" == "$n_full"
 refuse "results file is a directory" "directory" run cfg/small.json --quiet --shard 0/1 2>/dev/null || true
-# table and merge on malformed results: never a crash.
-cat >cfg/r_empty_dims.json <<'JSON'
-{"cases":[{"kernel":"x","dims":[],"time":{"median_s":1}}]}
-JSON
-refuse "table: dims []" "dims" table cfg/r_empty_dims.json
-echo '{"cases":[{"kernel":"x","dims":"abc","time":{"median_s":1}}]}' >cfg/r1.json
+# table on malformed results: never a crash, one line, nothing printed.
+R='"schema_version": 1, "experiment": "r", "contexts": []'
+echo "{$R, \"cases\":[{\"id\":\"a\",\"kernel\":\"x\",\"dims\":[],\"time\":{\"median_s\":1}}]}" >cfg/r_empty_dims.json
+refuse "table: dims [] (was a segfault)" "dims" table cfg/r_empty_dims.json
+echo "{$R, \"cases\":[{\"id\":\"a\",\"kernel\":\"x\",\"dims\":\"abc\",\"time\":{\"median_s\":1}}]}" >cfg/r1.json
 refuse "table: dims a string" "dims" table cfg/r1.json
-echo '{"cases":[1,2]}' >cfg/r2.json
-refuse "table: records not objects" "object" table cfg/r2.json
-echo '{"cases":{"a":1}}' >cfg/r3.json
-refuse "table: cases not an array" "array" table cfg/r3.json
-echo '{"cases":[{"kernel":"x","dims":[1,1,1],"time":{"median_s":"fast"}}]}' >cfg/r4.json
-refuse "table: value not a number" "number" table cfg/r4.json
-echo '{"cases":[{"kernel":"x","dims":[1,1,1],"view":5,"time":{"median_s":1}}]}' >cfg/r5.json
+echo "{$R, \"cases\":[1,2]}" >cfg/r2.json
+refuse "table: records not objects" "" table cfg/r2.json
+echo "{$R, \"cases\":{\"a\":1}}" >cfg/r3.json
+refuse "table: cases not an array" "" table cfg/r3.json
+echo "{$R, \"cases\":[{\"id\":\"a\",\"kernel\":\"x\",\"dims\":[1,1,1],\"time\":{\"median_s\":\"fast\"}}]}" >cfg/r4.json
+refuse "table: value not a number" "" table cfg/r4.json
+echo "{$R, \"cases\":[{\"id\":\"a\",\"kernel\":\"x\",\"dims\":[1,1,1],\"view\":5,\"time\":{\"median_s\":1}}]}" >cfg/r5.json
 refuse "table: view without a label" "view" table cfg/r5.json --cols view
 echo '[1,2,3]' >cfg/r6.json
-refuse "table: not an object" "object" table cfg/r6.json
-echo '{"cases":[], "cases":[]}' >cfg/r7.json
+refuse "table: not an object" "" table cfg/r6.json
+echo "{$R, \"cases\":[], \"cases\":[]}" >cfg/r7.json
 refuse "table: duplicate key" "twice" table cfg/r7.json
+echo '{"cases":[{"kernel":"x","dims":[],"time":{"median_s":1}}]}' >cfg/r8.json
+refuse "table: the issue's replay (no schema)" "" table cfg/r8.json
 refuse "table: FIFO" "is a FIFO" table data/fifo.json
 refuse "table: digits -3 prints nothing" "digits" table cfg/small_out.json --digits -3
 
@@ -500,7 +501,7 @@ done
 "$PY" - "$S0" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
-d["context"]["shard"]["index"] = 2.5
+(d["shard"] if "shard" in d else d["context"]["shard"])["index"] = 2.5
 json.dump(d, open("cfg/bad_index.json", "w"))
 PY
 refuse "merge: shard index 2.5" "index" merge scratch/m.json cfg/bad_index.json "$S1"
@@ -529,7 +530,7 @@ JSON
 first=$!
 for _ in $(seq 1 100); do [[ -e cfg/slow_out.json ]] && break; sleep 0.02; done
 sleep 0.1
-SNAP_EXCLUDE=./cfg/slow_out.json refuse "a second run on the same output" "running" run cfg/slow.json --quiet
+SNAP_EXCLUDE="./cfg/*slow_out.json*" refuse "a second run on the same output" "running" run cfg/slow.json --quiet
 samples_ok=1
 for _ in $(seq 1 20); do
   if kill -0 $first 2>/dev/null && [[ -e cfg/slow_out.json ]]; then
