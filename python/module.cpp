@@ -26,6 +26,7 @@
 #include "harness/experiment/config.hpp"
 #include "harness/experiment/render_job.hpp"
 #include "harness/experiment/runner.hpp"
+#include "harness/io/atomic_file.hpp"
 #include "harness/io/volume_source.hpp"
 #include "harness/scenes/scene.hpp"
 
@@ -212,6 +213,7 @@ drc::RenderRequest render_request(const drc::Volume& volume, Keywords& kw) {
 
 py::dict render(const py::array& array, const py::kwargs& kwargs, const char* owner,
                 bool force_verify) {
+  drc::clear_inputs();  // each call is one command of a long-lived process
   const drc::Volume volume = volume_from_array(array);
   Keywords kw(kwargs, owner);
   drc::RenderRequest req = render_request(volume, kw);
@@ -274,6 +276,7 @@ py::list kernels() {
 }
 
 py::tuple load(drc::VolumeSource source, Keywords& kw) {
+  drc::clear_inputs();  // each call is one command of a long-lived process
   if (kw.given("dims")) {
     const py::object d = kw.get<py::object>("dims", py::none());
     source.dims =
@@ -323,6 +326,7 @@ py::tuple load(drc::VolumeSource source, Keywords& kw) {
 }
 
 py::dict run(const py::object& config, const py::kwargs& kwargs) {
+  drc::clear_inputs();  // each call is one command of a long-lived process
   Keywords kw(kwargs, "drc.run");
   drc::RunOptions options;
   options.force = kw.get<bool>("force", false);

@@ -128,7 +128,8 @@ class Api(unittest.TestCase):
         v = spheres((10, 11, 12), np.uint8, 2)
         r = drc.verify(v, direction=(4, -1, 2), kernel="fr_ray", early_termination=False)
         self.assertTrue(r["ok"])
-        self.assertTrue(r["record"]["visits"]["exactly_once"])
+        visits = r["record"]["visits"]
+        self.assertTrue(visits.get("tested_exactly_once") or visits.get("decided_exactly_once"))
 
     def test_load_raw_and_scene(self):
         v = spheres((6, 7, 8), np.uint16, 4)
