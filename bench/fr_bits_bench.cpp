@@ -101,13 +101,13 @@ void cast_benchmark(benchmark::State& state, const std::string& kernel_name, con
     benchmark::DoNotOptimize(frame.rays.depth.data());
     benchmark::ClobberMemory();
   }
-  const auto decided = static_cast<double>(counters.visits_total + counters.visits_skipped);
+  const auto decided = static_cast<double>(counters.voxels_decided());
   state.counters["Gvox/s"] = benchmark::Counter(static_cast<double>(volume.voxel_count()) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
   state.counters["Gdecided/s"] =
       benchmark::Counter(decided * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["tested"] = static_cast<double>(counters.visits_total);
-  state.counters["skipped"] = static_cast<double>(counters.visits_skipped);
+  state.counters["tested"] = static_cast<double>(counters.voxels_tested);
+  state.counters["proven_empty"] = static_cast<double>(counters.voxels_proven_empty);
   state.counters["hits"] = static_cast<double>(counters.rays_hit);
   state.counters["threads"] = active_threads();
 }

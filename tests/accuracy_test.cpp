@@ -126,7 +126,11 @@ TEST(Accuracy, BinarySceneParameter) {
 
 // The FR half-step bias (README, Depth): at the hit voxel's centre fr_ray's depth is biased by
 // about |d| / (2w); taken at the FR ray's entry into the hit voxel (fr_depth = entry) the bias is
-// mostly gone. Along an axis the entry is exactly half a voxel in front of the centre.
+// mostly gone. Along an axis the entry is exactly half a voxel in front of the centre (checked
+// exactly below). The statistical part takes oblique directions only: along an axis the FR rays
+// are the grid's columns and the centre's error is ceil(z) - z of the surface depth z, which over
+// one sphere's nearly flat cap is not spread evenly over [0, 1) (measured: median +0.19 at this
+// sphere, where the oblique directions give 0.40-0.87, each within 0.25 of |d| / (2w)).
 TEST(Accuracy, FrEntryDepthRemovesTheHalfStepBias) {
   const Dims dims{96, 96, 96};
   const Scene scene = one_sphere(dims);
@@ -139,7 +143,7 @@ TEST(Accuracy, FrEntryDepthRemovesTheHalfStepBias) {
           axis.continuous_depth({static_cast<double>(-3 + 0), 5.0, static_cast<double>(x)}) - 0.5,
           1e-9);
   }
-  for (const IVec3& d : {IVec3{0, 0, 1}, IVec3{3, 5, 7}, IVec3{1, 1, 1}, IVec3{-9, 2, 1}}) {
+  for (const IVec3& d : {IVec3{3, 5, 7}, IVec3{1, 1, 1}, IVec3{-9, 2, 1}}) {
     const View view(dims, d);
     const Screen screen = make_screen(view);
     const ScreenImage truth = ground_truth(scene, view, screen, 1.0);

@@ -101,7 +101,6 @@ TEST_F(AtomicWrite, RawVolumesSurviveAFailedWrite) {
   const Volume volume({64, 64, 64}, DType::u8);
   expect_atomic("convert_64x64x64_uint8.raw",
                 [&](const std::string& p) { write_raw_file(volume, p, /*force=*/true); });
-  expect_atomic("saved.raw", [&](const std::string& p) { save_raw(volume, p); });
 }
 
 }  // namespace

@@ -154,7 +154,7 @@ TEST(Generators, ThroughLoadVolume) {
   EXPECT_FALSE(l.scene.has_value());
   EXPECT_EQ(l.volume.count_at_least(1), 1024u);
   s.scene = "c60";
-  EXPECT_NE(error_of([&] { load_volume(s); }).find("scene c60 takes no parameters"),
+  EXPECT_NE(error_of([&] { load_volume(s); }).find("scene c60: unknown parameter 'fill'"),
             std::string::npos);
   s.params.clear();
   s.scene = "nope";

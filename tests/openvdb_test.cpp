@@ -61,9 +61,11 @@ std::vector<IVec3> test_directions() {
 }
 
 // Three scenes, eighteen directions (axes of both signs, the diagonal, two generic ones and the
-// paper's twelve views): the hit mask agrees with fr_ray's and fr_slice's on >= 99 % of the
-// screen, with dda_f64's (the same real rays) on >= 99.9 %, and depths agree with dda_f64's to
-// rounding (median) and with fr_ray's to an FR step and the nearest-ray offset.
+// paper's twelve views): the hit mask agrees with dda_f64's (the same real rays) on >= 99.9 % of
+// the screen and depths to rounding (median). Against fr_ray and fr_slice (the nearest FR ray per
+// pixel, not the pixel's own ray) the masks differ on thin bonds and rims by up to 2 % of the
+// screen for any real-ray kernel (c60 at 64^3: 1.4-2 %); openvdb must differ from them by no more
+// than dda_f64 does plus 0.1 % of the screen, and its depths by an FR step and the ray offset.
 TEST(Openvdb, HitMaskAgreesWithFrKernelsAndDda) {
   const Dims dims{64, 64, 64};
   for (const std::string scene_name : {"c60", "molecule", "spheres"}) {
@@ -74,19 +76,25 @@ TEST(Openvdb, HitMaskAgreesWithFrKernelsAndDda) {
       const RenderParams params;
       const Frame peer = render("openvdb", volume, view, screen, params);
       ASSERT_GT(peer.counters.rays_hit, 100u) << scene_name;
-      for (const std::string other : {"fr_ray", "fr_slice", "dda_f64"}) {
+      const Frame dda = render("dda_f64", volume, view, screen, params);
+      const Agreement gd = compare(peer.screen, dda.screen);
+      EXPECT_GE(gd.agree_of_screen(), 0.999)
+          << fmt::format("{} dda_f64 vs openvdb, dir {},{},{}: {} of {} pixels differ", scene_name,
+                         d[0], d[1], d[2], gd.differ, gd.pixels);
+      EXPECT_LE(gd.depth_median_abs, 1e-3) << scene_name;
+      for (const std::string other : {"fr_ray", "fr_slice"}) {
         const Frame f = render(other, volume, view, screen, params);
         const Agreement g = compare(peer.screen, f.screen);
-        const std::string where =
-            fmt::format("{} {} vs openvdb, dir {},{},{}: {} of {} pixels differ (union {})",
-                        scene_name, other, d[0], d[1], d[2], g.differ, g.pixels, g.union_hits);
-        if (other == "dda_f64") {
-          EXPECT_GE(g.agree_of_screen(), 0.999) << where;
-          EXPECT_LE(g.depth_median_abs, 1e-3) << where;
-        } else {
-          EXPECT_GE(g.agree_of_screen(), 0.99) << where;
-          EXPECT_LE(g.depth_median_abs, 2.0) << where;
-        }
+        const Agreement reference = compare(dda.screen, f.screen);
+        const std::string where = fmt::format(
+            "{} {} vs openvdb, dir {},{},{}: {} of {} pixels differ (dda_f64: {}; union {})",
+            scene_name, other, d[0], d[1], d[2], g.differ, g.pixels, reference.differ,
+            g.union_hits);
+        EXPECT_LE(static_cast<double>(g.differ),
+                  static_cast<double>(reference.differ) + 0.001 * static_cast<double>(g.pixels))
+            << where;
+        EXPECT_GE(g.agree_of_screen(), 0.97) << where;
+        EXPECT_LE(g.depth_median_abs, 2.0) << where;
       }
     }
   }

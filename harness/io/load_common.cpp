@@ -233,21 +233,19 @@ bool is_gzip(ByteSpan b) {
   return b.size() >= 2 && b[0] == std::byte{0x1f} && b[1] == std::byte{0x8b};
 }
 
-Bytes gunzip(ByteSpan compressed, std::uint64_t max_bytes,
-             std::optional<std::uint64_t> exact_size) {
-  const std::uint64_t limit = exact_size ? *exact_size : max_bytes;
-  if (limit > max_bytes) {
-    throw LoadError(
-        fmt::format("decompressed data would need {:.3g} GiB, over the memory limit of "
-                    "{:.3g} GiB",
-                    gib(limit), gib(max_bytes)));
-  }
-  Bytes out;
-  if (exact_size) out.reserve(static_cast<std::size_t>(*exact_size));
+namespace {
+
+// Inflates a gzip (or zlib) stream, concatenated members included, handing each inflated chunk
+// to `sink`; stops with an error once more than `limit` bytes come out. `past_limit` is the
+// message for that case.
+template <class Sink>
+void inflate_into(ByteSpan compressed, std::uint64_t limit, const std::string& past_limit,
+                  Sink&& sink) {
   z_stream zs{};
   // 15 + 32: accept gzip and zlib headers alike.
   if (inflateInit2(&zs, 15 + 32) != Z_OK) throw LoadError("gzip: cannot initialise zlib");
   std::size_t fed = 0;
+  std::uint64_t total = 0;
   std::array<std::byte, 1 << 16> chunk;
   bool finished = false;
   std::string error;
@@ -262,18 +260,12 @@ Bytes gunzip(ByteSpan compressed, std::uint64_t max_bytes,
     zs.avail_out = static_cast<uInt>(chunk.size());
     const int rc = inflate(&zs, Z_NO_FLUSH);
     const std::size_t produced = chunk.size() - zs.avail_out;
-    if (out.size() + produced > limit) {
-      error = exact_size ? fmt::format("gzip data hold more than the {} bytes expected", limit)
-                         : fmt::format("gzip data inflate past the memory limit of {:.3g} GiB",
-                                       gib(max_bytes));
+    if (total + produced > limit) {
+      error = past_limit;
       break;
     }
-    if (out.size() + produced > out.capacity()) {
-      // Grow geometrically but never past the limit.
-      out.reserve(static_cast<std::size_t>(std::min<std::uint64_t>(
-          limit, std::max<std::uint64_t>(2 * out.capacity(), out.size() + produced))));
-    }
-    out.insert(out.end(), chunk.begin(), chunk.begin() + static_cast<std::ptrdiff_t>(produced));
+    total += produced;
+    sink(chunk.data(), produced);
     const std::size_t consumed = fed - zs.avail_in;
     if (rc == Z_STREAM_END) {
       // Concatenated gzip members are legal (gzip -c a b > ab.gz): go on with the next one.
@@ -294,7 +286,36 @@ Bytes gunzip(ByteSpan compressed, std::uint64_t max_bytes,
   inflateEnd(&zs);
   if (!error.empty()) throw LoadError(error);
   if (!finished) throw LoadError("gzip data are truncated");
-  if (exact_size && out.size() != *exact_size) {
+}
+
+}  // namespace
+
+Bytes gunzip(ByteSpan compressed, std::uint64_t max_bytes,
+             std::optional<std::uint64_t> exact_size) {
+  const std::uint64_t limit = exact_size ? *exact_size : max_bytes;
+  if (limit > max_bytes) {
+    throw LoadError(
+        fmt::format("decompressed data would need {:.3g} GiB, over the memory limit of "
+                    "{:.3g} GiB",
+                    gib(limit), gib(max_bytes)));
+  }
+  if (!exact_size) {
+    // Of unknown size: a first pass counts the inflated bytes (and refuses a bomb before any
+    // memory is taken), the second fills one allocation of exactly that size. A growing buffer
+    // would hold up to 1.5 times the limit at its last doubling.
+    std::uint64_t size = 0;
+    inflate_into(
+        compressed, limit,
+        fmt::format("gzip data inflate past the memory limit of {:.3g} GiB", gib(max_bytes)),
+        [&](const std::byte*, std::size_t n) { size += n; });
+    return gunzip(compressed, max_bytes, size);
+  }
+  Bytes out;
+  out.reserve(static_cast<std::size_t>(*exact_size));
+  inflate_into(compressed, limit,
+               fmt::format("gzip data hold more than the {} bytes expected", limit),
+               [&](const std::byte* p, std::size_t n) { out.insert(out.end(), p, p + n); });
+  if (out.size() != *exact_size) {
     throw LoadError(
         fmt::format("gzip data hold {} bytes but {} are expected", out.size(), *exact_size));
   }

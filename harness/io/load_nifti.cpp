@@ -179,6 +179,12 @@ LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
   if (is_gzip(input)) {
     // Inflate the header first: the stream is inflated only as far as the header declares.
     const Bytes head = gunzip_prefix(input, kHeaderSize);
+    if (head.size() < kHeaderSize) {
+      throw LoadError(fmt::format(
+          "{}: its gzip stream inflates to {} bytes, shorter than the {}-byte NIfTI-1 header "
+          "(truncated or corrupt gzip)",
+          what, head.size(), kHeaderSize));
+    }
     const NiftiInfo info = read_header(head, what, opt.max_bytes);
     try {
       inflated = info.single ? gunzip(input, opt.max_bytes, info.offset + info.needed)

@@ -459,7 +459,9 @@ refuse "results truncated by 3 bytes" "truncated" run cfg/small.json --quiet
 cp out/o.png cfg/small_out.json
 ok "--force replaces a file that is not results" run cfg/small.json --quiet --force
 check "  ... with the full sweep" test "$(case_count cfg/small_out.json)" == "$n_full"
-refuse "results file is a directory" "directory" run cfg/small.json --quiet --shard 0/1 2>/dev/null || true
+mkdir cfg/small_out.shard-0-of-1.json
+refuse "results file is a directory" "directory" run cfg/small.json --quiet --shard 0/1
+rmdir cfg/small_out.shard-0-of-1.json
 # table on malformed results: never a crash, one line, nothing printed.
 R='"schema_version": 1, "experiment": "r", "contexts": []'
 echo "{$R, \"cases\":[{\"id\":\"a\",\"kernel\":\"x\",\"dims\":[],\"time\":{\"median_s\":1}}]}" >cfg/r_empty_dims.json

@@ -73,7 +73,8 @@ refuse() {  # refuse EXPECTED_TEXT COMMAND...: non-zero exit, one 'drc: error:' 
   [[ $(wc -l <"$dir/e") -eq 1 ]] && grep -q "^drc: error: .*$want" "$dir/e" || {
     echo "expected one 'drc: error: ...$want' line from: $*"; cat "$dir/e"; exit 1; }
 }
-refuse "schema_version 2 and .* 1" "$DRC" compare "$dir/a.json" "$dir/old.json"
+schema=$($PY -c 'import json, sys; print(json.load(open(sys.argv[1]))["schema_version"])' "$dir/a.json")
+refuse "schema_version $schema and .* 1" "$DRC" compare "$dir/a.json" "$dir/old.json"
 refuse "no case in common" "$DRC" compare "$dir/a.json" "$dir/other.json"
 refuse "not a drc results file" "$DRC" compare "$dir/a.json" "$dir/cfg.json"
 refuse "not valid JSON" "$DRC" compare "$dir/a.json" "$0"

@@ -23,8 +23,8 @@ for i in 0 1 2 3; do [[ -s "$dir/out.shard-$i-of-4.json" ]] || { echo "no shard 
 # The same file up to timings: every key but the timing ones and the context's machine fields.
 $PY - "$dir/out.json" "$dir/merged.json" <<'PYEOF'
 import json, sys
-TIMING = {"time", "first_frame_s", "prepare_s", "load_s", "time_s", "stages_s", "noise", "noisy",
-          "context"}
+TIMING = {"time", "first_frame_s", "prepare_s", "cast_s", "load_s", "time_s", "stages_s", "noise",
+          "noisy", "context"}
 def strip(v):
     if isinstance(v, dict):
         return {k: strip(x) for k, x in v.items() if k not in TIMING}
