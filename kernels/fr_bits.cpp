@@ -493,6 +493,7 @@ KernelInfo make_info(const char* name, const char* summary, KernelFn fn) {
                fn,
                &prepare};
   k.projections = projection_bit(Projection::first_hit);  // the bits answer "first >= threshold"
+  k.reference = "full_scan";  // the verifiers' independent traversal of the same FR rays
   return k;
 }
 

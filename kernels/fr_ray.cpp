@@ -126,6 +126,8 @@ KernelInfo fr_ray_kernel() {
                /*computes_normals=*/false,
                &run};
   k.projections = kAllProjections;
+  k.reference = "full_scan";
+  k.mpi_bricks = true;  // harness/dist casts these rays through each rank's slab
   return k;
 }
 

@@ -204,17 +204,10 @@ Addressing layout_addressing(const View& view) {
 /// x in [xa, xb] (§2); there F2 climbs by steps of 0 or 1, so the k2 whose z is inside for some
 /// such x form the one interval [F2(xa) - Z + 1, F2(xb)].
 std::int64_t crossing_in_row(const View& v, std::int64_t k1, std::int64_t c0, std::int64_t c1) {
-  std::int64_t xa = 0, xb = v.X() - 1;
-  if (v.a1() == 0) {
-    const std::int64_t y = v.F1(0) - k1;
-    if (y < 0 || y > v.Y() - 1) return 0;
-  } else {
-    xa = std::max(xa, ceil_div(k1 * v.w() - v.c(), v.a1()));
-    xb = std::min(xb, floor_div((k1 + v.Y()) * v.w() - v.c() - 1, v.a1()));
-    if (xa > xb) return 0;
-  }
-  const std::int64_t lo = std::max(c0, v.F2(xa) - v.Z() + 1);
-  const std::int64_t hi = std::min(c1 - 1, v.F2(xb));
+  const XInterval xs = fr_x_interval(v.a1(), v.c(), v.w(), k1, k1 + v.Y() - 1, v.X());
+  if (xs.empty()) return 0;
+  const std::int64_t lo = std::max(c0, v.F2(xs.first) - v.Z() + 1);
+  const std::int64_t hi = std::min(c1 - 1, v.F2(xs.last));
   return std::max<std::int64_t>(0, hi - lo + 1);
 }
 
@@ -277,16 +270,138 @@ struct SweepCount {
   std::uint64_t tests = 0, hits = 0, skipped = 0;
 };
 
+/// How a band is swept (one template parameter instead of four flags): Contiguous, `read` steps
+/// by +1 along a run of k2 (the SliceLayout copy); Early, first_hit with early termination; Verify,
+/// the untimed path that counts visits per voxel; Skip, empty-space skipping (s.box / s.bricks).
+template <bool ContiguousRead, bool EarlyTermination, bool VerifyPath, bool SkipEmpty>
+struct SweepMode {
+  static constexpr bool contiguous = ContiguousRead, early = EarlyTermination, verify = VerifyPath,
+                        skip = SkipEmpty;
+};
+
+/// The band's first slice and one past its last: slices before x0 hold none of the band's rays
+/// (F1(x) < b0 or F2(x) < c0), so a tile of a long volume does not step through O(X) empty
+/// slices (65536x1x1). With the occupied box (timed skipping path only: the verify path walks
+/// every slice and marks each skipped voxel), only the slices where the band's window meets the
+/// box: ray (k1, k2) is at yr = k1 + Y-1-F1(x), zr = k2 + Z-1-F2(x), so it meets the box's yr
+/// range iff F1(x) in [k1 + Y-1-yr1, k1 + Y-1-yr0], and F1 never decreases. x0 >= x_end: none.
+struct SliceRange {
+  std::int64_t x0, x_end;
+};
+inline SliceRange band_slices(const View& v, const OccupiedBox* box, std::int64_t b0,
+                              std::int64_t b1, std::int64_t c0, std::int64_t c1) {
+  const std::int64_t X = v.X(), Y = v.Y(), Z = v.Z(), w = v.w(), a1 = v.a1(), a2 = v.a2();
+  const auto first_x = [&](std::int64_t a, std::int64_t k) {  // F(x) >= k
+    return fr_first_x(a, v.c(), w, k, X);
+  };
+  const auto last_x = [&](std::int64_t a, std::int64_t k) {  // F(x) <= k
+    return fr_last_x(a, v.c(), w, k, X);
+  };
+  SliceRange r{std::max(first_x(a1, b0), first_x(a2, c0)), X};
+  if (box != nullptr) {
+    const OccupiedBox& b = *box;
+    if (b.empty) return {0, 0};
+    r.x0 = std::max({r.x0, b.x0, first_x(a1, b0 + Y - 1 - b.yr1), first_x(a2, c0 + Z - 1 - b.zr1)});
+    r.x_end = 1 + std::min({b.x1, last_x(a1, b1 - 1 + Y - 1 - b.yr0),
+                            last_x(a2, c1 - 1 + Z - 1 - b.zr0)});
+  }
+  return r;
+}
+
+/// A slice's window of rays, rows [k1a, k1b) x cols [k2a, k2b).
+struct Window {
+  std::int64_t k1a, k1b, k2a, k2b;
+  bool empty() const { return k1a >= k1b || k2a >= k2b; }
+};
+
+/// The part of slice x's window inside the occupied box (in layout coordinates: yr = k1 + yr_off,
+/// zr = k2 + zr_off); rows empty when the slice is outside the box.
+inline Window clip_to_box(Window win, const OccupiedBox& b, std::int64_t x, std::int64_t yr_off,
+                          std::int64_t zr_off) {
+  if (b.empty || x < b.x0 || x > b.x1) {
+    win.k1b = win.k1a;  // the whole slice is outside the box
+    return win;
+  }
+  return {std::max(win.k1a, b.yr0 - yr_off), std::min(win.k1b, b.yr1 - yr_off + 1),
+          std::max(win.k2a, b.zr0 - zr_off), std::min(win.k2b, b.zr1 - zr_off + 1)};
+}
+
+/// Whether any brick of the max grid under the (box-clipped) window of slice x holds a voxel that
+/// may be an object: 64 bricks of a brick row per test.
+template <class T>
+bool any_occupied_brick(const Sweep<T>& s, const Window& win, std::int64_t x, std::int64_t yr_off,
+                        std::int64_t zr_off) {
+  const T threshold = s.test.t;
+  const std::uint64_t possible = s.test.possible;
+  const std::int64_t brick_x = x / SliceLayout::kBrickX;
+  const std::int64_t g0 = (win.k2a + zr_off) / SliceLayout::kBrickZ;
+  const std::int64_t g1 = (win.k2b - 1 + zr_off) / SliceLayout::kBrickZ;
+  const std::int64_t by0 = (win.k1a + yr_off) / SliceLayout::kBrickY;
+  const std::int64_t by1 = (win.k1b - 1 + yr_off) / SliceLayout::kBrickY;
+  for (std::int64_t by = by0; by <= by1; ++by) {
+    const T* grid = s.bricks + (brick_x * s.bricks_y + by) * s.bricks_z;
+    for (std::int64_t g = g0; g <= g1; g += kLanes) {
+      std::uint64_t bits = object_bits64(grid + g, threshold) & possible;
+      if (g1 - g + 1 < kLanes) bits &= (std::uint64_t{1} << (g1 - g + 1)) - 1;
+      if (bits != 0) return true;
+    }
+  }
+  return false;
+}
+
+/// Walks the runs of occupied bricks of one brick row (grid) over rays k2 in [a, b) (zr = k2 +
+/// zr_off): gap(lo, hi) for the rays under empty bricks, run(lo, hi) for the others, in order.
+template <class T, class Gap, class Run>
+void for_brick_runs(const Sweep<T>& s, const T* grid, std::int64_t a, std::int64_t b,
+                    std::int64_t zr_off, Gap&& gap, Run&& run) {
+  const T threshold = s.test.t;
+  const std::uint64_t possible = s.test.possible;
+  const std::int64_t zr_a = a + zr_off, zr_b = b + zr_off;
+  const std::int64_t g_last = (zr_b - 1) / SliceLayout::kBrickZ;
+  std::int64_t cursor = a;  // k2 below it are tested or skipped
+  for (std::int64_t g = zr_a / SliceLayout::kBrickZ; g <= g_last; g += kLanes) {
+    std::uint64_t bits = object_bits64(grid + g, threshold) & possible;
+    if (g_last - g + 1 < kLanes) bits &= (std::uint64_t{1} << (g_last - g + 1)) - 1;
+    while (bits != 0) {
+      const int p = std::countr_zero(bits);
+      const int q = std::countr_one(bits >> p);  // q <= 64 - p
+      bits = q + p >= 64 ? 0 : bits & ~(((std::uint64_t{1} << q) - 1) << p);
+      const std::int64_t run_a = std::max(a, (g + p) * SliceLayout::kBrickZ - zr_off);
+      const std::int64_t run_b = std::min(b, (g + p + q) * SliceLayout::kBrickZ - zr_off);
+      gap(cursor, run_a);
+      run(run_a, run_b);
+      cursor = run_b;
+    }
+  }
+  gap(cursor, b);
+}
+
+/// After a hit in row i (first_hit): shrink the row's open span [span_lo, span_hi) past the rays
+/// that are done, and the band's open rows [row_lo, row_hi) past rows with an empty span.
+inline void retire_hits(const std::uint64_t* done, std::int64_t i, std::int64_t b0, std::int64_t c0,
+                        std::int64_t* span_lo, std::int64_t* span_hi, std::int64_t& row_lo,
+                        std::int64_t& row_hi) {
+  while (span_lo[i] < span_hi[i] && bit_set(done, span_lo[i] - c0)) ++span_lo[i];
+  while (span_hi[i] > span_lo[i] && bit_set(done, span_hi[i] - 1 - c0)) --span_hi[i];
+  auto empty = [&](std::int64_t k) { return span_lo[k - b0] >= span_hi[k - b0]; };
+  while (row_lo < row_hi && empty(row_lo)) ++row_lo;
+  while (row_hi > row_lo && empty(row_hi - 1)) --row_hi;
+}
+
 /// Rows [b0, b1) x cols [c0, c1) of the ray image, front to back over every slice.
 /// Contiguous: `read` steps by +1 along a run of k2 (the SliceLayout copy).
 /// Skip: the sweep may skip empty space (s.box / s.bricks; Contiguous only): a skipped ray voxel
 /// is counted in `skipped` exactly where it would have been tested.
-template <class T, bool Contiguous, bool Early, bool Verify, bool Skip>
+// Longer than a screen on purpose: test_range and skip_range stay lambdas over the slice's locals,
+// which the compiler keeps in registers across the hot loop; the other steps are named above.
+template <class T, class Mode>
 void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_t c0,
                 std::int64_t c1, Scratch& scratch, SweepCount& count) {
+  constexpr bool Contiguous = Mode::contiguous, Early = Mode::early, Verify = Mode::verify,
+                 Skip = Mode::skip;
   static_assert(Contiguous || !Skip, "skipping needs the SliceLayout copy");
   const View& v = s.view;
-  const std::int64_t X = v.X(), Y = v.Y(), Z = v.Z(), w = v.w(), a1 = v.a1(), a2 = v.a2();
+  const std::int64_t Y = v.Y(), Z = v.Z(), w = v.w(), a1 = v.a1(), a2 = v.a2();
   const std::int64_t words = (c1 - c0 + kLanes - 1) / kLanes + 1;
   scratch.done.assign(static_cast<std::size_t>((b1 - b0) * words), 0);
   std::int64_t* span_lo = nullptr;
@@ -306,34 +421,9 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
   const std::uint64_t possible = s.test.possible;
   std::uint64_t tests = 0, hits = 0, skipped = 0;
   std::int64_t row_lo = b0, row_hi = b1;  // rows that may still hold active rays
-  // Slices before x0 hold none of the band's rays (F1(x) < b0 or F2(x) < c0): start there, or a
-  // tile of a long volume steps through O(X) empty slices, O(X * tiles) in all (65536x1x1).
-  const auto first_x = [&](std::int64_t a, std::int64_t k) -> std::int64_t {
-    if (a == 0) return v.c() / w >= k ? 0 : X;
-    return std::max<std::int64_t>(0, ceil_div(k * w - v.c(), a));
-  };
-  std::int64_t x0 = std::max(first_x(a1, b0), first_x(a2, c0));
-  std::int64_t x_end = X;  // slices [x_end, X) hold no voxel >= threshold of the band's rays
-  if constexpr (Skip && !Verify) {
-    // The slices where the band's window meets the occupied box (timed path only: the verify
-    // instantiation walks every slice and marks each skipped voxel). Ray (k1, k2) is at
-    // yr = k1 + Y-1-F1(x), zr = k2 + Z-1-F2(x): it meets the box's yr range iff
-    // F1(x) in [k1 + Y-1-yr1, k1 + Y-1-yr0], and F1 never decreases.
-    if (s.box != nullptr) {
-      const OccupiedBox& b = *s.box;
-      if (b.empty) return;
-      const auto last_x = [&](std::int64_t a, std::int64_t k) -> std::int64_t {  // F(x) <= k
-        if (a == 0) return v.c() / w <= k ? X - 1 : -1;
-        return std::min<std::int64_t>(X - 1, floor_div((k + 1) * w - v.c() - 1, a));
-      };
-      x0 = std::max({x0, b.x0, first_x(a1, b0 + Y - 1 - b.yr1), first_x(a2, c0 + Z - 1 - b.zr1)});
-      x_end = 1 + std::min({b.x1, last_x(a1, b1 - 1 + Y - 1 - b.yr0),
-                            last_x(a2, c1 - 1 + Z - 1 - b.zr0)});
-    }
-  }
-  std::int64_t F1 = v.F1(x0), F2 = v.F2(x0);
-  std::int64_t r1 = floor_mod(a1 * x0 + v.c(), w), r2 = floor_mod(a2 * x0 + v.c(), w);
-  for (std::int64_t x = x0; x < x_end; ++x) {
+  const SliceRange slices = band_slices(v, Skip && !Verify ? s.box : nullptr, b0, b1, c0, c1);
+  for (SliceWalker walk(v, slices.x0); walk.x < slices.x_end; walk.step(a1, a2, w)) {
+    const std::int64_t x = walk.x, F1 = walk.F1, F2 = walk.F2, r1 = walk.r1, r2 = walk.r2;
     // F1, F2 never decrease: once the slice's window is past the band, so are all later ones.
     if (F1 - Y + 1 >= row_hi || F2 - Z + 1 >= c1) break;
     const std::int64_t k1a = std::max(row_lo, F1 - Y + 1), k1b = std::min(row_hi, F1 + 1);
@@ -421,42 +511,18 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
       };
       // Layout coordinates of ray (k1, k2) in this slice: yr = k1 + yr_off, zr = k2 + zr_off.
       const std::int64_t yr_off = Y - 1 - F1, zr_off = Z - 1 - F2;
-      // The occupied box as ray-image rows [box_k1a, box_k1b) and cols [box_k2a, box_k2b).
-      std::int64_t box_k1a = k1a, box_k1b = k1b, box_k2a = k2a, box_k2b = k2b;
-      bool k1b_skip = false;  // the whole slice window is empty (timed path: nothing to do)
+      // The occupied box as ray-image rows [box.k1a, box.k1b) and cols [box.k2a, box.k2b).
+      Window box{k1a, k1b, k2a, k2b};
       if constexpr (Skip) {
-        if (s.box != nullptr) {
-          const OccupiedBox& b = *s.box;
-          if (b.empty || x < b.x0 || x > b.x1) {
-            box_k1a = box_k1b = k1a;  // the whole slice is outside the box
-          } else {
-            box_k1a = std::max(k1a, b.yr0 - yr_off);
-            box_k1b = std::min(k1b, b.yr1 - yr_off + 1);
-            box_k2a = std::max(k2a, b.zr0 - zr_off);
-            box_k2b = std::min(k2b, b.zr1 - zr_off + 1);
-          }
-        }
+        if (s.box != nullptr) box = clip_to_box(box, *s.box, x, yr_off, zr_off);
       }
       const std::int64_t brick_x = x / SliceLayout::kBrickX;
+      bool k1b_skip = false;  // the whole slice window is empty (timed path: nothing to do)
       if constexpr (Skip && !Verify) {
         // No occupied brick under the window (box-clipped): the whole slice is skipped.
-        if (s.bricks != nullptr && box_k1a < box_k1b && box_k2a < box_k2b) {
-          const std::int64_t g0 = (box_k2a + zr_off) / SliceLayout::kBrickZ;
-          const std::int64_t g1 = (box_k2b - 1 + zr_off) / SliceLayout::kBrickZ;
-          const std::int64_t by0 = (box_k1a + yr_off) / SliceLayout::kBrickY;
-          const std::int64_t by1 = (box_k1b - 1 + yr_off) / SliceLayout::kBrickY;
-          bool any = false;
-          for (std::int64_t by = by0; by <= by1 && !any; ++by) {
-            const T* grid = s.bricks + (brick_x * s.bricks_y + by) * s.bricks_z;
-            for (std::int64_t g = g0; g <= g1 && !any; g += kLanes) {
-              std::uint64_t bits = object_bits64(grid + g, threshold) & possible;
-              if (g1 - g + 1 < kLanes) bits &= (std::uint64_t{1} << (g1 - g + 1)) - 1;
-              any = bits != 0;
-            }
-          }
-          if (!any) box_k1b = box_k1a;
-        }
-        if (box_k1a >= box_k1b || box_k2a >= box_k2b) k1b_skip = true;
+        if (s.bricks != nullptr && !box.empty() && !any_occupied_brick(s, box, x, yr_off, zr_off))
+          box.k1b = box.k1a;
+        if (box.empty()) k1b_skip = true;
       }
       for (std::int64_t k1 = k1a; k1 < (k1b_skip ? k1a : k1b); ++k1) {
         const std::int64_t i = k1 - b0;
@@ -468,11 +534,11 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
         }
         bool row_hit = false;
         if constexpr (Skip) {
-          if (k1 < box_k1a || k1 >= box_k1b || box_k2a >= box_k2b) {
+          if (k1 < box.k1a || k1 >= box.k1b || box.k2a >= box.k2b) {
             skip_range(i, k1, lo, hi);
             continue;
           }
-          const std::int64_t a = std::max(lo, box_k2a), b = std::min(hi, box_k2b);
+          const std::int64_t a = std::max(lo, box.k2a), b = std::min(hi, box.k2b);
           if (a >= b) {
             skip_range(i, k1, lo, hi);
             continue;
@@ -486,42 +552,26 @@ void sweep_band(const Sweep<T>& s, std::int64_t b0, std::int64_t b1, std::int64_
             const T* grid =
                 s.bricks +
                 (brick_x * s.bricks_y + (k1 + yr_off) / SliceLayout::kBrickY) * s.bricks_z;
-            const std::int64_t zr_a = a + zr_off, zr_b = b + zr_off;
-            const std::int64_t g_last = (zr_b - 1) / SliceLayout::kBrickZ;
-            std::int64_t cursor = a;  // k2 below it are tested or skipped
-            for (std::int64_t g = zr_a / SliceLayout::kBrickZ; g <= g_last; g += kLanes) {
-              std::uint64_t bits = object_bits64(grid + g, threshold) & possible;
-              if (g_last - g + 1 < kLanes) bits &= (std::uint64_t{1} << (g_last - g + 1)) - 1;
-              while (bits != 0) {
-                const int p = std::countr_zero(bits);
-                const int q = std::countr_one(bits >> p);  // q <= 64 - p
-                bits = q + p >= 64 ? 0 : bits & ~(((std::uint64_t{1} << q) - 1) << p);
-                const std::int64_t run_a = std::max(a, (g + p) * SliceLayout::kBrickZ - zr_off);
-                const std::int64_t run_b = std::min(b, (g + p + q) * SliceLayout::kBrickZ - zr_off);
-                skip_range(i, k1, cursor, run_a);
-                if (test_range(i, k1, run_a, run_b)) row_hit = true;
-                cursor = run_b;
-              }
-            }
-            skip_range(i, k1, cursor, b);
+            for_brick_runs(
+                s, grid, a, b, zr_off,
+                [&](std::int64_t gap_lo, std::int64_t gap_hi) {
+                  skip_range(i, k1, gap_lo, gap_hi);
+                },
+                [&](std::int64_t run_lo, std::int64_t run_hi) {
+                  if (test_range(i, k1, run_lo, run_hi)) row_hit = true;
+                });
           }
         } else {
           row_hit = test_range(i, k1, lo, hi);
         }
         if constexpr (Early) {
           if (row_hit) {
-            std::uint64_t* done = scratch.done.data() + i * words;
-            while (span_lo[i] < span_hi[i] && bit_set(done, span_lo[i] - c0)) ++span_lo[i];
-            while (span_hi[i] > span_lo[i] && bit_set(done, span_hi[i] - 1 - c0)) --span_hi[i];
-            auto empty = [&](std::int64_t k) { return span_lo[k - b0] >= span_hi[k - b0]; };
-            while (row_lo < row_hi && empty(row_lo)) ++row_lo;
-            while (row_hi > row_lo && empty(row_hi - 1)) --row_hi;
+            retire_hits(scratch.done.data() + i * words, i, b0, c0, span_lo, span_hi, row_lo,
+                        row_hi);
           }
         }
       }
     }
-    if (fr_carry(r1, a1, w)) ++F1;
-    if (fr_carry(r2, a2, w)) ++F2;
     if constexpr (Early) {
       if (row_lo >= row_hi) break;  // every ray of the band has hit
     }
@@ -541,15 +591,9 @@ std::uint64_t front_voxels(const View& v, const Tile& tile, const RayImage& imag
   // x range where F(x) - k lies in [0, extent - 1], clipped to [0, X - 1] (empty: lo > hi).
   const auto range = [&](std::int64_t a, std::int64_t k, std::int64_t extent, std::int64_t& lo,
                          std::int64_t& hi) {
-    if (a == 0) {  // F(x) = floor(c / w) for every x
-      const std::int64_t p = floor_div(v.c(), v.w()) - k;
-      const bool inside = p >= 0 && p <= extent - 1;
-      lo = inside ? 0 : 1;
-      hi = inside ? v.X() - 1 : 0;
-      return;
-    }
-    lo = std::max<std::int64_t>(0, ceil_div(k * v.w() - v.c(), a));
-    hi = std::min<std::int64_t>(v.X() - 1, floor_div((k + extent) * v.w() - v.c() - 1, a));
+    const XInterval r = fr_x_interval(a, v.c(), v.w(), k, k + extent - 1, v.X());
+    lo = r.first;
+    hi = r.last;
   };
   const auto cols = static_cast<std::size_t>(tile.c1 - tile.c0);
   col_lo.resize(cols);
@@ -578,8 +622,9 @@ std::uint64_t front_voxels(const View& v, const Tile& tile, const RayImage& imag
   return total;
 }
 
-template <class T, bool Contiguous, bool Early, bool Verify, bool Skip>
+template <class T, class Mode>
 void sweep_tile(const Sweep<T>& s, const Tile& tile, Counters& counters) {
+  constexpr bool Early = Mode::early, Verify = Mode::verify, Skip = Mode::skip;
   if (tile.r1 <= tile.r0 || tile.c1 <= tile.c0) return;
   thread_local Scratch scratch;
   counters.rays_rectangle += static_cast<std::uint64_t>((tile.r1 - tile.r0) * (tile.c1 - tile.c0));
@@ -591,8 +636,7 @@ void sweep_tile(const Sweep<T>& s, const Tile& tile, Counters& counters) {
   const std::int64_t band = std::max<std::int64_t>(1, kBandWords / words);
   SweepCount count;
   for (std::int64_t b0 = tile.r0; b0 < tile.r1; b0 += band) {
-    sweep_band<T, Contiguous, Early, Verify, Skip>(s, b0, std::min(tile.r1, b0 + band), tile.c0,
-                                                   tile.c1, scratch, count);
+    sweep_band<T, Mode>(s, b0, std::min(tile.r1, b0 + band), tile.c0, tile.c1, scratch, count);
   }
   counters.visits_total += count.tests;
   if constexpr (Skip && !Verify) {
@@ -633,14 +677,12 @@ void project_tile(const Sweep<T>& s, const RenderParams& params, const Tile& til
   const std::int64_t orig_run_step = -s.original.sz, orig_row_step = -s.original.sy;
   RayImage& image = s.image;
   std::uint64_t tests = 0;
-  const auto first_x = [&](std::int64_t a, std::int64_t k) -> std::int64_t {
-    if (a == 0) return v.c() / w >= k ? 0 : X;
-    return std::max<std::int64_t>(0, ceil_div(k * w - v.c(), a));
+  const auto first_x = [&](std::int64_t a, std::int64_t k) {  // F(x) >= k
+    return fr_first_x(a, v.c(), w, k, X);
   };
   const std::int64_t x0 = std::max(first_x(a1, b0), first_x(a2, c0));
-  std::int64_t F1 = v.F1(x0), F2 = v.F2(x0);
-  std::int64_t r1 = floor_mod(a1 * x0 + v.c(), w), r2 = floor_mod(a2 * x0 + v.c(), w);
-  for (std::int64_t x = x0; x < X; ++x) {
+  for (SliceWalker walk(v, x0); walk.x < X; walk.step(a1, a2, w)) {
+    const std::int64_t x = walk.x, F1 = walk.F1, F2 = walk.F2;
     if (F1 - Y + 1 >= b1 || F2 - Z + 1 >= c1) break;
     const std::int64_t k1a = std::max(b0, F1 - Y + 1), k1b = std::min(b1, F1 + 1);
     const std::int64_t k2a = std::max(c0, F2 - Z + 1), k2b = std::min(c1, F2 + 1);
@@ -670,8 +712,6 @@ void project_tile(const Sweep<T>& s, const RenderParams& params, const Tile& til
         }
       }
     }
-    if (fr_carry(r1, a1, w)) ++F1;
-    if (fr_carry(r2, a2, w)) ++F2;
   }
   counters.visits_total += tests;
   for (std::int64_t k1 = b0; k1 < b1; ++k1) {
@@ -698,14 +738,14 @@ template <class T, bool Contiguous, bool Skip>
 void dispatch(const Sweep<T>& s, bool early, const Tile& tile, Counters& counters) {
   if (s.visits != nullptr) {
     if (early)
-      sweep_tile<T, Contiguous, true, true, Skip>(s, tile, counters);
+      sweep_tile<T, SweepMode<Contiguous, true, true, Skip>>(s, tile, counters);
     else
-      sweep_tile<T, Contiguous, false, true, Skip>(s, tile, counters);
+      sweep_tile<T, SweepMode<Contiguous, false, true, Skip>>(s, tile, counters);
   } else {
     if (early)
-      sweep_tile<T, Contiguous, true, false, Skip>(s, tile, counters);
+      sweep_tile<T, SweepMode<Contiguous, true, false, Skip>>(s, tile, counters);
     else
-      sweep_tile<T, Contiguous, false, false, Skip>(s, tile, counters);
+      sweep_tile<T, SweepMode<Contiguous, false, false, Skip>>(s, tile, counters);
   }
 }
 
@@ -784,6 +824,8 @@ KernelInfo fr_slice_kernel() {
       &run,
       &prepare};
   k.projections = kAllProjections;  // mip, xray, composite over the same rays (project_tile)
+  k.reads = kReadsSkip;             // empty-space skipping (--skip)
+  k.reference = "full_scan";
   return k;
 }
 

@@ -43,21 +43,6 @@ namespace drc {
 
 namespace {
 
-// The x interval where F(x) = floor((a x + c) / w) lies in [lo, hi] (a >= 0), clipped to
-// [0, X - 1]; empty when first > last.
-struct XRange {
-  std::int64_t first, last;
-};
-XRange x_band(std::int64_t a, std::int64_t c, std::int64_t w, std::int64_t lo, std::int64_t hi,
-              std::int64_t X) {
-  if (a == 0) {
-    const std::int64_t f = floor_div(c, w);
-    return (lo <= f && f <= hi) ? XRange{0, X - 1} : XRange{0, -1};
-  }
-  return {std::max<std::int64_t>(0, ceil_div(lo * w - c, a)),
-          std::min<std::int64_t>(X - 1, floor_div((hi + 1) * w - c - 1, a))};
-}
-
 constexpr std::int64_t kBlock = 64;  // voxels per empty-block test
 
 // "Is any of the n voxels at p an object?" in the voxel type, so the OR-reduction vectorizes
@@ -235,12 +220,12 @@ class TileScan {
     const std::int64_t z_first = std::max<std::int64_t>(0, view_.F2(0) - (tile_.c1 - 1));
     const std::int64_t z_last = std::min<std::int64_t>(ext_[2] - 1, view_.F2(X - 1) - tile_.c0);
     for (std::int64_t z = z_first; z <= z_last; ++z) {
-      const XRange rz = x_band(a2, c_, w_, z + tile_.c0, z + tile_.c1 - 1, X);
+      const XInterval rz = fr_x_interval(a2, c_, w_, z + tile_.c0, z + tile_.c1 - 1, X);
       if (rz.first > rz.last) continue;
       const std::int64_t y_first = std::max<std::int64_t>(0, view_.F1(rz.first) - (tile_.r1 - 1));
       const std::int64_t y_last = std::min<std::int64_t>(ext_[1] - 1, view_.F1(rz.last) - tile_.r0);
       for (std::int64_t y = y_first; y <= y_last; ++y) {
-        const XRange ry = x_band(a1, c_, w_, y + tile_.r0, y + tile_.r1 - 1, X);
+        const XInterval ry = fr_x_interval(a1, c_, w_, y + tile_.r0, y + tile_.r1 - 1, X);
         const std::int64_t x0 = std::max(ry.first, rz.first), x1 = std::min(ry.last, rz.last);
         if (x0 > x1) continue;
         tested += static_cast<std::uint64_t>(x1 - x0 + 1);
@@ -324,7 +309,8 @@ void scan_tile(const KernelInput& in, const Tile& tile, const T* voxels, FrameBu
   const std::int64_t cols = tile.c1 - tile.c0;
   for (std::int64_t k1 = tile.r0; k1 < tile.r1; ++k1) {
     counters.rays_rectangle += static_cast<std::uint64_t>(cols);
-    const XRange xs = x_band(view.a1(), view.c(), view.w(), k1, k1 + view.Y() - 1, view.X());
+    const XInterval xs =
+        fr_x_interval(view.a1(), view.c(), view.w(), k1, k1 + view.Y() - 1, view.X());
     if (xs.first <= xs.last) {
       const std::int64_t lo = std::max(tile.c0, view.F2(xs.first) - (view.Z() - 1));
       const std::int64_t hi = std::min(tile.c1 - 1, view.F2(xs.last));
@@ -378,6 +364,7 @@ KernelInfo full_scan_kernel() {
                &run};
   k.honours_early_termination = false;  // it always scans everything
   k.projections = kAllProjections;      // composite ignores voxels past the opacity threshold
+  k.reference = "fr_ray";               // the walk, an independent traversal of the same rays
   return k;
 }
 

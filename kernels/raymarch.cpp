@@ -299,6 +299,7 @@ KernelInfo raymarch_kernel() {
                /*computes_normals=*/true,
                &run};
   k.trace = &trace;
+  k.reads = kReadsStep | kReadsRefine;
   return k;
 }
 

@@ -30,4 +30,21 @@ const KernelInfo& find_kernel(const std::string& name) {
       fmt::format("unknown kernel '{}': known kernels are {}", name, known));
 }
 
+const KernelInfo& default_kernel() {
+  return find_kernel("fr_ray");
+}
+
+const KernelInfo& reference_kernel(const KernelInfo& kernel) {
+  if (kernel.reference.empty())
+    throw std::invalid_argument(fmt::format("kernel {} has no reference kernel", kernel.name));
+  return find_kernel(kernel.reference);
+}
+
+std::string kernels_reading(unsigned param) {
+  std::string names;
+  for (const KernelInfo& k : kernel_table())
+    if (k.reads & param) names += (names.empty() ? "" : ", ") + k.name;
+  return names;
+}
+
 }  // namespace drc

@@ -25,6 +25,7 @@
 #include "harness/scenes/scene.hpp"
 #include "harness/verify/projection_verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
+#include "tests/support/symmetries.hpp"
 
 namespace drc {
 namespace {
@@ -44,17 +45,6 @@ RayImage cast_rays(const KernelInfo& kernel, const Volume& volume, const View& v
   cast(kernel, in, parallel, buffers, frame.counters);
   if (counters != nullptr) *counters = frame.counters;
   return std::move(frame.rays);
-}
-
-int symmetry_class(const IVec3& d) {
-  std::array<int, 3> order = {0, 1, 2};
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return std::llabs(d[a]) > std::llabs(d[b]); });
-  static const std::array<std::array<int, 3>, 6> perms = {
-      {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
-  const int perm = static_cast<int>(std::find(perms.begin(), perms.end(), order) - perms.begin());
-  const int signs = (d[0] < 0 ? 1 : 0) | (d[1] < 0 ? 2 : 0) | (d[2] < 0 ? 4 : 0);
-  return perm * 8 + signs;
 }
 
 std::int64_t volume_sum(const Volume& v) {
@@ -78,7 +68,7 @@ TEST(Effects, XrayConservesMassExactlyOnFrKernels) {
     for (const VerifyCase& vc : cases) {
       const Volume volume = random_volume(capped(vc.dims), 0.3, vc.seed);
       const View view(volume.dims(), vc.direction);
-      classes.insert(symmetry_class(vc.direction));
+      classes.insert(test::symmetry_class(vc.direction));
       RenderParams params;
       params.projection = Projection::xray;
       Counters counters;

@@ -25,6 +25,7 @@
 #include "harness/render/render.hpp"
 #include "harness/verify/verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
+#include "tests/support/symmetries.hpp"
 
 namespace drc {
 namespace {
@@ -165,21 +166,6 @@ bool check_against_brute_force(const Volume& volume, const View& view, double th
   return true;
 }
 
-// Class of a direction with pairwise distinct non-zero magnitudes: which axis holds the largest,
-// the middle, the smallest (6) x the sign pattern (8); -1 when magnitudes tie or one is zero.
-int direction_class(const IVec3& d) {
-  std::array<std::int64_t, 3> m{std::abs(d[0]), std::abs(d[1]), std::abs(d[2])};
-  if (m[0] == 0 || m[1] == 0 || m[2] == 0 || m[0] == m[1] || m[1] == m[2] || m[0] == m[2])
-    return -1;
-  std::array<int, 3> order{0, 1, 2};
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return m[a] > m[b]; });
-  static const std::array<std::array<int, 3>, 6> perms = {
-      {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
-  const int perm = static_cast<int>(std::find(perms.begin(), perms.end(), order) - perms.begin());
-  const int signs = (d[0] < 0 ? 1 : 0) | (d[1] < 0 ? 2 : 0) | (d[2] < 0 ? 4 : 0);
-  return perm * 8 + signs;
-}
-
 // The special directions of the brief, each with all its sign variants and placements.
 std::vector<IVec3> special_directions() {
   std::vector<IVec3> magnitudes = {{1, 0, 0},
@@ -232,7 +218,7 @@ TEST(ExactlyOnceSweep, CasesCoverAll48ClassesAndTheSpecialDims) {
   ASSERT_GE(cases.size(), 2000u);
   std::array<int, 48> per_class{};
   for (const VerifyCase& c : cases) {
-    const int cls = direction_class(c.direction);
+    const int cls = test::strict_symmetry_class(c.direction);
     if (cls >= 0) ++per_class[static_cast<std::size_t>(cls)];
   }
   for (int cls = 0; cls < 48; ++cls) {
@@ -319,29 +305,11 @@ TEST(ExactlyOnceSweep, HoldsAtTheOverflowEdge) {
 
 // --- The walk ----------------------------------------------------------------------------------
 
-IVec3 random_direction(std::mt19937_64& rng, int cls) {
-  static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  static const std::int64_t scales[] = {1, 4, 33, 1000, (1 << 20) - 3, std::int64_t{1} << 34};
-  const std::int64_t scale = scales[rng() % 6];
-  std::array<std::int64_t, 3> m{};
-  for (auto& v : m) v = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(scale + 1));
-  if (rng() % 6 == 0) m[rng() % 3] = 0;
-  if (rng() % 6 == 0) m[1] = m[0];
-  std::sort(m.begin(), m.end(), std::greater<>());
-  if (m[0] == 0) m[0] = 1;
-  IVec3 d{};
-  for (int k = 0; k < 3; ++k) d[perms[cls % 48 / 8][k]] = m[k];
-  for (int k = 0; k < 3; ++k) {
-    if ((cls >> k) & 1) d[k] = -d[k];
-  }
-  return d;
-}
-
 TEST(FrWalk, OneVoxelPerMajorStepAnd26Connected) {
   constexpr std::uint64_t kSeed = 31337;
   std::mt19937_64 rng(kSeed);
   for (int iter = 0; iter < 960; ++iter) {
-    const IVec3 d = random_direction(rng, iter);
+    const IVec3 d = test::random_direction(rng, iter);
     const Dims n{1 + static_cast<std::int64_t>(rng() % 15),
                  1 + static_cast<std::int64_t>(rng() % 15),
                  1 + static_cast<std::int64_t>(rng() % 15)};
@@ -406,7 +374,7 @@ TEST(FrWalk, DepthStrictlyIncreasesAlongEveryRay) {
   std::mt19937_64 rng(kSeed);
   std::array<std::uint64_t, 4> increments{};
   for (int iter = 0; iter < 960; ++iter) {
-    const IVec3 d = random_direction(rng, iter);
+    const IVec3 d = test::random_direction(rng, iter);
     const Dims n{1 + static_cast<std::int64_t>(rng() % 12),
                  1 + static_cast<std::int64_t>(rng() % 12),
                  1 + static_cast<std::int64_t>(rng() % 12)};

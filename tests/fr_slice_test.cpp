@@ -30,6 +30,7 @@
 #include "harness/scenes/scene.hpp"
 #include "harness/verify/verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
+#include "tests/support/symmetries.hpp"
 
 namespace drc {
 namespace {
@@ -190,50 +191,6 @@ int compare_case(const Volume& volume, const IVec3& d, double threshold,
   return failures;
 }
 
-// The 48 sign/axis classes: which component is largest, middle, smallest (6 orderings of the
-// magnitudes, ties to the lower index) x the 8 sign patterns.
-int sign_axis_class(const IVec3& d) {
-  std::array<int, 3> order{0, 1, 2};
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return std::llabs(d[a]) > std::llabs(d[b]); });
-  static const std::array<std::array<int, 3>, 6> perms = {
-      {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
-  int p = 0;
-  while (perms[static_cast<std::size_t>(p)] != order) ++p;
-  int signs = 0;
-  for (int i = 0; i < 3; ++i) signs |= (d[i] < 0 ? 1 : 0) << i;
-  return p * 8 + signs;
-}
-
-// Random directions: class i % 48 forced, magnitudes at several scales up to 2^20.
-std::vector<IVec3> random_directions(std::size_t count, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
-  std::vector<IVec3> dirs;
-  for (std::size_t i = 0; i < count; ++i) {
-    const int cls = static_cast<int>(i % 48);
-    const std::int64_t scales[] = {3, 20, 1000, (1 << 20) - 1};
-    const std::int64_t scale = scales[rng() % 4];
-    std::array<std::int64_t, 3> mag{};
-    // Distinct magnitudes (and mag[1] >= 2, so a signed zero turned into -1 stays the
-    // smallest), so the class is the intended one.
-    mag[0] = 3 + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(scale));
-    mag[1] = 2 + static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(mag[0] - 2));
-    mag[2] = static_cast<std::int64_t>(rng() % static_cast<std::uint64_t>(mag[1]));
-    IVec3 d{};
-    for (int k = 0; k < 3; ++k) d[perms[cls / 8][k]] = mag[k];
-    for (int k = 0; k < 3; ++k) {
-      if ((cls >> k) & 1) d[k] = d[k] == 0 ? 0 : -d[k];
-    }
-    // A zero smallest component cannot carry a sign: give it magnitude 1 when a sign is asked.
-    for (int k = 0; k < 3; ++k) {
-      if (d[k] == 0 && ((cls >> k) & 1)) d[k] = -1;
-    }
-    dirs.push_back(d);
-  }
-  return dirs;
-}
-
 const std::vector<IVec3>& special_directions() {
   static const std::vector<IVec3> dirs = {
       {1, 0, 0},
@@ -297,12 +254,12 @@ TEST(FrSlice, LayoutIsTheNormalizedFrameReversed) {
   Volume vol(n, DType::u16);
   for (std::size_t i = 0; i < vol.voxel_count(); ++i) vol.set(i, static_cast<double>(i + 1));
   std::set<int> classes;
-  for (const IVec3& d : random_directions(48, 3)) {
-    ASSERT_EQ(sign_axis_class(d), static_cast<int>(classes.size()))
+  for (const IVec3& d : test::random_directions(48, 3)) {
+    ASSERT_EQ(test::symmetry_class(d), static_cast<int>(classes.size()))
         << d[0] << "," << d[1] << "," << d[2];
     const View view(n, d);
     const SliceLayout layout(vol, view);
-    classes.insert(sign_axis_class(d));
+    classes.insert(test::symmetry_class(d));
     ASSERT_TRUE(layout.layout_matches(view, DType::u16));
     const std::uint16_t* e = layout.data<std::uint16_t>();
     const std::int64_t X = view.X(), Y = view.Y(), Z = view.Z();
@@ -345,7 +302,7 @@ TEST(FrSlice, MaxGridIsTheMaximaOfTheCopy) {
   }
   auto check = [&](const Volume& vol, auto tag) {
     using T = decltype(tag);
-    for (const IVec3& d : random_directions(48, 9)) {
+    for (const IVec3& d : test::random_directions(48, 9)) {
       const View view(n, d);
       const SliceLayout layout(vol, view);
       const T* e = layout.data<T>();
@@ -392,7 +349,7 @@ TEST(FrSlice, MaxGridIsTheMaximaOfTheCopy) {
 TEST(FrSlice, DepthTablesAreTheNaiveDepth) {
   const Dims n{9, 11, 13};
   std::vector<IVec3> dirs = special_directions();
-  for (const IVec3& d : random_directions(96, 5)) dirs.push_back(d);
+  for (const IVec3& d : test::random_directions(96, 5)) dirs.push_back(d);
   for (const IVec3& d : dirs) {
     const View view(n, d);
     const DepthTables t(view);
@@ -411,7 +368,7 @@ TEST(FrSlice, DepthTablesAreTheNaiveDepth) {
 // volumes with random non-cubic dims, thresholds varied, a thread count and grain per case.
 TEST(FrSlice, EqualsFrRayOverRandomDirections) {
   std::vector<IVec3> dirs = special_directions();
-  const std::vector<IVec3> random = random_directions(528, 11);
+  const std::vector<IVec3> random = test::random_directions(528, 11);
   dirs.insert(dirs.end(), random.begin(), random.end());
   static const std::vector<Dims> special_dims = {
       {1, 1, 1},   {1, 17, 1},  {1, 1, 9},   {1024, 1, 1}, {1, 1, 1024}, {40, 40, 1},
@@ -435,7 +392,8 @@ TEST(FrSlice, EqualsFrRayOverRandomDirections) {
     const ThreadLimit limit(i % 2 == 0 ? 1 : 2);
     const int f = compare_case(volume, dirs[i], threshold, parallel, /*with_verifier=*/true);
     failures += f;
-    if (f == 0 && i >= special_directions().size()) classes_passed.insert(sign_axis_class(dirs[i]));
+    if (f == 0 && i >= special_directions().size())
+      classes_passed.insert(test::symmetry_class(dirs[i]));
     if (failures > 10) break;  // enough to debug from
   }
   EXPECT_EQ(classes_passed.size(), 48u) << "every sign/axis class must be covered and pass";
@@ -475,7 +433,7 @@ Result cast_projection(const KernelInfo& kernel, const Volume& volume, const Vie
 // random and thin dims, uint8, uint16 and float volumes.
 TEST(FrSlice, ProjectionsEqualFrRayBitForBit) {
   std::vector<IVec3> dirs = special_directions();
-  const std::vector<IVec3> random = random_directions(528, 31);
+  const std::vector<IVec3> random = test::random_directions(528, 31);
   dirs.insert(dirs.end(), random.begin(), random.end());
   static const std::vector<Dims> special_dims = {{1, 1, 1},   {1, 13, 1}, {1, 1, 9},  {300, 2, 2},
                                                  {2, 2, 300}, {9, 70, 3}, {30, 1, 30}};
@@ -497,7 +455,7 @@ TEST(FrSlice, ProjectionsEqualFrRayBitForBit) {
       volume = std::move(f);
     }
     const View view(dims, dirs[i]);
-    if (i >= special_directions().size()) classes.insert(sign_axis_class(dirs[i]));
+    if (i >= special_directions().size()) classes.insert(test::symmetry_class(dirs[i]));
     ParallelOptions parallel;
     parallel.grain = 1 + static_cast<std::int64_t>(i % 5) * 7;
     const ThreadLimit limit(i % 2 == 0 ? 1 : 2);
@@ -575,7 +533,7 @@ TEST(FrSlice, SkipSwitchesParseAndExpandInConfigs) {
 // edges of the type (0, max, max + 1, negative, fractional) and NaN voxels.
 TEST(FrSlice, EqualsFrRayForUint16AndFloat) {
   std::vector<IVec3> dirs = special_directions();
-  const std::vector<IVec3> random = random_directions(96, 17);
+  const std::vector<IVec3> random = test::random_directions(96, 17);
   dirs.insert(dirs.end(), random.begin(), random.end());
   std::mt19937_64 rng(5);
   const double u16_thresholds[] = {128 * 257, 0, 65535, 65536, 40000.5, -1};
@@ -609,7 +567,7 @@ TEST(FrSlice, EqualsFrRayOnScenes) {
   std::vector<IVec3> dirs = {{1, 0, 0},  {0, -1, 0},      {0, 0, 1},
                              {1, 1, 1},  {-3, 2, 1},      {2, -7, 3},
                              {1, 3, -9}, {1000, 999, -1}, {-(1 << 20), 3, 1 << 19}};
-  const std::vector<IVec3> random = random_directions(12, 23);
+  const std::vector<IVec3> random = test::random_directions(12, 23);
   dirs.insert(dirs.end(), random.begin(), random.end());
   const double thresholds[] = {1, 128, 200};
   int k = 0;

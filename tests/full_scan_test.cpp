@@ -14,6 +14,7 @@
 #include "harness/scenes/scene.hpp"
 #include "harness/verify/verify.hpp"
 #include "harness/verify/verify_sweep.hpp"
+#include "tests/support/symmetries.hpp"
 
 namespace drc {
 namespace {
@@ -37,16 +38,6 @@ Cast cast_rays(const KernelInfo& kernel, const Volume& volume, const View& view,
 
 // Which of the 48 sign/axis cases a direction is in: the order of |d_i| (ties to the lower
 // index, as the major axis is chosen) and the three signs.
-int symmetry_class(const IVec3& d) {
-  std::array<int, 3> order = {0, 1, 2};
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return std::llabs(d[a]) > std::llabs(d[b]); });
-  static const std::array<std::array<int, 3>, 6> perms = {
-      {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
-  const int perm = static_cast<int>(std::find(perms.begin(), perms.end(), order) - perms.begin());
-  const int signs = (d[0] < 0 ? 1 : 0) | (d[1] < 0 ? 2 : 0) | (d[2] < 0 ? 4 : 0);
-  return perm * 8 + signs;
-}
 
 TEST(FullScan, EqualsFrRayOverScenesAndRandomVolumes) {
   const KernelInfo& fr_ray = find_kernel("fr_ray");
@@ -71,7 +62,7 @@ TEST(FullScan, EqualsFrRayOverScenesAndRandomVolumes) {
     const auto& [scene_name, scene_volume] = scenes[(i / 2) % scenes.size()];
     const Volume& volume = scene ? scene_volume : random;
     const View view(volume.dims(), vc.direction);
-    classes.insert(symmetry_class(vc.direction));
+    classes.insert(test::symmetry_class(vc.direction));
     RenderParams params;
     params.threshold = scene ? scene_thresholds[(i / 6) % 8] : vc.threshold;
     ParallelOptions parallel;

@@ -1,8 +1,9 @@
-// Parallel invariance (style.md: serial and parallel runs go through the same body): the ray
-// image, the counters and the per-voxel visit counts are identical for 1 and 2 threads, the auto,
-// simple and static partitioners and grains 1, 3, 16, 1000, in both modes, on the c60 scene at
-// 48^3 and on a random non-cubic volume; and equal to one serial call of the kernel on the whole
-// k1/k2 rectangle made in the test thread without TBB, which itself equals the full-scan reference.
+// Parallel invariance (style.md: serial and parallel runs go through the same body), for every
+// kernel of the registry: the ray image, the counters and the per-voxel visit counts are identical
+// for 1 and 2 threads, the auto, simple and static partitioners and grains 1, 3, 16, 1000, in both
+// modes, on the c60 scene at 48^3 and on a random non-cubic volume; and equal to one serial call of
+// the kernel on the whole k1/k2 rectangle made in the test thread without TBB, which itself equals
+// the full-scan reference.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -32,13 +33,16 @@ std::vector<std::uint16_t> copy_visits(const VisitCounts& v) {
   return out;
 }
 
-// One call of the kernel body on the whole rectangle, in this thread.
+// One call of the kernel body on its whole index space (the k1/k2 rectangle, or the screen's
+// pixels), in this thread.
 Result serial_reference(const KernelInfo& kernel, const KernelInput& in, bool with_visits) {
   Frame frame;
   prepare_frame(kernel, in.view, in.screen, frame);
   VisitCounts visits(in.volume.voxel_count());
   FrameBuffers buffers{&frame.rays, &frame.screen, with_visits ? &visits : nullptr};
-  const Tile all{in.view.k1_min(), in.view.k1_max() + 1, in.view.k2_min(), in.view.k2_max() + 1};
+  const Tile all = kernel.space == IndexSpace::rays ? Tile{in.view.k1_min(), in.view.k1_max() + 1,
+                                                           in.view.k2_min(), in.view.k2_max() + 1}
+                                                    : Tile{0, in.screen.height, 0, in.screen.width};
   kernel.run(in, all, buffers, frame.counters);
   return {frame.rays, frame.counters,
           with_visits ? copy_visits(visits) : std::vector<std::uint16_t>{}, frame.screen};
@@ -57,9 +61,9 @@ std::string counters_str(const Counters& c) {
                      c.rays_hit, c.visits_total);
 }
 
-void check_invariance(const Volume& volume, const IVec3& d, double threshold,
-                      const std::string& name) {
-  const KernelInfo& kernel = find_kernel("fr_ray");
+void check_invariance(const KernelInfo& kernel, const Volume& volume, const IVec3& d,
+                      double threshold, const std::string& scene) {
+  const std::string name = kernel.name + " on " + scene;
   const View view(volume.dims(), d);
   const Screen screen = make_screen(view, 32);
   const Dims& n = volume.dims();
@@ -68,14 +72,18 @@ void check_invariance(const Volume& volume, const IVec3& d, double threshold,
     RenderParams params;
     params.threshold = threshold;
     params.early_termination = early;
-    const KernelInput in{volume, view, screen, params};
+    const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, params);
+    const KernelInput in{volume, view, screen, params, prepared.get()};
+    const bool fr = kernel.space == IndexSpace::rays && kernel.exactly_once;
     const std::string ctx = fmt::format("{} dir ({},{},{}) dims {}x{}x{} {}", name, d[0], d[1],
                                         d[2], n[0], n[1], n[2], early ? "first-hit" : "visit-all");
     for (bool with_visits : {false, true}) {
       const Result ref = serial_reference(kernel, in, with_visits);
-      ASSERT_TRUE(ref.rays == full_scan) << ctx << ": serial kernel call vs full-scan reference";
+      if (fr) {
+        ASSERT_TRUE(ref.rays == full_scan) << ctx << ": serial kernel call vs full-scan reference";
+      }
       ASSERT_GT(ref.counters.rays_hit, 0u) << ctx << ": the scene should be hit";
-      if (!early) {
+      if (!early && kernel.exactly_once) {
         ASSERT_EQ(ref.counters.visits_total, volume.voxel_count()) << ctx;
       }
       ScreenImage first_screen;
@@ -97,6 +105,10 @@ void check_invariance(const Volume& volume, const IVec3& d, double threshold,
                 << cfg << ": counters " << counters_str(r.counters) << " vs serial "
                 << counters_str(ref.counters);
             EXPECT_TRUE(r.visits == ref.visits) << cfg << ": per-voxel visit counts differ";
+            if (kernel.space == IndexSpace::pixels) {
+              EXPECT_TRUE(r.screen.depth == ref.screen.depth && r.screen.hit == ref.screen.hit)
+                  << cfg << ": screen depth or hit mask differs from the serial call";
+            }
             if (!have_screen) {
               first_screen = r.screen;
               have_screen = true;
@@ -112,18 +124,22 @@ void check_invariance(const Volume& volume, const IVec3& d, double threshold,
   }
 }
 
+// Every kernel of the registry (a kernel added later is covered without touching this file).
 TEST(ParallelInvariance, C60Scene48) {
   const Dims n{48, 48, 48};
   const Volume volume = voxelize(make_scene("c60", n, 1), n);
-  check_invariance(volume, {7, -3, 5}, 1.0, "scene c60 seed 1");
-  check_invariance(volume, quantize_direction(direction_from_angles(30, 20), 1024), 1.0,
-                   "scene c60 seed 1 azimuth 30 elevation 20");
+  for (const KernelInfo& kernel : kernel_table()) {
+    check_invariance(kernel, volume, {7, -3, 5}, 1.0, "scene c60 seed 1");
+    check_invariance(kernel, volume, quantize_direction(direction_from_angles(30, 20), 1024), 1.0,
+                     "scene c60 seed 1 azimuth 30 elevation 20");
+  }
 }
 
 TEST(ParallelInvariance, RandomVolume) {
   const Dims n{37, 23, 29};
   const Volume volume = random_volume(n, 0.02, 12345);
-  check_invariance(volume, {-5, 11, 2}, 128.0, "random volume fill 0.02 seed 12345");
+  for (const KernelInfo& kernel : kernel_table())
+    check_invariance(kernel, volume, {-5, 11, 2}, 128.0, "random volume fill 0.02 seed 12345");
 }
 
 }  // namespace

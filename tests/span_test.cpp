@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "harness/core/view.hpp"
+#include "tests/support/symmetries.hpp"
 
 namespace drc {
 namespace {
@@ -27,7 +28,6 @@ bool inside(const View& v, const IVec3& q) {
 }
 
 IVec3 random_direction(std::mt19937_64& rng, int cls) {
-  static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   static const std::int64_t scales[] = {
       1, 3, 8, 100, 4099, std::int64_t{1} << 20, std::int64_t{1} << 31};
   const std::int64_t scale = scales[rng() % 7];
@@ -37,12 +37,7 @@ IVec3 random_direction(std::mt19937_64& rng, int cls) {
   if (rng() % 7 == 0) m[rng() % 2 + 1] = m[0];  // a1 = w or a2 = w: exact diagonal projections
   std::sort(m.begin(), m.end(), std::greater<>());
   if (m[0] == 0) m[0] = 1;
-  IVec3 d{};
-  for (int k = 0; k < 3; ++k) d[perms[cls % 48 / 8][k]] = m[k];
-  for (int k = 0; k < 3; ++k) {
-    if ((cls >> k) & 1) d[k] = -d[k];
-  }
-  return d;
+  return test::place_in_class(m, cls);
 }
 
 // Checks every ray of the rectangle grown by `margin` on each side; returns the number of

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "tests/support/symmetries.hpp"
+
 namespace drc {
 namespace {
 
@@ -69,7 +71,6 @@ std::string where(const Dims& n, const IVec3& d) {
 // Random direction of one of the 48 classes (6 placements of sorted magnitudes x 8 signs), with
 // ties and zero components now and then, at scales from 1 to 2^30.
 IVec3 random_direction(std::mt19937_64& rng, int cls) {
-  static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
   static const std::int64_t scales[] = {
       2, 5, 64, 1000, std::int64_t{1} << 20, std::int64_t{1} << 30};
   const std::int64_t scale = scales[rng() % 6];
@@ -79,12 +80,7 @@ IVec3 random_direction(std::mt19937_64& rng, int cls) {
   if (rng() % 6 == 0) m[1] = m[0];  // a tie
   std::sort(m.begin(), m.end(), std::greater<>());
   if (m[0] == 0) m[0] = 1;
-  IVec3 d{};
-  for (int k = 0; k < 3; ++k) d[perms[cls % 48 / 8][k]] = m[k];
-  for (int k = 0; k < 3; ++k) {
-    if ((cls >> k) & 1) d[k] = -d[k];
-  }
-  return d;
+  return test::place_in_class(m, cls);
 }
 
 TEST(IntMath, FloorCeilModForNegatives) {

@@ -22,6 +22,9 @@ fi
 echo "== Release build, warnings as errors (DRC_MPI=$mpi) ==" >&2
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DDRC_WERROR=ON -DDRC_MPI=$mpi "${launcher[@]}" >/dev/null
 cmake --build build -j "$JOBS"
+# Style: a formatting diff in any tracked .cpp/.hpp, or a clang-tidy finding, fails the run.
+echo "== Style: clang-format, clang-tidy (tools/lint.sh) ==" >&2
+tools/lint.sh build
 ctest --test-dir build --output-on-failure -j "$JOBS"
 
 # Tests that catch bugs (mutation tests): the fast subset of tools/mutants.json, each mutant planted in

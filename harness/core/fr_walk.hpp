@@ -3,6 +3,7 @@
 // r >= w: r -= w and y (or z) += 1. Integer adds and compares only. The walker also carries the
 // voxel's linear index in the original volume, so mirrored axes cost nothing in the loop.
 #pragma once
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 
@@ -19,6 +20,50 @@ inline bool fr_carry(std::int64_t& r, std::int64_t a, std::int64_t w) {
   r -= w;
   return true;
 }
+
+/// fr-lines.md §2, the one place the x interval of an FR ray is computed. F(x) = floor((a x + c) /
+/// w) with 0 <= a <= w is non-decreasing in x; when a == 0 it is the constant floor(c / w).
+/// The first x >= 0 with F(x) >= k (a value >= X: none inside the volume's X slices).
+inline std::int64_t fr_first_x(std::int64_t a, std::int64_t c, std::int64_t w, std::int64_t k,
+                               std::int64_t X) {
+  if (a == 0) return floor_div(c, w) >= k ? 0 : X;
+  return std::max<std::int64_t>(0, ceil_div(k * w - c, a));
+}
+/// The last x <= X - 1 with F(x) <= k (a value < 0: none).
+inline std::int64_t fr_last_x(std::int64_t a, std::int64_t c, std::int64_t w, std::int64_t k,
+                              std::int64_t X) {
+  if (a == 0) return floor_div(c, w) <= k ? X - 1 : -1;
+  return std::min<std::int64_t>(X - 1, floor_div((k + 1) * w - c - 1, a));
+}
+
+/// The x in [0, X - 1] where F(x) lies in [lo, hi]: one interval, empty when first > last.
+struct XInterval {
+  std::int64_t first, last;
+  bool empty() const { return first > last; }
+};
+inline XInterval fr_x_interval(std::int64_t a, std::int64_t c, std::int64_t w, std::int64_t lo,
+                               std::int64_t hi, std::int64_t X) {
+  return {fr_first_x(a, c, w, lo, X), fr_last_x(a, c, w, hi, X)};
+}
+
+/// The slice-order form of the walk (fr-lines.md §4): F1(x), F2(x) and their remainders at slice
+/// x, advanced one slice at a time with fr_carry. fr_slice and full_scan step through it.
+struct SliceWalker {
+  std::int64_t x, F1, F2;  // F1(x), F2(x): ray (k1, k2) is at y = F1 - k1, z = F2 - k2
+  std::int64_t r1, r2;     // (a1 x + c) mod w, (a2 x + c) mod w
+  SliceWalker(const View& v, std::int64_t x0)
+      : x(x0),
+        F1(v.F1(x0)),
+        F2(v.F2(x0)),
+        r1(floor_mod(v.a1() * x0 + v.c(), v.w())),
+        r2(floor_mod(v.a2() * x0 + v.c(), v.w())) {}
+  /// To slice x + 1 (a1, a2, w passed in so they stay in registers).
+  void step(std::int64_t a1, std::int64_t a2, std::int64_t w) {
+    ++x;
+    if (fr_carry(r1, a1, w)) ++F1;
+    if (fr_carry(r2, a2, w)) ++F2;
+  }
+};
 
 struct FrWalker {
   std::int64_t x, y, z;  // normalized coordinates of the current voxel

@@ -151,6 +151,10 @@ using TraceFn = void (*)(const KernelInput&, const Vec3& origin, const Vec3& dir
 /// timed apart. Returns an opaque object the harness passes back as KernelInput::prepared.
 using PrepareFn = std::shared_ptr<const void> (*)(const Volume&, const View&, const RenderParams&);
 
+/// Parameters beyond the threshold and early termination that a kernel reads (KernelInfo::reads):
+/// records list them only for such kernels, configs refuse an axis no selected kernel reads.
+enum KernelParam : unsigned { kReadsStep = 1u << 0, kReadsRefine = 1u << 1, kReadsSkip = 1u << 2 };
+
 struct KernelInfo {
   std::string name;
   std::string summary;
@@ -173,6 +177,13 @@ struct KernelInfo {
   /// The dimensions the kernel accepts (max_dim 0: no upper limit); prepare refuses others with
   /// std::invalid_argument. The hard cases hold a kernel only to volumes inside its limits.
   std::int64_t min_dim = 1, max_dim = 0;
+  unsigned reads = 0;  // KernelParam bits
+  /// The kernel the verifiers compare this one's ray image with: an independent traversal of the
+  /// same FR rays (fr_ray's and fr_slice's is full_scan's scan, full_scan's is fr_ray's walk).
+  /// Empty for kernels without FR rays. Named here, resolved by reference_kernel().
+  std::string reference{};
+  /// The sort-last MPI path (harness/dist) implements this kernel's walk brick by brick.
+  bool mpi_bricks = false;
 };
 
 /// Throws std::invalid_argument naming the kernel and the projection if the kernel cannot serve it
@@ -183,5 +194,11 @@ void check_kernel_projection(const KernelInfo& kernel, const RenderParams& param
 const std::vector<KernelInfo>& kernel_table();
 /// Throws std::invalid_argument naming the known kernels for an unknown name.
 const KernelInfo& find_kernel(const std::string& name);
+/// The kernel drc render and MPI rendering use when none is named.
+const KernelInfo& default_kernel();
+/// kernel.reference resolved (std::invalid_argument if the kernel has none).
+const KernelInfo& reference_kernel(const KernelInfo& kernel);
+/// The names of the kernels with a KernelParam bit in `reads`, comma-separated.
+std::string kernels_reading(unsigned param);
 
 }  // namespace drc

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "harness/core/fr_walk.hpp"
+
 namespace drc {
 
 namespace {
@@ -71,23 +73,11 @@ View::View(const Dims& dims, const IVec3& direction) : dims_(dims), d_(direction
 }
 
 RaySpan View::ray_span(std::int64_t k1, std::int64_t k2) const {
-  RaySpan s{0, ext_[0] - 1};
-  auto clip = [&](std::int64_t a, std::int64_t k, std::int64_t extent) {
-    if (a == 0) {
-      const std::int64_t y = floor_div(c_, w_) - k;  // F(0) - k, constant along the ray
-      if (y < 0 || y > extent - 1) s = RaySpan{0, -1};
-      return;
-    }
-    const std::int64_t lo = ceil_div(k * w_ - c_, a);
-    const std::int64_t hi = floor_div((k + extent) * w_ - c_ - 1, a);
-    s.entry = std::max(s.entry, lo);
-    s.exit = std::min(s.exit, hi);
-  };
-  clip(a1_, k1, ext_[1]);
-  if (s.empty()) return s;
-  clip(a2_, k2, ext_[2]);
-  if (s.empty()) return RaySpan{0, -1};
-  return s;
+  // y = F1(x) - k1 in [0, Y - 1] and z = F2(x) - k2 in [0, Z - 1]: two x intervals (§2).
+  const XInterval y = fr_x_interval(a1_, c_, w_, k1, k1 + ext_[1] - 1, ext_[0]);
+  const XInterval z = fr_x_interval(a2_, c_, w_, k2, k2 + ext_[2] - 1, ext_[0]);
+  const RaySpan s{std::max(y.first, z.first), std::min(y.last, z.last)};
+  return s.empty() ? RaySpan{0, -1} : s;
 }
 
 IVec3 View::normalize(const IVec3& p) const {

@@ -116,14 +116,10 @@ RaySpan clip_to_slab(const View& view, std::int64_t k1, std::int64_t k2, RaySpan
     return span;
   }
   const std::int64_t a = i == 1 ? view.a1() : view.a2(), k = i == 1 ? k1 : k2;
-  const std::int64_t w = view.w(), c = view.c();
-  if (a == 0) {
-    const std::int64_t y = floor_div(c, w) - k;
-    return y >= lo && y <= hi ? span : RaySpan{0, -1};
-  }
-  span.entry = std::max(span.entry, ceil_div((k + lo) * w - c, a));
-  span.exit = std::min(span.exit, floor_div((k + hi + 1) * w - c - 1, a));
-  return span;
+  const XInterval in_slab = fr_x_interval(a, view.c(), view.w(), k + lo, k + hi, view.X());
+  span.entry = std::max(span.entry, in_slab.first);
+  span.exit = std::min(span.exit, in_slab.last);
+  return span.empty() ? RaySpan{0, -1} : span;
 }
 
 // The slab of a raw file, read alone: dims and type from the options or the Open SciVis name.
@@ -386,31 +382,164 @@ MpiSession::~MpiSession() {
   MPI_Finalize();
 }
 
+// What MPI rendering refuses, on every rank alike (before any brick is read).
+const KernelInfo& check_job(const MpiRenderJob& job, const RenderParams& params) {
+  const KernelInfo* kernel = &find_kernel(job.kernel);
+  if (!kernel->mpi_bricks) {
+    throw std::invalid_argument(
+        fmt::format("under mpirun drc render casts {}'s rays through each rank's brick; "
+                    "--kernel {} runs in one process only",
+                    default_kernel().name, kernel->name));
+  }
+  if (params.projection == Projection::composite) {
+    throw std::invalid_argument(
+        "under mpirun the projections are first_hit, mip and xray (composite needs an ordered "
+        "blend of the bricks)");
+  }
+  if (job.effects.normals == NormalMode::gradient && params.projection == Projection::first_hit) {
+    throw std::invalid_argument(
+        "under mpirun --normals gradient is not available (rank 0 holds no voxels): use forward "
+        "or central");
+  }
+  check_kernel_projection(*kernel, params);
+  return *kernel;
+}
+
+// --verify across the bricks: visits per voxel of each brick summed into one global histogram
+// (the bricks partition the voxels), the combined image against the bricks' full-scan references
+// combined the same way, and xray's mass. Collective; rank 0 fills result's verdict.
+void verify_bricks(const MpiSession& s, const Brick& brick, const View& v,
+                   const RenderParams& params, const RayImage& image, MpiRenderResult& result) {
+  const View* view = &v;
+  VisitCounts visits(brick.voxels.voxel_count());
+  RayImage checked;
+  checked.reset(*view, static_cast<int>(params.projection), !image.sum.empty());
+  BrickCounts verify_counts;
+  cast_brick(brick, *view, params, checked, &visits, verify_counts);
+  std::uint64_t hist[4] = {0, 0, 0, 0};
+  for (std::size_t i = 0; i < visits.size(); ++i) ++hist[std::min<std::uint16_t>(visits[i], 3)];
+  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : hist, hist, 4, MPI_UINT64_T, MPI_SUM, 0,
+             MPI_COMM_WORLD);
+  std::vector<RayRecord> ref = reference_records(brick, *view, params.threshold);
+  std::vector<RayRecord> ref_all(s.rank() == 0 ? ref.size() : 0);
+  MPI_Op op;
+  MPI_Op_create(&reduce_first_hit, 1, &op);
+  MPI_Reduce(ref.data(), ref_all.data(), static_cast<int>(ref.size()), record_type(), op, 0,
+             MPI_COMM_WORLD);
+  MPI_Op_free(&op);
+  double mass = 0;  // the volume's sum, for xray: the rays tile the volume
+  with_voxels(brick.voxels, [&](const auto* v) {
+    for (std::uint64_t i = 0; i < brick.voxels.voxel_count(); ++i)
+      mass += static_cast<double>(v[i]);
+  });
+  MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &mass, &mass, 1, MPI_DOUBLE, MPI_SUM, 0,
+             MPI_COMM_WORLD);
+  if (s.rank() == 0) {
+    const std::uint64_t voxels =
+        static_cast<std::uint64_t>(brick.dims[0] * brick.dims[1] * brick.dims[2]);
+    nlohmann::json& v = result.verification;
+    v["histogram"] = {{"0", hist[0]}, {"1", hist[1]}, {"2", hist[2]}, {"3+", hist[3]}};
+    v["no_repeats"] = hist[2] == 0 && hist[3] == 0;
+    const bool all = params.projection != Projection::first_hit || !params.early_termination;
+    if (all) {
+      v["exactly_once"] = hist[1] == voxels && hist[0] == 0 && hist[2] == 0 && hist[3] == 0;
+      if (!v["exactly_once"].get<bool>())
+        result.first_bad = fmt::format(
+            "not every voxel visited exactly once across {} ranks: histogram 0:{} 1:{} 2:{} "
+            "3+:{}",
+            s.size(), hist[0], hist[1], hist[2], hist[3]);
+    } else if (!v["no_repeats"].get<bool>()) {
+      result.first_bad = fmt::format("voxels visited more than once across {} ranks: 2:{} 3+:{}",
+                                     s.size(), hist[2], hist[3]);
+    }
+    if (params.projection == Projection::first_hit) {
+      bool same = true;
+      for (std::size_t i = 0; i < ref_all.size() && same; ++i) {
+        same = ref_all[i].depth == image.depth[i] &&
+               (ref_all[i].depth < 0 ||
+                (ref_all[i].hit_x == image.hit_x[i] && ref_all[i].value == image.value[i]));
+        if (!same && result.first_bad.empty()) {
+          const auto k1 = view->k1_min() + static_cast<std::int64_t>(i) / view->k2_count();
+          const auto k2 = view->k2_min() + static_cast<std::int64_t>(i) % view->k2_count();
+          result.first_bad = fmt::format(
+              "fr_ray under MPI ({} ranks) {}: ray ({},{}) depth {} but the full-scan reference "
+              "has {}",
+              s.size(), view->describe(), k1, k2, image.depth[i], ref_all[i].depth);
+        }
+      }
+      v["ray_image_exact"] = same;
+    }
+    if (params.projection == Projection::xray && params.attenuation == 0.0) {
+      double total = 0;
+      for (std::size_t i = 0; i < image.depth.size(); ++i)
+        total += image.sum.empty() ? image.accum[i] : static_cast<double>(image.sum[i]);
+      v["mass_exact"] = std::fabs(total - mass) <= 1e-9 * std::max(1.0, std::fabs(mass));
+      if (!v["mass_exact"].get<bool>() && result.first_bad.empty()) {
+        result.first_bad = fmt::format(
+            "xray under MPI: the ray sums add up to {} but the volume's voxels to {}", total, mass);
+      }
+    }
+    v["checks"] =
+        "visit histograms of every brick summed (bricks partition the voxels); first_hit: "
+        "combined ray image == combined full-scan references of the bricks; xray: sum of ray "
+        "sums == sum of voxels";
+    result.verified = result.first_bad.empty();
+    v["verified"] = result.verified;
+  }
+}
+
+// Rank 0's record of the run: ranks, slabs, the bytes the reduction moved, per-phase seconds.
+struct PhaseFigures {
+  std::uint64_t bytes_sum, tested;
+  double cast_max, reduce_max, finish_s;
+};
+nlohmann::json mpi_figures(const MpiSession& s, const Brick& brick, const View& v,
+                           const RenderParams& params, const RayImage& image,
+                           const std::vector<std::int64_t>& slabs, const PhaseFigures& f,
+                           std::uint64_t visits_total) {
+  const View* view = &v;
+  const auto [bytes_sum, tested, cast_max, reduce_max, finish_s] = f;
+  const std::uint64_t record = params.projection == Projection::xray
+                                   ? (image.sum.empty() ? sizeof(double) : sizeof(std::int64_t))
+                                   : sizeof(RayRecord);
+  const std::uint64_t image_bytes = static_cast<std::uint64_t>(view->ray_count()) * record;
+  nlohmann::json slab_list = nlohmann::json::array();
+  for (int r = 0; r < s.size(); ++r)
+    slab_list.push_back(
+        {slabs[2 * static_cast<std::size_t>(r)], slabs[2 * static_cast<std::size_t>(r) + 1]});
+  const std::uint64_t plane =
+      static_cast<std::uint64_t>(brick.dims[0] * brick.dims[1]) * dtype_size(brick.dtype);
+  int levels = 0;
+  while ((1 << levels) < s.size()) ++levels;
+  return {
+      {"ranks", s.size()},
+      {"decomposition",
+       "slabs along original z, rank r owns [floor(r n2 / P), floor((r+1) n2 / P))"},
+      {"slabs_z", slab_list},
+      {"brick_bytes_max",
+       plane * static_cast<std::uint64_t>((brick.dims[2] + s.size() - 1) / s.size())},
+      {"record_bytes", record},
+      {"ray_image_bytes", image_bytes},
+      {"bytes_passed_to_reduce", bytes_sum},
+      {"tree_levels", levels},
+      {"bytes_per_frame_tree_model", image_bytes * static_cast<std::uint64_t>(levels)},
+      {"visits_tested", tested},
+      {"visits_behind_hits", tested - visits_total},
+      {"cast_s_max", cast_max},
+      {"reduce_s_max", reduce_max},
+      {"finish_s", finish_s},
+      {"reduce", params.projection == Projection::xray
+                     ? "MPI_SUM"
+                     : (params.projection == Projection::mip ? "max value, ties min depth (user op)"
+                                                             : "min depth (user op)")}};
+}
+
 MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
   MpiRenderResult result;
   result.root = s.rank() == 0;
   RenderParams params = job.params;
   const KernelInfo* kernel = nullptr;
-  on_all_ranks(s, [&] {
-    kernel = &find_kernel(job.kernel);
-    if (kernel->name != "fr_ray") {
-      throw std::invalid_argument(
-          fmt::format("under mpirun drc render casts fr_ray's rays through each rank's brick; "
-                      "--kernel {} runs in one process only",
-                      kernel->name));
-    }
-    if (params.projection == Projection::composite) {
-      throw std::invalid_argument(
-          "under mpirun the projections are first_hit, mip and xray (composite needs an ordered "
-          "blend of the bricks)");
-    }
-    if (job.effects.normals == NormalMode::gradient && params.projection == Projection::first_hit) {
-      throw std::invalid_argument(
-          "under mpirun --normals gradient is not available (rank 0 holds no voxels): use forward "
-          "or central");
-    }
-    check_kernel_projection(*kernel, params);
-  });
+  on_all_ranks(s, [&] { kernel = &check_job(job, params); });
   Brick brick;
   double load_s = 0;
   on_all_ranks(s, [&] {
@@ -475,86 +604,7 @@ MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
   const std::int64_t mine[2] = {brick.slab.z0, brick.slab.z1};
   MPI_Gather(mine, 2, MPI_INT64_T, slabs.data(), 2, MPI_INT64_T, 0, MPI_COMM_WORLD);
 
-  if (job.verify) {
-    // Visits per voxel of each brick, summed into one global histogram (the bricks partition
-    // the voxels); the reference image of the bricks' full scans, combined the same way.
-    VisitCounts visits(brick.voxels.voxel_count());
-    RayImage checked;
-    checked.reset(*view, static_cast<int>(params.projection), !image.sum.empty());
-    BrickCounts verify_counts;
-    cast_brick(brick, *view, params, checked, &visits, verify_counts);
-    std::uint64_t hist[4] = {0, 0, 0, 0};
-    for (std::size_t i = 0; i < visits.size(); ++i) ++hist[std::min<std::uint16_t>(visits[i], 3)];
-    MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : hist, hist, 4, MPI_UINT64_T, MPI_SUM, 0,
-               MPI_COMM_WORLD);
-    std::vector<RayRecord> ref = reference_records(brick, *view, params.threshold);
-    std::vector<RayRecord> ref_all(s.rank() == 0 ? ref.size() : 0);
-    MPI_Op op;
-    MPI_Op_create(&reduce_first_hit, 1, &op);
-    MPI_Reduce(ref.data(), ref_all.data(), static_cast<int>(ref.size()), record_type(), op, 0,
-               MPI_COMM_WORLD);
-    MPI_Op_free(&op);
-    double mass = 0;  // the volume's sum, for xray: the rays tile the volume
-    with_voxels(brick.voxels, [&](const auto* v) {
-      for (std::uint64_t i = 0; i < brick.voxels.voxel_count(); ++i)
-        mass += static_cast<double>(v[i]);
-    });
-    MPI_Reduce(s.rank() == 0 ? MPI_IN_PLACE : &mass, &mass, 1, MPI_DOUBLE, MPI_SUM, 0,
-               MPI_COMM_WORLD);
-    if (s.rank() == 0) {
-      const std::uint64_t voxels =
-          static_cast<std::uint64_t>(brick.dims[0] * brick.dims[1] * brick.dims[2]);
-      nlohmann::json& v = result.verification;
-      v["histogram"] = {{"0", hist[0]}, {"1", hist[1]}, {"2", hist[2]}, {"3+", hist[3]}};
-      v["no_repeats"] = hist[2] == 0 && hist[3] == 0;
-      const bool all = params.projection != Projection::first_hit || !params.early_termination;
-      if (all) {
-        v["exactly_once"] = hist[1] == voxels && hist[0] == 0 && hist[2] == 0 && hist[3] == 0;
-        if (!v["exactly_once"].get<bool>())
-          result.first_bad = fmt::format(
-              "not every voxel visited exactly once across {} ranks: histogram 0:{} 1:{} 2:{} "
-              "3+:{}",
-              s.size(), hist[0], hist[1], hist[2], hist[3]);
-      } else if (!v["no_repeats"].get<bool>()) {
-        result.first_bad = fmt::format("voxels visited more than once across {} ranks: 2:{} 3+:{}",
-                                       s.size(), hist[2], hist[3]);
-      }
-      if (params.projection == Projection::first_hit) {
-        bool same = true;
-        for (std::size_t i = 0; i < ref_all.size() && same; ++i) {
-          same = ref_all[i].depth == image.depth[i] &&
-                 (ref_all[i].depth < 0 ||
-                  (ref_all[i].hit_x == image.hit_x[i] && ref_all[i].value == image.value[i]));
-          if (!same && result.first_bad.empty()) {
-            const auto k1 = view->k1_min() + static_cast<std::int64_t>(i) / view->k2_count();
-            const auto k2 = view->k2_min() + static_cast<std::int64_t>(i) % view->k2_count();
-            result.first_bad = fmt::format(
-                "fr_ray under MPI ({} ranks) {}: ray ({},{}) depth {} but the full-scan reference "
-                "has {}",
-                s.size(), view->describe(), k1, k2, image.depth[i], ref_all[i].depth);
-          }
-        }
-        v["ray_image_exact"] = same;
-      }
-      if (params.projection == Projection::xray && params.attenuation == 0.0) {
-        double total = 0;
-        for (std::size_t i = 0; i < image.depth.size(); ++i)
-          total += image.sum.empty() ? image.accum[i] : static_cast<double>(image.sum[i]);
-        v["mass_exact"] = std::fabs(total - mass) <= 1e-9 * std::max(1.0, std::fabs(mass));
-        if (!v["mass_exact"].get<bool>() && result.first_bad.empty()) {
-          result.first_bad =
-              fmt::format("xray under MPI: the ray sums add up to {} but the volume's voxels to {}",
-                          total, mass);
-        }
-      }
-      v["checks"] =
-          "visit histograms of every brick summed (bricks partition the voxels); first_hit: "
-          "combined ray image == combined full-scan references of the bricks; xray: sum of ray "
-          "sums == sum of voxels";
-      result.verified = result.first_bad.empty();
-      v["verified"] = result.verified;
-    }
-  }
+  if (job.verify) verify_bricks(s, brick, *view, params, image, result);
 
   if (s.rank() != 0) return result;
   result.dims = brick.dims;
@@ -562,39 +612,9 @@ MpiRenderResult mpi_render(const MpiSession& s, const MpiRenderJob& job) {
   result.load_s = load_s;
   result.screen = screen;
   result.frame.counters = global_counters(*view, result.frame.rays, params);
-  const std::uint64_t record = params.projection == Projection::xray
-                                   ? (image.sum.empty() ? sizeof(double) : sizeof(std::int64_t))
-                                   : sizeof(RayRecord);
-  const std::uint64_t image_bytes = static_cast<std::uint64_t>(view->ray_count()) * record;
-  nlohmann::json slab_list = nlohmann::json::array();
-  for (int r = 0; r < s.size(); ++r)
-    slab_list.push_back(
-        {slabs[2 * static_cast<std::size_t>(r)], slabs[2 * static_cast<std::size_t>(r) + 1]});
-  const std::uint64_t plane =
-      static_cast<std::uint64_t>(brick.dims[0] * brick.dims[1]) * dtype_size(brick.dtype);
-  int levels = 0;
-  while ((1 << levels) < s.size()) ++levels;
-  result.mpi = {
-      {"ranks", s.size()},
-      {"decomposition",
-       "slabs along original z, rank r owns [floor(r n2 / P), floor((r+1) n2 / P))"},
-      {"slabs_z", slab_list},
-      {"brick_bytes_max",
-       plane * static_cast<std::uint64_t>((brick.dims[2] + s.size() - 1) / s.size())},
-      {"record_bytes", record},
-      {"ray_image_bytes", image_bytes},
-      {"bytes_passed_to_reduce", bytes_sum},
-      {"tree_levels", levels},
-      {"bytes_per_frame_tree_model", image_bytes * static_cast<std::uint64_t>(levels)},
-      {"visits_tested", tested},
-      {"visits_behind_hits", tested - result.frame.counters.visits_total},
-      {"cast_s_max", cast_max},
-      {"reduce_s_max", reduce_max},
-      {"finish_s", finish_s},
-      {"reduce", params.projection == Projection::xray
-                     ? "MPI_SUM"
-                     : (params.projection == Projection::mip ? "max value, ties min depth (user op)"
-                                                             : "min depth (user op)")}};
+  result.mpi = mpi_figures(s, brick, *view, params, image, slabs,
+                           {bytes_sum, tested, cast_max, reduce_max, finish_s},
+                           result.frame.counters.visits_total);
   return result;
 }
 

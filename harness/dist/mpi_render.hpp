@@ -50,7 +50,7 @@ struct MpiRenderJob {
   IVec3 direction{};
   Vec3 up{0, 0, 0};
   int screen_size = 0;
-  std::string kernel = "fr_ray";
+  std::string kernel = default_kernel().name;
   RenderParams params;
   ParallelOptions parallel;
   ImageEffects effects;

@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <functional>
 #include <optional>
 #include <set>
 
@@ -212,84 +214,377 @@ SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t defa
   return s;
 }
 
-bool kernel_is_rays(const std::string& name) {
-  return find_kernel(name).space == IndexSpace::rays;
+// ---- The sweep axes: one table (key, type and default, meaning, who reads it) -----------------
+
+using Setter = std::function<void(Case&)>;
+
+// What parsing an axis gives: one setter per listed value (or the default's one setter).
+struct AxisValues {
+  std::vector<Setter> values;
+  bool given = false;  // the config lists it
+};
+
+struct Context {
+  const std::vector<SceneSetup>& scenes;
+  Node& sweep;
+};
+
+struct SweepAxis {
+  const char* key;      // /sweep/<key>
+  const char* type;     // JSON type and default, as --explain prints them
+  const char* doc;      // meaning; '\n' continues on the next line
+  const char* readers;  // who reads it, in words, for the error on an axis nothing reads
+  std::function<AxisValues(Context&)> read;
+  bool (*reads)(const Case&, const SceneSetup&);  // nullptr: every case
+  bool unread_default;  // cases that do not read it take `fallback`, not the first value
+  Setter fallback;
+};
+
+const KernelInfo& kernel_of(const Case& c) {
+  return find_kernel(c.kernel);
 }
 
-}  // namespace
-
-IVec3 Case::direction() const {
-  return view.quantize ? quantize_direction(view.unit, precision) : view.direction;
+template <class T, class Read, class Set>
+AxisValues read_axis(Context& ctx, const char* key, T def, Read&& read, Set&& set) {
+  AxisValues out;
+  std::vector<T> values{def};
+  if (ctx.sweep.has(key)) {
+    out.given = true;
+    values = axis<T>(ctx.sweep.at(key), ctx.sweep.path(key), read);
+  }
+  for (const T& v : values) out.values.push_back([v, set](Case& c) { set(c, v); });
+  return out;
 }
 
-std::string config_defaults() {
-  return R"(drc run CONFIG.json -- config keys (JSON paths), defaults and meaning
-
-/experiment              string, required     name of the experiment
-/output                  string               results file; default results/<experiment>.json
-/images                  string               folder for per-case shaded PNGs; default none
-/setup/seed              integer >= 0, 1      seed of random scenes without their own
-/setup/scenes            list, required       each "name" or {"name"|"file", "seed", "dims",
-                                              "dtype", "format", "params", "threshold",
-                                              "projection", "label"}: built-in
-                                              scenes and generators (drc datasets) or
-                                              volume files (raw dims and dtype from the Open
-                                              SciVis name when absent)
-/sweep/kernels           list, required       kernel names (drc list)
-/sweep/dims              N | [N..] | [[X,Y,Z]..]  volume sizes of built-in scenes; required
-                                              unless every scene is a file
-/sweep/views             required             preset name ("paper12", "axes6"), [DX,DY,DZ],
-                                              {"azimuth": [..], "elevation": [..]}, or a list
-/sweep/threads           int | list, 0        oneTBB threads, 0 = all cores
-/sweep/grain             int | list, 16       blocked_range2d grain
-/sweep/partitioner       str | list, "auto"   auto | simple | static
-/sweep/precision         int | list, 1024     S for float directions (presets, angles)
-/sweep/early_termination bool | list, true    false = visit all
-/sweep/skip              str | list,          empty-space skipping of fr_slice (first_hit):
-                         "bbox,bricks"        none | bbox | bricks | bbox,bricks; the image is
-                                              the same, visits.skipped counts what it saved
-/sweep/threshold         num | list, 1        voxel is object iff value >= threshold
-/sweep/step              num | list, 0.5      raymarch step h (voxel units)
-/sweep/refine            bool | list, true    raymarch bisection of the iso-crossing
-/sweep/size              int | list, 0        screen width = height; 0 = the volume diagonal
-/sweep/normals           str | list           forward | central (z-buffer), gradient, none;
-                                              default forward for first_hit, else none
-/sweep/warp              str | list, nearest  nearest | bilinear (ray-space kernels)
-/sweep/shading           str | list           lambert | grey | none; default per projection:
-                                              lambert for first_hit, grey for mip and xray,
-                                              none for composite
-/sweep/projection        str | list, "scene"  first_hit | mip | xray | composite, or "scene":
-                                              the scene's "projection", else its kind's default
-                                              (drc datasets: mip for cloud and marschner_lobb,
-                                              xray for shepp_logan and ramp, else first_hit);
-                                              a kernel that cannot serve one is an error
-/sweep/attenuation       num | list, 0        xray: mu per voxel of depth (0 = exact sum)
-/sweep/opacity_threshold num | list, 0.99     composite: early termination once A >= this
-/sweep/transfer_function str                  composite: "v:r:g:b:a;..." (default: a ramp
-                                              over the volume's value range)
-/sweep/supersample       int | list, 1        s x s rays per pixel (per-pixel kernels)
-/accuracy                bool, false          metrics against the analytic truth (built-in
-                                              sphere scenes, molecules, marschner_lobb)
-/timing/repetitions      int >= 1, 5          Google Benchmark repetitions (timed samples)
-/timing/iterations       int >= 1, 1          fixed frames per repetition; the first frame of a
-                                              case (recorded as first_frame_s) is the warm-up
-/timing/min_time_s       number > 0           instead of iterations: Google Benchmark picks them
-/timing/warmup_s         number >= 0, 0       Google Benchmark MinWarmUpTime (with min_time_s)
-/timing/max_repetitions  int >= repetitions,  adaptive repetitions: more batches of
-                         = repetitions        `repetitions` until the 95 % interval of the
-                                              median is within ci_fraction of it, at most this
-                                              many samples; a case that never settles is noisy
-/timing/ci_fraction      number in (0, 1],    half-width of the median's interval, as a
-                         0.05                 fraction of the median, that counts as settled
-/verify                  bool, true           shared verifier after each trial (untimed)
-/verify_max_voxels       int, 33554432        no verification for larger volumes
-)";
+auto int_in(std::int64_t lo, std::int64_t hi) {
+  return [lo, hi](const json& v, const std::string& p) {
+    const std::int64_t x = get_int(v, p);
+    if (x < lo || x > hi) throw ConfigError(p, fmt::format("must be in [{}, {}]", lo, hi));
+    return x;
+  };
+}
+auto number_from(double lo) {
+  return [lo](const json& v, const std::string& p) {
+    const double x = get_number(v, p);
+    if (x < lo) throw ConfigError(p, fmt::format("must be >= {}", lo));
+    return x;
+  };
+}
+template <class Parse>
+auto parsed(Parse parse) {
+  return [parse](const json& v, const std::string& p) {
+    try {
+      return parse(get_string(v, p));
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(p, e.what());
+    }
+  };
 }
 
-Config parse_config(const json& j) {
-  Config cfg;
-  cfg.source = j;
-  Node root(j, "");
+bool reads_rays(const Case& c, const SceneSetup&) {
+  return kernel_of(c).space == IndexSpace::rays;
+}
+bool reads_pixels(const Case& c, const SceneSetup&) {
+  return kernel_of(c).space == IndexSpace::pixels;
+}
+
+// In expansion order: the cartesian product nests them in this order (scene, dims, kernel and
+// view outermost), so case order and ids are stable.
+std::vector<SweepAxis> sweep_axes() {
+  std::vector<SweepAxis> a;
+  a.push_back({"precision", "int | list, 1024", "S for float directions (presets, angles)",
+               "views given as presets or angles",
+               [](Context& x) {
+                 return read_axis<std::int64_t>(x, "precision", kDefaultPrecision,
+                                                int_in(1, std::int64_t{1} << 40),
+                                                [](Case& c, std::int64_t v) { c.precision = v; });
+               },
+               [](const Case& c, const SceneSetup&) { return c.view.quantize; }, false, nullptr});
+  a.push_back({"threads", "int | list, 0", "oneTBB threads, 0 = all cores", "",
+               [](Context& x) {
+                 return read_axis<std::int64_t>(
+                     x, "threads", 0, int_in(0, 4096),
+                     [](Case& c, std::int64_t v) { c.threads = static_cast<int>(v); });
+               },
+               nullptr, false, nullptr});
+  a.push_back({"grain", "int | list, 16", "blocked_range2d grain", "",
+               [](Context& x) {
+                 return read_axis<std::int64_t>(x, "grain", 16, int_in(1, std::int64_t{1} << 30),
+                                                [](Case& c, std::int64_t v) { c.grain = v; });
+               },
+               nullptr, false, nullptr});
+  a.push_back({"partitioner", "str | list, \"auto\"", "auto | simple | static", "",
+               [](Context& x) {
+                 return read_axis<Partitioner>(x, "partitioner", Partitioner::automatic,
+                                               parsed(parse_partitioner),
+                                               [](Case& c, Partitioner v) { c.partitioner = v; });
+               },
+               nullptr, false, nullptr});
+  a.push_back({"early_termination", "bool | list, true", "false = visit all", "",
+               [](Context& x) {
+                 return read_axis<bool>(x, "early_termination", true, get_bool,
+                                        [](Case& c, bool v) { c.params.early_termination = v; });
+               },
+               nullptr, false, nullptr});
+  a.push_back({"threshold", "num | list, 1",
+               "voxel is object iff value >= threshold (a scene's own\n\"threshold\" wins)", "",
+               [](Context& x) {
+                 const std::vector<SceneSetup>* scenes = &x.scenes;
+                 return read_axis<double>(
+                     x, "threshold", 1.0, number_from(-1e30), [scenes](Case& c, double v) {
+                       c.params.threshold = (*scenes)[c.scene].threshold.value_or(v);
+                     });
+               },
+               nullptr, false, nullptr});
+  a.push_back(
+      {"step", "num | list, 0.5", "raymarch step h (voxel units)", "kernels that march",
+       [](Context& x) {
+         return read_axis<double>(x, "step", 0.5, number_from(1e-6),
+                                  [](Case& c, double v) { c.params.step = v; });
+       },
+       [](const Case& c, const SceneSetup&) { return (kernel_of(c).reads & kReadsStep) != 0; },
+       false, nullptr});
+  a.push_back(
+      {"refine", "bool | list, true", "raymarch bisection of the iso-crossing",
+       "kernels that refine the iso-crossing",
+       [](Context& x) {
+         return read_axis<bool>(x, "refine", true, get_bool,
+                                [](Case& c, bool v) { c.params.refine = v; });
+       },
+       [](const Case& c, const SceneSetup&) { return (kernel_of(c).reads & kReadsRefine) != 0; },
+       false, nullptr});
+  a.push_back({"size", "int | list, 0", "screen width = height; 0 = the volume diagonal", "",
+               [](Context& x) {
+                 return read_axis<std::int64_t>(
+                     x, "size", 0, int_in(0, 1 << 14),
+                     [](Case& c, std::int64_t v) { c.size = static_cast<int>(v); });
+               },
+               nullptr, false, nullptr});
+  a.push_back(
+      {"projection", "str | list, \"scene\"",
+       "first_hit | mip | xray | composite, or \"scene\":\nthe scene's \"projection\", else its "
+       "kind's default\n(drc datasets: mip for cloud and marschner_lobb,\nxray for shepp_logan "
+       "and ramp, else first_hit);\na kernel that cannot serve one is an error",
+       "",
+       [](Context& x) {
+         const std::vector<SceneSetup>* scenes = &x.scenes;
+         auto parse = [](const json& v, const std::string& p) -> std::optional<Projection> {
+           const std::string name = get_string(v, p);
+           if (name == "scene") return std::nullopt;
+           try {
+             return parse_projection(name);
+           } catch (const std::invalid_argument& e) {
+             throw ConfigError(p, std::string(e.what()) + ", or scene");
+           }
+         };
+         return read_axis<std::optional<Projection>>(
+             x, "projection", std::nullopt, parse, [scenes](Case& c, std::optional<Projection> v) {
+               c.params.projection = v.value_or((*scenes)[c.scene].projection);
+               c.projection_asked = v.has_value();
+             });
+       },
+       nullptr, false, nullptr});
+  a.push_back({"normals", "str | list",
+               "forward | central (z-buffer), gradient, none;\ndefault forward for first_hit, "
+               "else none",
+               "kernels that do not compute their own normals",
+               [](Context& x) {
+                 auto set = [](Case& c, std::optional<NormalMode> v) {
+                   c.effects.normals = v.value_or(default_effects(c.params.projection).normals);
+                 };
+                 return read_axis<std::optional<NormalMode>>(
+                     x, "normals", std::nullopt,
+                     parsed([](const std::string& s) -> std::optional<NormalMode> {
+                       return parse_normal_mode(s);
+                     }),
+                     set);
+               },
+               [](const Case& c, const SceneSetup&) { return !kernel_of(c).computes_normals; },
+               false, nullptr});
+  a.push_back({"warp", "str | list, nearest", "nearest | bilinear (ray-space kernels)",
+               "ray-space kernels",
+               [](Context& x) {
+                 return read_axis<Warp>(x, "warp", Warp::nearest, parsed(parse_warp),
+                                        [](Case& c, Warp v) { c.effects.warp = v; });
+               },
+               reads_rays, false, nullptr});
+  a.push_back({"shading", "str | list",
+               "lambert | grey | none; default per projection:\nlambert for first_hit, grey for "
+               "mip and xray,\nnone for composite",
+               "",
+               [](Context& x) {
+                 auto set = [](Case& c, std::optional<Shading> v) {
+                   c.effects.shading = v.value_or(default_effects(c.params.projection).shading);
+                 };
+                 return read_axis<std::optional<Shading>>(
+                     x, "shading", std::nullopt,
+                     parsed([](const std::string& s) -> std::optional<Shading> {
+                       return parse_shading(s);
+                     }),
+                     set);
+               },
+               nullptr, false, nullptr});
+  a.push_back(
+      {"attenuation", "num | list, 0", "xray: mu per voxel of depth (0 = exact sum)",
+       "the xray projection",
+       [](Context& x) {
+         return read_axis<double>(x, "attenuation", 0.0, number_from(0.0),
+                                  [](Case& c, double v) { c.params.attenuation = v; });
+       },
+       [](const Case& c, const SceneSetup&) { return c.params.projection == Projection::xray; },
+       true, [](Case& c) { c.params.attenuation = 0.0; }});
+  a.push_back({"opacity_threshold", "num | list, 0.99",
+               "composite: early termination once A >= this", "the composite projection",
+               [](Context& x) {
+                 return read_axis<double>(
+                     x, "opacity_threshold", RenderParams{}.opacity_threshold, number_from(1e-9),
+                     [](Case& c, double v) { c.params.opacity_threshold = v; });
+               },
+               [](const Case& c, const SceneSetup&) {
+                 return c.params.projection == Projection::composite;
+               },
+               false, nullptr});
+  a.push_back({"transfer_function", "str",
+               "composite: \"v:r:g:b:a;...\" (default: a ramp\nover the volume's value range)",
+               "the composite projection",
+               [](Context& x) {
+                 AxisValues out;
+                 TransferFunction transfer;  // empty: the default ramp (complete_params)
+                 if (x.sweep.has("transfer_function")) {
+                   out.given = true;
+                   const std::string path = x.sweep.path("transfer_function");
+                   try {
+                     transfer =
+                         parse_transfer_function(get_string(x.sweep.at("transfer_function"), path));
+                     transfer.check();
+                   } catch (const std::invalid_argument& e) {
+                     throw ConfigError(path, e.what());
+                   }
+                 }
+                 out.values.push_back([transfer](Case& c) { c.params.transfer = transfer; });
+                 return out;
+               },
+               [](const Case& c, const SceneSetup&) {
+                 return c.params.projection == Projection::composite;
+               },
+               false, nullptr});
+  a.push_back({"supersample", "int | list, 1", "s x s rays per pixel (per-pixel kernels)",
+               "per-pixel kernels",
+               [](Context& x) {
+                 return read_axis<std::int64_t>(
+                     x, "supersample", 1, int_in(1, 8),
+                     [](Case& c, std::int64_t v) { c.supersample = static_cast<int>(v); });
+               },
+               reads_pixels, true, [](Case& c) { c.supersample = 1; }});
+  a.push_back(
+      {"skip", "str | list,\n\"bbox,bricks\"",
+       "empty-space skipping (first_hit) of the kernels\nthat have it: none | "
+       "bbox | bricks |\nbbox,bricks; the image is the same,\nvisits.skipped counts what "
+       "it saved",
+       "kernels with empty-space skipping",
+       [](Context& x) {
+         return read_axis<std::string>(
+             x, "skip", "bbox,bricks", parsed([](const std::string& s) {
+               RenderParams p;
+               parse_skip(s, p);
+               return s;
+             }),
+             [](Case& c, const std::string& v) { parse_skip(v, c.params); });
+       },
+       [](const Case& c, const SceneSetup&) { return (kernel_of(c).reads & kReadsSkip) != 0; },
+       false, nullptr});
+  return a;
+}
+
+// ---- The other keys, for --explain ----------------------------------------------------------
+
+struct KeyDoc {
+  const char* path;
+  const char* type;
+  const char* doc;
+};
+
+const std::vector<KeyDoc>& top_keys() {
+  static const std::vector<KeyDoc> keys = {
+      {"/experiment", "string, required", "name of the experiment"},
+      {"/output", "string", "results file; default results/<experiment>.json"},
+      {"/images", "string", "folder for per-case shaded PNGs; default none"},
+      {"/setup/seed", "integer >= 0, 1", "seed of random scenes without their own"},
+      {"/setup/scenes", "list, required",
+       "each \"name\" or {\"name\"|\"file\", \"seed\", \"dims\",\n\"dtype\", \"format\", "
+       "\"params\", \"threshold\",\n\"projection\", \"label\", \"resample\", \"filter\"}: "
+       "built-in\nscenes and generators (drc datasets) or\nvolume files (raw dims and dtype "
+       "from the Open\nSciVis name when absent)"},
+      {"/sweep/kernels", "list, required", "kernel names (drc list)"},
+      {"/sweep/dims", "N | [N..] | [[X,Y,Z]..]",
+       "volume sizes of built-in scenes; required\nunless every scene is a file"},
+      {"/sweep/views", "required",
+       "preset name (\"paper12\", \"axes6\"), [DX,DY,DZ],\n{\"azimuth\": [..], \"elevation\": "
+       "[..]}, or a list"},
+  };
+  return keys;
+}
+
+const std::vector<KeyDoc>& tail_keys() {
+  static const std::vector<KeyDoc> keys = {
+      {"/accuracy", "bool, false",
+       "metrics against the analytic truth (built-in\nsphere scenes, molecules, marschner_lobb)"},
+      {"/timing/repetitions", "int >= 1, 5", "Google Benchmark repetitions (timed samples)"},
+      {"/timing/iterations", "int >= 1, 1",
+       "fixed frames per repetition; the first frame of a\ncase (recorded as first_frame_s) is "
+       "the warm-up"},
+      {"/timing/min_time_s", "number > 0", "instead of iterations: Google Benchmark picks them"},
+      {"/timing/warmup_s", "number >= 0, 0", "Google Benchmark MinWarmUpTime (with min_time_s)"},
+      {"/timing/max_repetitions", "int >= repetitions,\n= repetitions",
+       "adaptive repetitions: more batches of\n`repetitions` until the 95 % interval of "
+       "the\nmedian "
+       "is within ci_fraction of it, at most this\nmany samples; a case that never settles is "
+       "noisy"},
+      {"/timing/ci_fraction", "number in (0, 1],\n0.05",
+       "half-width of the median's interval, as a\nfraction of the median, that counts as settled"},
+      {"/verify", "bool, true", "shared verifier after each trial (untimed)"},
+      {"/verify_max_voxels", "int, 33554432", "no verification for larger volumes"},
+  };
+  return keys;
+}
+
+// Who reads an axis, in words, with the registry's names of the kernels that do.
+std::string readers_of(const SweepAxis& ax) {
+  std::string r = ax.readers;
+  const unsigned bit = std::string(ax.key) == "step"     ? kReadsStep
+                       : std::string(ax.key) == "refine" ? kReadsRefine
+                       : std::string(ax.key) == "skip"   ? kReadsSkip
+                                                         : 0u;
+  if (bit != 0) r += ": " + kernels_reading(bit);
+  return r;
+}
+
+// One key as --explain prints it: path, type and default (wrapped at '\n'), the meaning.
+void explain_key(std::string& out, const std::string& path, const std::string& type,
+                 const std::string& doc, const std::string& readers) {
+  auto lines = [](const std::string& s) {
+    std::vector<std::string> v;
+    std::size_t b = 0;
+    for (std::size_t e; (e = s.find('\n', b)) != std::string::npos; b = e + 1)
+      v.push_back(s.substr(b, e - b));
+    v.push_back(s.substr(b));
+    return v;
+  };
+  std::vector<std::string> t = lines(type), d = lines(doc);
+  if (!readers.empty()) d.push_back("read by " + readers);
+  for (std::size_t i = 0; i < std::max(t.size(), d.size()); ++i) {
+    const std::string p = i == 0 ? path : "";
+    const std::string ti = i < t.size() ? t[i] : "";
+    const std::string di = i < d.size() ? d[i] : "";
+    std::string line = fmt::format("{:<24} {:<20} {}", p, ti, di);
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    out += line + "\n";
+  }
+}
+
+// ---- Reading the parts of a config ----------------------------------------------------------
+
+void read_top(Config& cfg, Node& root) {
   cfg.experiment = get_string(root.at("experiment"), "/experiment");
   if (cfg.experiment.empty() || cfg.experiment.find('/') != std::string::npos) {
     throw ConfigError("/experiment", "must be a non-empty name without '/'");
@@ -304,7 +599,9 @@ Config parse_config(const json& j) {
     if (v < 0) throw ConfigError("/verify_max_voxels", "must be >= 0");
     cfg.verify_max_voxels = static_cast<std::uint64_t>(v);
   }
+}
 
+void read_setup(Config& cfg, Node& root) {
   if (!root.has("setup")) throw ConfigError("/setup", "required");
   Node setup(root.at("setup"), "/setup");
   std::uint64_t seed = 1;
@@ -321,57 +618,56 @@ Config parse_config(const json& j) {
     cfg.scenes.push_back(read_scene(scenes[i], fmt::format("/setup/scenes/{}", i), seed));
   }
   setup.finish();
+}
 
-  if (root.has("timing")) {
-    Node t(root.at("timing"), "/timing");
-    if (t.has("repetitions")) {
-      cfg.timing.repetitions =
-          static_cast<int>(get_int(t.at("repetitions"), "/timing/repetitions"));
-      if (cfg.timing.repetitions < 1 || cfg.timing.repetitions > 1000) {
-        throw ConfigError("/timing/repetitions", "must be in [1, 1000]");
-      }
-    }
-    cfg.timing.max_repetitions = cfg.timing.repetitions;
-    if (t.has("max_repetitions")) {
-      cfg.timing.max_repetitions =
-          static_cast<int>(get_int(t.at("max_repetitions"), "/timing/max_repetitions"));
-      if (cfg.timing.max_repetitions < cfg.timing.repetitions ||
-          cfg.timing.max_repetitions > 1000) {
-        throw ConfigError(
-            "/timing/max_repetitions",
-            fmt::format("must be in [repetitions = {}, 1000]", cfg.timing.repetitions));
-      }
-    }
-    if (t.has("ci_fraction")) {
-      cfg.timing.ci_fraction = get_number(t.at("ci_fraction"), "/timing/ci_fraction");
-      if (!(cfg.timing.ci_fraction > 0 && cfg.timing.ci_fraction <= 1))
-        throw ConfigError("/timing/ci_fraction", "must be in (0, 1]");
-    }
-    if (t.has("warmup_s")) {
-      cfg.timing.warmup_s = get_number(t.at("warmup_s"), "/timing/warmup_s");
-      if (cfg.timing.warmup_s < 0) throw ConfigError("/timing/warmup_s", "must be >= 0");
-    }
-    if (t.has("iterations")) {
-      cfg.timing.iterations = get_int(t.at("iterations"), "/timing/iterations");
-      if (cfg.timing.iterations < 1) throw ConfigError("/timing/iterations", "must be >= 1");
-    }
-    if (t.has("min_time_s")) {
-      cfg.timing.min_time_s = get_number(t.at("min_time_s"), "/timing/min_time_s");
-      if (cfg.timing.min_time_s <= 0) throw ConfigError("/timing/min_time_s", "must be > 0");
-      if (t.has("iterations")) {
-        throw ConfigError("/timing/min_time_s", "give either iterations or min_time_s, not both");
-      }
-    }
-    if (cfg.timing.warmup_s > 0 && cfg.timing.min_time_s <= 0) {
-      throw ConfigError("/timing/warmup_s",
-                        "Google Benchmark warms up only with adaptive iterations: give min_time_s "
-                        "too (with fixed iterations the untimed first frame is the warm-up)");
-    }
-    t.finish();
+void read_timing(Config& cfg, Node& root) {
+  if (!root.has("timing")) return;
+  Node t(root.at("timing"), "/timing");
+  TimingSpec& s = cfg.timing;
+  if (t.has("repetitions")) {
+    s.repetitions = static_cast<int>(get_int(t.at("repetitions"), "/timing/repetitions"));
+    if (s.repetitions < 1 || s.repetitions > 1000)
+      throw ConfigError("/timing/repetitions", "must be in [1, 1000]");
   }
+  s.max_repetitions = s.repetitions;
+  if (t.has("max_repetitions")) {
+    s.max_repetitions =
+        static_cast<int>(get_int(t.at("max_repetitions"), "/timing/max_repetitions"));
+    if (s.max_repetitions < s.repetitions || s.max_repetitions > 1000) {
+      throw ConfigError("/timing/max_repetitions",
+                        fmt::format("must be in [repetitions = {}, 1000]", s.repetitions));
+    }
+  }
+  if (t.has("ci_fraction")) {
+    s.ci_fraction = get_number(t.at("ci_fraction"), "/timing/ci_fraction");
+    if (!(s.ci_fraction > 0 && s.ci_fraction <= 1))
+      throw ConfigError("/timing/ci_fraction", "must be in (0, 1]");
+  }
+  if (t.has("warmup_s")) {
+    s.warmup_s = get_number(t.at("warmup_s"), "/timing/warmup_s");
+    if (s.warmup_s < 0) throw ConfigError("/timing/warmup_s", "must be >= 0");
+  }
+  if (t.has("iterations")) {
+    s.iterations = get_int(t.at("iterations"), "/timing/iterations");
+    if (s.iterations < 1) throw ConfigError("/timing/iterations", "must be >= 1");
+  }
+  if (t.has("min_time_s")) {
+    s.min_time_s = get_number(t.at("min_time_s"), "/timing/min_time_s");
+    if (s.min_time_s <= 0) throw ConfigError("/timing/min_time_s", "must be > 0");
+    if (t.has("iterations"))
+      throw ConfigError("/timing/min_time_s", "give either iterations or min_time_s, not both");
+  }
+  if (s.warmup_s > 0 && s.min_time_s <= 0) {
+    throw ConfigError("/timing/warmup_s",
+                      "Google Benchmark warms up only with adaptive iterations: give min_time_s "
+                      "too (with fixed iterations the untimed first frame is the warm-up)");
+  }
+  t.finish();
+}
 
-  if (!root.has("sweep")) throw ConfigError("/sweep", "required");
-  Node sw(root.at("sweep"), "/sweep");
+// The outer axes: kernels, dims and views (scene and dims outermost so one volume serves a run
+// of cases).
+std::vector<Case> outer_cases(const Config& cfg, Node& sw) {
   if (!sw.has("kernels")) throw ConfigError("/sweep/kernels", "required");
   const auto kernels = axis<std::string>(sw.at("kernels"), "/sweep/kernels",
                                          [](const json& v, const std::string& p) {
@@ -393,254 +689,163 @@ Config parse_config(const json& j) {
   }
   if (!sw.has("views")) throw ConfigError("/sweep/views", "required");
   const auto views = read_views(sw.at("views"), "/sweep/views");
-  auto ints = [&](const char* key, std::int64_t def, std::int64_t lo, std::int64_t hi) {
-    if (!sw.has(key)) return std::vector<std::int64_t>{def};
-    return axis<std::int64_t>(sw.at(key), sw.path(key), [&](const json& v, const std::string& p) {
-      const std::int64_t x = get_int(v, p);
-      if (x < lo || x > hi) throw ConfigError(p, fmt::format("must be in [{}, {}]", lo, hi));
-      return x;
-    });
-  };
-  auto bools = [&](const char* key, bool def) {
-    if (!sw.has(key)) return std::vector<bool>{def};
-    return axis<bool>(sw.at(key), sw.path(key), get_bool);
-  };
-  auto numbers = [&](const char* key, double def, double lo) {
-    if (!sw.has(key)) return std::vector<double>{def};
-    return axis<double>(sw.at(key), sw.path(key), [&](const json& v, const std::string& p) {
-      const double x = get_number(v, p);
-      if (x < lo) throw ConfigError(p, fmt::format("must be >= {}", lo));
-      return x;
-    });
-  };
-  const auto threads = ints("threads", 0, 0, 4096);
-  const auto sizes = ints("size", 0, 0, 1 << 14);
-  const auto supersamples = ints("supersample", 1, 1, 8);
-  auto names = [&](const char* key, const char* def, auto&& parse) {
-    using T = decltype(parse(std::string()));
-    if (!sw.has(key)) return std::vector<T>{parse(std::string(def))};
-    return axis<T>(sw.at(key), sw.path(key), [&](const json& v, const std::string& p) {
-      try {
-        return parse(get_string(v, p));
-      } catch (const std::invalid_argument& e) {
-        throw ConfigError(p, e.what());
-      }
-    });
-  };
-  const bool normals_given = sw.has("normals"), shading_given = sw.has("shading");
-  const auto normal_modes = names("normals", "forward", parse_normal_mode);
-  const auto warps = names("warp", "nearest", parse_warp);
-  const auto shadings = names("shading", "lambert", parse_shading);
-  const auto grains = ints("grain", 16, 1, std::int64_t{1} << 30);
-  const auto precisions = ints("precision", kDefaultPrecision, 1, std::int64_t{1} << 40);
-  const auto earlies = bools("early_termination", true);
-  const auto skips = names("skip", "bbox,bricks", [](const std::string& v) {
-    RenderParams p;
-    parse_skip(v, p);
-    return std::pair<bool, bool>{p.skip_bbox, p.skip_bricks};
-  });
-  const auto refines = bools("refine", true);
-  const auto thresholds = numbers("threshold", 1.0, -1e30);
-  const auto steps = numbers("step", 0.5, 1e-6);
-  // Projections: "scene" (the default) is each scene's declared or default projection.
-  std::vector<std::optional<Projection>> projection_axis{std::nullopt};
-  if (sw.has("projection")) {
-    projection_axis = axis<std::optional<Projection>>(
-        sw.at("projection"), "/sweep/projection",
-        [](const json& v, const std::string& p) -> std::optional<Projection> {
-          const std::string name = get_string(v, p);
-          if (name == "scene") return std::nullopt;
-          try {
-            return parse_projection(name);
-          } catch (const std::invalid_argument& e) {
-            throw ConfigError(p, std::string(e.what()) + ", or scene");
-          }
-        });
-  }
-  const auto attenuations = numbers("attenuation", 0.0, 0.0);
-  const auto opacities = numbers("opacity_threshold", RenderParams{}.opacity_threshold, 1e-9);
-  TransferFunction transfer;  // empty: the default ramp over the volume (complete_params)
-  if (sw.has("transfer_function")) {
-    try {
-      transfer = parse_transfer_function(
-          get_string(sw.at("transfer_function"), "/sweep/transfer_function"));
-      transfer.check();
-    } catch (const std::invalid_argument& e) {
-      throw ConfigError("/sweep/transfer_function", e.what());
-    }
-  }
-  std::vector<Partitioner> partitioners{Partitioner::automatic};
-  if (sw.has("partitioner")) {
-    partitioners = axis<Partitioner>(sw.at("partitioner"), "/sweep/partitioner",
-                                     [](const json& v, const std::string& p) {
-                                       try {
-                                         return parse_partitioner(get_string(v, p));
-                                       } catch (const std::invalid_argument& e) {
-                                         throw ConfigError(p, e.what());
-                                       }
-                                     });
-  }
-  sw.finish();
-  root.finish();
-
-  // Cartesian product, scene and dims outermost so one volume serves a run of cases.
-  std::set<std::string> case_ids;
+  std::vector<Case> cases;
   for (std::size_t si = 0; si < cfg.scenes.size(); ++si) {
     const SceneSetup& scene = cfg.scenes[si];
-    const std::vector<Dims> scene_dims =
-        scene.has_fixed_dims ? std::vector<Dims>{scene.source.dims} : dims_axis;
-    for (const Dims& dims : scene_dims) {
-      for (const auto& kernel : kernels) {
+    for (const Dims& dims : scene.has_fixed_dims ? std::vector<Dims>{scene.source.dims} : dims_axis)
+      for (const auto& kernel : kernels)
         for (const ViewSpec& view : views) {
-          for (std::size_t pi = 0; pi < precisions.size(); ++pi) {
-            if (!view.quantize && pi > 0) continue;  // S only matters for float views
-            const std::int64_t s = precisions[pi];
-            for (auto th : threads) {
-              for (auto g : grains) {
-                for (auto part : partitioners) {
-                  for (bool early : earlies) {
-                    for (double thr :
-                         scene.threshold ? std::vector<double>{*scene.threshold} : thresholds) {
-                      const bool marches = kernel == "raymarch";
-                      for (double step : marches ? steps : std::vector<double>{steps.front()}) {
-                        for (bool refine : marches ? refines : std::vector<bool>{refines.front()}) {
-                          for (auto size : sizes) {
-                            for (const std::optional<Projection>& asked : projection_axis) {
-                              const Projection proj = asked.value_or(scene.projection);
-                              const ImageEffects fx_default = default_effects(proj);
-                              const auto& nms = normals_given
-                                                    ? normal_modes
-                                                    : std::vector<NormalMode>{fx_default.normals};
-                              const auto& shs = shading_given
-                                                    ? shadings
-                                                    : std::vector<Shading>{fx_default.shading};
-                              for (NormalMode nm : find_kernel(kernel).computes_normals
-                                                       ? std::vector<NormalMode>{nms.front()}
-                                                       : nms) {
-                                for (Warp wp : kernel_is_rays(kernel)
-                                                   ? warps
-                                                   : std::vector<Warp>{warps.front()}) {
-                                  for (Shading sh : shs) {
-                                    for (double mu : proj == Projection::xray
-                                                         ? attenuations
-                                                         : std::vector<double>{0.0}) {
-                                      for (double opq :
-                                           proj == Projection::composite
-                                               ? opacities
-                                               : std::vector<double>{opacities.front()}) {
-                                        for (auto ss : kernel_is_rays(kernel)
-                                                           ? std::vector<std::int64_t>{1}
-                                                           : supersamples) {
-                                          ImageEffects fx{nm, wp, sh};
-                                          try {
-                                            check_effects(fx, proj);
-                                          } catch (const std::invalid_argument& e) {
-                                            throw ConfigError(normals_given   ? "/sweep/normals"
-                                                              : shading_given ? "/sweep/shading"
-                                                                              : "/sweep/projection",
-                                                              e.what());
-                                          }
-                                          Case c;
-                                          c.params.projection = proj;
-                                          c.params.attenuation = mu;
-                                          c.params.opacity_threshold = opq;
-                                          c.params.transfer = transfer;
-                                          try {
-                                            RenderParams checked = c.params;
-                                            if (checked.transfer.points.empty())
-                                              checked.transfer = default_transfer_function(1.0);
-                                            check_kernel_projection(find_kernel(kernel), checked);
-                                          } catch (const std::invalid_argument& e) {
-                                            throw ConfigError(
-                                                asked ? "/sweep/projection" : "/sweep/kernels",
-                                                fmt::format("{} (scene {})", e.what(),
-                                                            scene.label));
-                                          }
-                                          c.effects = fx;
-                                          c.size = static_cast<int>(size);
-                                          c.supersample = static_cast<int>(ss);
-                                          c.scene = si;
-                                          c.dims = dims;
-                                          c.kernel = kernel;
-                                          c.view = view;
-                                          c.precision = s;
-                                          c.threads = static_cast<int>(th);
-                                          c.grain = g;
-                                          c.partitioner = part;
-                                          c.params.early_termination = early;
-                                          c.params.threshold = thr;
-                                          c.params.step = step;
-                                          c.params.refine = refine;
-                                          c.id = fmt::format(
-                                              "{}|{}x{}x{}|{}|{}|S{}|t{}|g{}|{}|{}|thr{}",
-                                              scene.label, dims[0], dims[1], dims[2], kernel,
-                                              view.label, view.quantize ? s : 0, th, g,
-                                              partitioner_name(part),
-                                              early ? "first_hit" : "visit_all", thr);
-                                          if (marches)
-                                            c.id += fmt::format("|h{}|{}", step,
-                                                                refine ? "refine" : "norefine");
-                                          if (size != 0) c.id += fmt::format("|px{}", size);
-                                          const KernelInfo& info = find_kernel(kernel);
-                                          if (nm != NormalMode::zbuffer_forward &&
-                                              !info.computes_normals) {
-                                            c.id += fmt::format("|n{}", normal_mode_name(nm));
-                                          }
-                                          if (wp != Warp::nearest &&
-                                              info.space == IndexSpace::rays) {
-                                            c.id += fmt::format("|w{}", warp_name(wp));
-                                          }
-                                          if (sh != Shading::lambert)
-                                            c.id += fmt::format("|s{}", shading_name(sh));
-                                          if (ss != 1) c.id += fmt::format("|ss{}", ss);
-                                          if (proj != Projection::first_hit)
-                                            c.id += fmt::format("|p{}", projection_name(proj));
-                                          if (proj == Projection::xray && mu != 0.0)
-                                            c.id += fmt::format("|mu{}", mu);
-                                          if (proj == Projection::composite)
-                                            c.id += fmt::format("|A{}", opq);
-                                          if (dims[0] > 0) try {
-                                              (void)View(dims, c.direction());
-                                            } catch (const std::invalid_argument& e) {
-                                              throw ConfigError(
-                                                  "/sweep/views",
-                                                  fmt::format("{}: {}", view.label, e.what()));
-                                            }
-                                          // "scene" and the scene's projection named explicitly are
-                                          // one case. /sweep/skip: fr_slice only (no other kernel
-                                          // skips empty space).
-                                          for (std::size_t ki = 0;
-                                               ki < (kernel == "fr_slice" ? skips.size() : 1);
-                                               ++ki) {
-                                            Case cs = c;
-                                            cs.params.skip_bbox = skips[ki].first;
-                                            cs.params.skip_bricks = skips[ki].second;
-                                            if (!(cs.params.skip_bbox && cs.params.skip_bricks)) {
-                                              cs.id += "|skip-" + skip_name(cs.params);
-                                            }
-                                            if (case_ids.insert(cs.id).second)
-                                              cfg.cases.push_back(std::move(cs));
-                                          }
-                                        }
-                                      }
-                                    }
-                                  }
-                                }
-                              }
-                            }
-                          }
-                        }
-                      }
-                    }
-                  }
-                }
-              }
-            }
-          }
+          Case c;
+          c.scene = si;
+          c.dims = dims;
+          c.kernel = kernel;
+          c.view = view;
+          cases.push_back(c);
         }
-      }
+  }
+  return cases;
+}
+
+// The cartesian product with one more axis. A case that does not read it takes the first listed
+// value (or the axis's fallback), so it is not multiplied.
+std::vector<Case> multiply(const std::vector<Case>& cases, const SweepAxis& ax,
+                           const AxisValues& values, const std::vector<SceneSetup>& scenes,
+                           bool& read) {
+  std::vector<Case> out;
+  for (const Case& c : cases) {
+    const bool reads = ax.reads == nullptr || ax.reads(c, scenes[c.scene]);
+    read = read || reads;
+    if (!reads) {
+      Case d = c;
+      (ax.unread_default ? ax.fallback : values.values.front())(d);
+      out.push_back(std::move(d));
+      continue;
+    }
+    for (const Setter& set : values.values) {
+      Case d = c;
+      set(d);
+      out.push_back(std::move(d));
     }
   }
+  return out;
+}
+
+// The stable key of a case: resume skips cases whose id is in the results file.
+std::string case_id(const Case& c, const SceneSetup& scene) {
+  const KernelInfo& info = find_kernel(c.kernel);
+  const RenderParams& p = c.params;
+  std::string id =
+      fmt::format("{}|{}x{}x{}|{}|{}|S{}|t{}|g{}|{}|{}|thr{}", scene.label, c.dims[0], c.dims[1],
+                  c.dims[2], c.kernel, c.view.label, c.view.quantize ? c.precision : 0, c.threads,
+                  c.grain, partitioner_name(c.partitioner),
+                  p.early_termination ? "first_hit" : "visit_all", p.threshold);
+  if (info.reads & kReadsStep)
+    id += fmt::format("|h{}|{}", p.step, p.refine ? "refine" : "norefine");
+  if (c.size != 0) id += fmt::format("|px{}", c.size);
+  if (c.effects.normals != NormalMode::zbuffer_forward && !info.computes_normals)
+    id += fmt::format("|n{}", normal_mode_name(c.effects.normals));
+  if (c.effects.warp != Warp::nearest && info.space == IndexSpace::rays)
+    id += fmt::format("|w{}", warp_name(c.effects.warp));
+  if (c.effects.shading != Shading::lambert)
+    id += fmt::format("|s{}", shading_name(c.effects.shading));
+  if (c.supersample != 1) id += fmt::format("|ss{}", c.supersample);
+  if (p.projection != Projection::first_hit)
+    id += fmt::format("|p{}", projection_name(p.projection));
+  if (p.projection == Projection::xray && p.attenuation != 0.0)
+    id += fmt::format("|mu{}", p.attenuation);
+  if (p.projection == Projection::composite) id += fmt::format("|A{}", p.opacity_threshold);
+  if (!(p.skip_bbox && p.skip_bricks)) id += "|skip-" + skip_name(p);
+  return id;
+}
+
+// What a single case can get wrong: effects its projection refuses, a projection its kernel
+// cannot serve, a direction outside the exact range.
+void check_case(const Case& c, const SceneSetup& scene, bool normals_given, bool shading_given) {
+  try {
+    check_effects(c.effects, c.params.projection);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(normals_given   ? "/sweep/normals"
+                      : shading_given ? "/sweep/shading"
+                                      : "/sweep/projection",
+                      e.what());
+  }
+  try {
+    RenderParams checked = c.params;
+    if (checked.transfer.points.empty()) checked.transfer = default_transfer_function(1.0);
+    check_kernel_projection(find_kernel(c.kernel), checked);
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(c.projection_asked ? "/sweep/projection" : "/sweep/kernels",
+                      fmt::format("{} (scene {})", e.what(), scene.label));
+  }
+  if (c.dims[0] > 0) {
+    try {
+      (void)View(c.dims, c.direction());
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError("/sweep/views", fmt::format("{}: {}", c.view.label, e.what()));
+    }
+  }
+}
+
+void expand_sweep(Config& cfg, Node& root) {
+  if (!root.has("sweep")) throw ConfigError("/sweep", "required");
+  Node sw(root.at("sweep"), "/sweep");
+  std::vector<Case> cases = outer_cases(cfg, sw);
+  Context ctx{cfg.scenes, sw};
+  const std::vector<SweepAxis> axes = sweep_axes();
+  std::vector<AxisValues> values;
+  for (const SweepAxis& ax : axes) values.push_back(ax.read(ctx));
+  sw.finish();
+  const SweepAxis* unread = nullptr;  // the first axis given that no case reads
+  for (std::size_t i = 0; i < axes.size(); ++i) {
+    bool read = false;
+    cases = multiply(cases, axes[i], values[i], cfg.scenes, read);
+    if (values[i].given && !read && unread == nullptr) unread = &axes[i];
+  }
+  auto given = [&](const char* key) {
+    for (std::size_t i = 0; i < axes.size(); ++i)
+      if (std::string(axes[i].key) == key) return values[i].given;
+    return false;
+  };
+  std::set<std::string> ids;  // "scene" and the scene's projection named explicitly are one case
+  for (Case& c : cases) {
+    const SceneSetup& scene = cfg.scenes[c.scene];
+    check_case(c, scene, given("normals"), given("shading"));
+    c.id = case_id(c, scene);
+    if (ids.insert(c.id).second) cfg.cases.push_back(std::move(c));
+  }
+  // An axis that no selected kernel or projection reads would be silently dropped: refuse it.
+  if (unread != nullptr) {
+    throw ConfigError(fmt::format("/sweep/{}", unread->key),
+                      fmt::format("no case of this sweep reads {} (it is read by {})", unread->key,
+                                  readers_of(*unread)));
+  }
+}
+
+}  // namespace
+
+IVec3 Case::direction() const {
+  return view.quantize ? quantize_direction(view.unit, precision) : view.direction;
+}
+
+std::string config_defaults() {
+  std::string out = "drc run CONFIG.json -- config keys (JSON paths), defaults and meaning\n\n";
+  for (const KeyDoc& k : top_keys()) explain_key(out, k.path, k.type, k.doc, "");
+  for (const SweepAxis& ax : sweep_axes())
+    explain_key(out, fmt::format("/sweep/{}", ax.key), ax.type, ax.doc,
+                ax.reads ? readers_of(ax) : "");
+  for (const KeyDoc& k : tail_keys()) explain_key(out, k.path, k.type, k.doc, "");
+  return out;
+}
+
+Config parse_config(const json& j) {
+  Config cfg;
+  cfg.source = j;
+  Node root(j, "");
+  read_top(cfg, root);
+  read_setup(cfg, root);
+  read_timing(cfg, root);
+  expand_sweep(cfg, root);
+  root.finish();
   return cfg;
 }
 

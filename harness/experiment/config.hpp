@@ -1,8 +1,10 @@
 // Experiment configs: JSON that names a setup (scenes and their parameters) apart from sweep axes
 // (kernels, dims, views, threads, grain, partitioner, precision S, early termination, threshold,
 // raymarch step); every list expands into the cartesian product of cases. Every key that nothing
-// reads is an error naming its JSON path; so is a wrong type or value. Defaults live in
-// config_defaults() and nowhere else; `drc run --explain` prints them.
+// reads is an error naming its JSON path, and so is a sweep axis that no selected kernel or
+// projection reads; so is a wrong type or value. Each sweep axis is one row of a table in
+// config.cpp (key, type and default, meaning, who reads it): the expansion, the refusal of unread
+// axes and config_defaults() (`drc run --explain`, the README's key list) all come from it.
 #pragma once
 #include <cstdint>
 #include <nlohmann/json.hpp>
@@ -58,8 +60,9 @@ struct Case {
   ImageEffects effects;
   int size = 0;         // screen width = height in pixels; 0: one pixel per voxel of the diagonal
   int supersample = 1;  // per-pixel kernels: s x s rays per pixel, box-filtered
-  std::string id;       // stable key: resume skips cases whose id is in the results file
-  IVec3 direction() const;  // the integer direction actually used
+  bool projection_asked = false;  // the projection was named in /sweep/projection (not "scene")
+  std::string id;                 // stable key: resume skips cases whose id is in the results file
+  IVec3 direction() const;        // the integer direction actually used
 };
 
 struct Config {

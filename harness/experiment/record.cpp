@@ -56,20 +56,44 @@ nlohmann::json time_json(const TimeSummary& t) {
           {"all_s", t.seconds}};
 }
 
-void add_verification(nlohmann::json& visits, const VisitReport& r, bool early_termination) {
-  visits["histogram"] = {
-      {"0", r.histogram[0]}, {"1", r.histogram[1]}, {"2", r.histogram[2]}, {"3+", r.histogram[3]}};
-  if (r.skipped > 0) visits["skipped_checked"] = r.skipped;  // voxels skipped, each covered once
-  if (r.checked_fr) {
-    if (early_termination) {
-      visits["front_set_exact"] = r.front_set_exact;
-    } else {
-      visits["exactly_once"] = r.exactly_once;
-    }
-    visits["ray_image_exact"] = r.image_exact;
-    visits["verified"] = r.ok();
-    if (!r.first_bad.empty()) visits["first_failure"] = r.first_bad;
-  }
+nlohmann::json frame_record(const FrameFacts& f) {
+  const KernelInfo& kernel = *f.kernel;
+  const RenderParams& p = f.params;
+  nlohmann::json rec;
+  rec["kernel"] = kernel.name;
+  rec["source"] = f.source;
+  rec["dims"] = f.dims;
+  rec["volume"] = {{"dtype", dtype_name(f.dtype)}, {"load_s", f.load_s}};
+  rec["view"] = view_json(*f.view);
+  rec["view"]["label"] = f.view_label;
+  if (f.angles)
+    rec["view"]["angles"] = {{"azimuth", f.angles->first}, {"elevation", f.angles->second}};
+  if (f.precision > 0) rec["precision"] = f.precision;
+  rec["threads"] = f.threads;
+  rec["threads_used"] = active_threads();
+  rec["grain"] = f.parallel.grain;
+  rec["partitioner"] = partitioner_name(f.parallel.partitioner);
+  rec["threshold"] = p.threshold;
+  rec["early_termination"] = p.early_termination;
+  rec["skip"] = skip_name(p);
+  if (kernel.reads & kReadsStep) rec["step"] = p.step;
+  if (kernel.reads & kReadsRefine) rec["refine"] = p.refine;
+  rec["screen"] = screen_json(*f.screen);
+  rec["screen"]["supersample"] = f.supersample;
+  rec["time"] = time_json(f.times);
+  if (f.iterations > 0) rec["time"]["iterations"] = f.iterations;
+  // What the frame simulated: the projection and only the stages that ran (each timed apart, as
+  // of the last timed frame); a stage that was not requested has no entry.
+  rec["effects"] = effects_json(p, f.effects, f.stages);
+  if (kernel.computes_normals && p.projection == Projection::first_hit)
+    rec["effects"]["normals"] = "kernel";
+  rec["stages_s"] = stages_json(f.stages);
+  if (f.prepare_s) rec["prepare_s"] = *f.prepare_s;
+  rec["first_frame_s"] = f.first_frame_s;
+  const nlohmann::json counts = counters_json(f.counters);
+  rec["rays"] = counts["rays"];
+  rec["visits"] = counts["visits"];
+  return rec;
 }
 
 namespace {

@@ -21,8 +21,7 @@
 #include "harness/scenes/generators.hpp"
 #include "harness/verify/ground_truth.hpp"
 #include "harness/verify/metrics.hpp"
-#include "harness/verify/projection_verify.hpp"
-#include "harness/verify/verify.hpp"
+#include "harness/verify/verify_frame.hpp"
 
 namespace drc {
 
@@ -317,51 +316,38 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
     if (!trial.settled) ++summary.noisy;
     if (before.busy() || after.busy()) ++summary.busy;
 
-    json rec;
-    rec["id"] = c.id;
-    rec["scene"] = scene.label;
+    FrameFacts facts;
+    facts.kernel = &kernel;
     VolumeSource described = scene.source;
     if (!scene.has_fixed_dims) described.dims = c.dims;
-    rec["source"] = described.describe();
-    rec["dims"] = volume.dims();
-    rec["kernel"] = kernel.name;
-    rec["view"] = {{"label", c.view.label}, {"direction", dir}};
-    if (c.view.quantize) rec["precision"] = c.precision;
-    rec["threads"] = c.threads;
-    rec["threads_used"] = active_threads();
-    rec["grain"] = c.grain;
-    rec["partitioner"] = partitioner_name(c.partitioner);
-    rec["threshold"] = c.params.threshold;
-    rec["early_termination"] = c.params.early_termination;
-    rec["skip"] = skip_name(c.params);
-    if (kernel.name == "raymarch") {
-      rec["step"] = c.params.step;
-      rec["refine"] = c.params.refine;
-    }
-    rec["volume"] = {{"dtype", dtype_name(volume.dtype())}, {"load_s", load_s}};
-    rec["prepare_s"] = prepare_s;
-    rec["first_frame_s"] = first_frame_s;
-    rec["time"] = time_json(times);
-    rec["time"]["iterations"] = trial.iterations;
+    facts.source = described.describe();
+    facts.dims = volume.dims();
+    facts.dtype = volume.dtype();
+    facts.load_s = load_s;
+    facts.view = &view;
+    facts.view_label = c.view.label;
+    if (c.view.quantize) facts.precision = c.precision;
+    facts.threads = c.threads;
+    facts.parallel = parallel;
+    facts.params = params;
+    facts.effects = c.effects;
+    facts.screen = &base_screen;
+    facts.supersample = c.supersample;
+    facts.times = times;
+    facts.iterations = trial.iterations;
+    facts.stages = stages;
+    facts.prepare_s = prepare_s;
+    facts.first_frame_s = first_frame_s;
+    facts.counters = frame.counters;
+    json rec = frame_record(facts);
+    rec["id"] = c.id;
+    rec["scene"] = scene.label;
     rec["time"]["median_ci_s"] = {trial.median_interval.lo, trial.median_interval.hi};
     rec["time"]["ci_coverage"] = trial.median_interval.coverage;
     rec["noisy"] = !trial.settled;
     rec["noise"] = noise_json(before, after);
     rec["case"] = resolved_case(config, c);
     rec["context"] = context_index(results["contexts"], context);
-    const json counts = counters_json(frame.counters);
-    rec["rays"] = counts["rays"];
-    rec["visits"] = counts["visits"];
-    rec["screen"] = {{"width", base_screen.width},
-                     {"height", base_screen.height},
-                     {"pitch", base_screen.pitch},
-                     {"supersample", c.supersample}};
-    // What the frame simulated: the projection and only the stages that ran (each timed apart,
-    // as of the last timed frame); a stage that was not requested has no entry.
-    rec["effects"] = effects_json(params, c.effects, stages);
-    if (kernel.computes_normals && params.projection == Projection::first_hit)
-      rec["effects"]["normals"] = "kernel";
-    rec["stages_s"] = stages_json(stages);
     const ScreenImage& final_image = c.supersample > 1 ? shown : frame.screen;
     if (config.accuracy) {
       const std::optional<ScreenImage> truth =
@@ -382,36 +368,13 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
       }
     }
 
-    json verdict = {{"ran", false}};
     if (config.verify && volume.voxel_count() <= config.verify_max_voxels) {
-      t0 = Clock::now();
-      VisitCounts visits(volume.voxel_count());
-      const Frame checked = render_frame(kernel, in, parallel, &visits);
-      const bool rays = kernel.space == IndexSpace::rays;
-      const bool surface = params.projection == Projection::first_hit;
-      VisitReport report = rays && surface
-                               ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
-                               : visit_histogram(visits);
-      std::string checks = rays ? "ray image == full-scan reference; visit set exact; counters of "
-                                  "the verify pass == timed pass"
-                                : "visit histogram (holes and repeats measured, not asserted)";
-      if (rays && !surface) {
-        const std::string bad =
-            verify_projection(kernel, in, parallel, checked.rays, visits, report);
-        if (!bad.empty() && report.first_bad.empty()) report.first_bad = bad;
-        checks = projection_checks(params);
-      }
-      add_verification(rec["visits"], report, params.early_termination);
-      const bool same_counters = checked.counters == frame.counters;
-      const bool ok =
-          report.first_bad.empty() && (!rays || !surface || report.ok()) && same_counters;
-      verdict = {{"ran", true}, {"ok", ok}, {"time_s", seconds_since(t0)}, {"checks", checks}};
-      if (!report.first_bad.empty()) verdict["message"] = report.first_bad;
-      if (!same_counters)
-        verdict["message"] = "counters of the verification pass differ from the timed pass";
-      if (!ok) ++summary.verify_failures;
+      const FrameVerdict verdict = verify_frame(kernel, in, parallel, &frame);
+      add_verdict(rec, verdict);
+      if (!verdict.ok) ++summary.verify_failures;
+    } else {
+      add_no_verdict(rec, config.verify ? "volume above verify_max_voxels" : "");
     }
-    rec["verify"] = verdict;
     if (!config.images_dir.empty()) {
       const std::string png =
           (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();

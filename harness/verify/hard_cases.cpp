@@ -556,7 +556,6 @@ std::optional<RayImages> run_ray_view(ViewRun& run, const HardView& hv, int scre
   const View view(volume.dims(), hv.direction);
   const Screen screen = make_screen(view, screen_width);
   const std::uint64_t voxels = volume.voxel_count();
-  const KernelInfo& reference = find_kernel("full_scan");
   RayImages out;
   for (int m = 0; m < 2; ++m) {
     const bool early = m == 1;
@@ -604,16 +603,20 @@ std::optional<RayImages> run_ray_view(ViewRun& run, const HardView& hv, int scre
                  ? "counters " + counters_str(f1.counters) + " vs " + counters_str(fv.counters)
                  : replay;
     });
-    if (kernel.name != reference.name) {
-      const Frame ff = threads1(reference, in, nullptr, rec, run.mode, "full_scan");
-      const std::string diff = compare_ray_images(ff.rays, f1.rays, "vs full_scan");
+    if (!kernel.reference
+             .empty()) {  // fr_ray and fr_slice against full_scan, full_scan against fr_ray
+      const KernelInfo& reference = reference_kernel(kernel);
+      const Frame ff = threads1(reference, in, nullptr, rec, run.mode, reference.name);
+      const std::string diff = compare_ray_images(ff.rays, f1.rays, "vs " + reference.name);
       const Counters& a = f1.counters;
       const Counters& b = ff.counters;
       rec.check(Invariant::full_scan,
                 diff.empty() && a.rays_rectangle == b.rays_rectangle &&
                     a.rays_crossing == b.rays_crossing && a.rays_hit == b.rays_hit,
                 [&] {
-                  return diff.empty() ? counters_str(a) + " vs full_scan " + counters_str(b) : diff;
+                  return diff.empty()
+                             ? counters_str(a) + " vs " + reference.name + " " + counters_str(b)
+                             : diff;
                 });
     }
     const Frame f2 = threads2(kernel, in, run.config.grain, rec, run.mode);

@@ -82,7 +82,7 @@ std::string verify_projection(const KernelInfo& kernel, const KernelInput& in,
                          image_sum, volume_sum);
     }
   }
-  const KernelInfo& reference = find_kernel(kernel.name == "full_scan" ? "fr_ray" : "full_scan");
+  const KernelInfo& reference = reference_kernel(kernel);
   const KernelInput ref_in{in.volume, in.view, in.screen, in.params, nullptr};
   const Frame expected = render_frame(reference, ref_in, parallel, nullptr,
                                       ImageEffects{NormalMode::none, Warp::nearest, Shading::none});

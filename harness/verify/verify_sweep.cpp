@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <random>
 
-#include "harness/verify/verify.hpp"
+#include "harness/verify/verify_frame.hpp"
 
 namespace drc {
 
@@ -107,43 +107,15 @@ VerifySweepResult run_verify_sweep(const std::vector<const KernelInfo*>& kernels
           const std::shared_ptr<const void> prepared =
               prepared_run ? prepare_kernel(*kernel, volume, view, params) : nullptr;
           const KernelInput in{volume, view, screen, params, prepared.get()};
-          VisitCounts visits(volume.voxel_count());
-          Frame frame;
-          prepare_frame(*kernel, view, screen, frame);
-          FrameBuffers buffers{&frame.rays, &frame.screen, &visits};
-          cast(*kernel, in, parallel, buffers, frame.counters);
-          VisitReport report = verify_fr(volume, view, params, frame.rays, visits, kernel->name);
+          const FrameVerdict verdict = verify_frame(*kernel, in, parallel, nullptr);
           ++result.checks;
           result.voxels_checked += volume.voxel_count();
-          const Counters& c = frame.counters;
-          const std::string what =
-              fmt::format("kernel {}{} dir ({},{},{}) dims {}x{}x{}", kernel->name,
-                          prepared_run ? " (prepared)" : "", vc.direction[0], vc.direction[1],
-                          vc.direction[2], vc.dims[0], vc.dims[1], vc.dims[2]);
-          std::string bad = report.first_bad;
-          if (bad.empty() && !early && c.visits_total + c.visits_skipped != volume.voxel_count()) {
-            bad = fmt::format("{}: visits.total {} + visits.skipped {} != {}", what, c.visits_total,
-                              c.visits_skipped, volume.voxel_count());
-          }
-          if (bad.empty() && c.rays_rectangle != static_cast<std::uint64_t>(view.ray_count())) {
-            bad = fmt::format("{}: rays.rectangle {} != {}", what, c.rays_rectangle,
-                              view.ray_count());
-          }
-          // visits.total and visits.skipped must count what the per-voxel counts saw, in first-hit
-          // mode too.
-          std::uint64_t counted = 0;
-          for (std::size_t v = 0; v < visits.size(); ++v) counted += visits[v];
-          if (bad.empty() && (c.visits_total != counted || c.visits_skipped != report.skipped)) {
-            bad = fmt::format(
-                "{}: visits.total {} != {} counted per voxel, or visits.skipped {} != {}", what,
-                c.visits_total, counted, c.visits_skipped, report.skipped);
-          }
-          if (!bad.empty() || !report.ok()) {
+          if (!verdict.ok) {
             ++result.failures;
             if (result.failure_messages.size() < 10) {
-              result.failure_messages.push_back(fmt::format("{} (seed {} fill {} {})", bad, vc.seed,
-                                                            vc.fill,
-                                                            early ? "first-hit" : "visit-all"));
+              result.failure_messages.push_back(fmt::format(
+                  "{}{} (seed {} fill {} {})", verdict.message, prepared_run ? " (prepared)" : "",
+                  vc.seed, vc.fill, early ? "first-hit" : "visit-all"));
             }
           }
         }

@@ -53,10 +53,10 @@ problems = []
 def expect(what, got, want):
     if got != want:
         problems.append(f"{what}: got {got!r}, expected {want!r}")
-expect("volume.dims", rec["volume"]["dims"], list(n))
+expect("dims", rec["dims"], list(n))
 expect("volume.dtype", rec["volume"]["dtype"], "uint16")
 expect("threshold", rec["threshold"], threshold)
-d = rec["direction"]
+d = rec["view"]["direction"]
 # fr-lines.md §1: major axis (first index of max |d_i|), Y < Z the others, signs (0 counts as +).
 mx = max(abs(v) for v in d)
 M = [i for i in range(3) if abs(d[i]) == mx][0]

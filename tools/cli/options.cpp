@@ -363,4 +363,27 @@ ParallelOptions RenderOptions::parallel() const {
   return p;
 }
 
+FrameFacts RenderOptions::frame_facts(const KernelInfo& k, const Dims& dims, DType dtype,
+                                      const View& view, const Screen& screen) const {
+  FrameFacts f;
+  f.kernel = &k;
+  f.source = volume_source().describe();
+  f.dims = dims;
+  f.dtype = dtype;
+  f.view = &view;
+  if (dir.empty()) {
+    f.angles = {azimuth.value_or(0), elevation.value_or(0)};
+    f.view_label = fmt::format("azimuth {} elevation {}", f.angles->first, f.angles->second);
+    f.precision = precision;
+  } else {
+    f.view_label = dir;
+  }
+  f.threads = threads;
+  f.parallel = parallel();
+  f.params = params();
+  f.effects = effects();
+  f.screen = &screen;
+  return f;
+}
+
 }  // namespace drc::cli

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "harness/experiment/record.hpp"
 #include "harness/io/volume_source.hpp"
 #include "harness/render/render.hpp"
 
@@ -34,7 +35,8 @@ std::int64_t parse_integer(const std::string& text, const std::string& what, std
 void check_numeric_options(const CLI::App& app);
 
 struct RenderOptions {
-  std::string scene, volume, dims, dtype, dir, up, kernel = "fr_ray", partitioner = "auto";
+  std::string scene, volume, dims, dtype, dir, up, kernel = default_kernel().name,
+                                                   partitioner = "auto";
   std::optional<double> azimuth, elevation;
   std::int64_t precision = 1024;
   std::uint64_t seed = 1;
@@ -64,6 +66,10 @@ struct RenderOptions {
   ParallelOptions parallel() const;
   ImageEffects effects() const;          // --normals, --warp, --shading (or --effects), checked
   Projection projection_choice() const;  // --projection (or --effects), else the scene's default
+  /// The record's facts these options fix (kernel, source, view, threads, effects, screen); the
+  /// caller adds the measured ones.
+  FrameFacts frame_facts(const KernelInfo& kernel, const Dims& dims, DType dtype, const View& view,
+                         const Screen& screen) const;
 };
 
 }  // namespace drc::cli

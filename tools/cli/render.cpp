@@ -12,9 +12,7 @@
 #include "harness/core/fr_walk.hpp"
 #include "harness/experiment/record.hpp"
 #include "harness/io/image_io.hpp"
-#include "harness/verify/pixel_verify.hpp"
-#include "harness/verify/projection_verify.hpp"
-#include "harness/verify/verify.hpp"
+#include "harness/verify/verify_frame.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
 #ifdef DRC_MPI
@@ -126,61 +124,22 @@ void run(RenderCommand& c) {
     times.seconds.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
   }
 
-  nlohmann::json rec;
-  rec["kernel"] = kernel.name;
-  rec["volume"] = {{"source", c.opt.volume_source().describe()},
-                   {"dims", volume.dims()},
-                   {"dtype", dtype_name(volume.dtype())},
-                   {"load_s", load_s}};
-  rec["direction"] = dir;
-  if (c.opt.dir.empty()) {
-    rec["angles"] = {{"azimuth", c.opt.azimuth.value_or(0)},
-                     {"elevation", c.opt.elevation.value_or(0)}};
-  }
-  rec["precision"] = c.opt.precision;
-  rec["threshold"] = params.threshold;
-  rec["early_termination"] = params.early_termination;
-  rec["skip"] = skip_name(params);
-  rec["threads"] = active_threads();
-  rec["grain"] = parallel.grain;
-  rec["partitioner"] = partitioner_name(parallel.partitioner);
-  rec["view"] = view_json(view);
-  rec["screen"] = screen_json(screen);
-  rec["time"] = time_json(times);
-  rec["effects"] = effects_json(params, effects, stages);
-  rec["stages_s"] = stages_json(stages);
-  rec["prepare_s"] = prepare_s;
-  rec["first_frame_s"] = first_frame_s;
-  const nlohmann::json counts = counters_json(frame.counters);
-  rec["rays"] = counts["rays"];
-  rec["visits"] = counts["visits"];
-
+  FrameFacts facts = c.opt.frame_facts(kernel, volume.dims(), volume.dtype(), view, screen);
+  facts.load_s = load_s;
+  facts.params = params;  // completed for the volume
+  facts.times = times;
+  facts.stages = stages;
+  facts.prepare_s = prepare_s;
+  facts.first_frame_s = first_frame_s;
+  facts.counters = frame.counters;
+  nlohmann::json rec = frame_record(facts);
   bool failed = false;
   if (c.verify) {
-    VisitCounts visits(volume.voxel_count());
-    const Frame checked = render_frame(kernel, in, parallel, &visits);
-    const bool rays = kernel.space == IndexSpace::rays;
-    VisitReport report = rays && params.projection == Projection::first_hit
-                             ? verify_fr(volume, view, params, checked.rays, visits, kernel.name)
-                             : visit_histogram(visits);
-    if (rays && params.projection != Projection::first_hit) {
-      // mip, xray, composite: the same rays in another order, the exact visit set, mass.
-      report.first_bad = verify_projection(kernel, in, parallel, checked.rays, visits, report);
-      rec["visits"]["projection_checks"] = projection_checks(params);
-      rec["visits"]["verified"] = report.first_bad.empty();
-    }
-    add_verification(rec["visits"], report, params.early_termination);
-    if (!report.ok() || !report.first_bad.empty()) {
+    const FrameVerdict verdict = verify_frame(kernel, in, parallel, &frame);
+    add_verdict(rec, verdict);
+    if (!verdict.ok) {
       failed = true;
-      std::fprintf(stderr, "drc: verification failed: %s\n", report.first_bad.c_str());
-    }
-    if (kernel.space == IndexSpace::pixels) {  // the timed trial's screen, replayed ray by ray
-      const PixelReport pixels = verify_pixels(kernel, in, frame.screen);
-      rec["visits"]["pixel_invariants"] = pixel_report_json(pixels);
-      if (!pixels.ok()) {
-        failed = true;
-        std::fprintf(stderr, "drc: verification failed: %s\n", pixels.first_bad.c_str());
-      }
+      std::fprintf(stderr, "drc: verification failed: %s\n", verdict.message.c_str());
     }
   }
 

@@ -10,6 +10,7 @@
 #include "harness/dist/mpi_render.hpp"
 #include "harness/experiment/record.hpp"
 #include "harness/io/image_io.hpp"
+#include "harness/verify/verify_frame.hpp"
 #include "tools/cli/commands.hpp"
 
 namespace drc::cli {
@@ -45,35 +46,23 @@ void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
     const Frame& frame = r.frame;
     const View view(r.dims, job.direction);
     TimeSummary times{r.frame_s};
-    nlohmann::json rec;
-    rec["kernel"] = job.kernel;
-    rec["volume"] = {{"source", job.source.describe()},
-                     {"dims", r.dims},
-                     {"dtype", dtype_name(r.dtype)},
-                     {"load_s", r.load_s}};
-    rec["direction"] = job.direction;
-    if (opt.dir.empty()) {
-      rec["angles"] = {{"azimuth", opt.azimuth.value_or(0)},
-                       {"elevation", opt.elevation.value_or(0)}};
-    }
-    rec["precision"] = opt.precision;
-    rec["threshold"] = job.params.threshold;
-    rec["early_termination"] = job.params.early_termination;
-    rec["threads"] = active_threads();
-    rec["grain"] = job.parallel.grain;
-    rec["partitioner"] = partitioner_name(job.parallel.partitioner);
-    rec["view"] = view_json(view);
-    rec["screen"] = screen_json(r.screen);
-    rec["time"] = time_json(times);
-    rec["effects"] = effects_json(job.params, job.effects, r.stages);
-    rec["stages_s"] = stages_json(r.stages);
-    rec["first_frame_s"] = r.first_frame_s;
-    const nlohmann::json counts = counters_json(frame.counters);
-    rec["rays"] = counts["rays"];
-    rec["visits"] = counts["visits"];
+    FrameFacts facts = opt.frame_facts(find_kernel(job.kernel), r.dims, r.dtype, view, r.screen);
+    facts.load_s = r.load_s;
+    facts.params = job.params;
+    facts.times = times;
+    facts.stages = r.stages;
+    facts.first_frame_s = r.first_frame_s;
+    facts.counters = frame.counters;
+    nlohmann::json rec = frame_record(facts);
     rec["mpi"] = r.mpi;
-    if (o.verify) {
-      for (const auto& [k, v] : r.verification.items()) rec["visits"][k] = v;
+    if (o.verify) {  // the bricks' verdict, in the record shape of verify_frame
+      FrameVerdict verdict;
+      verdict.ok = r.verified;
+      verdict.message = r.first_bad;
+      verdict.visits = r.verification;
+      verdict.checks = verdict.visits["checks"].get<std::string>();
+      verdict.visits.erase("checks");
+      add_verdict(rec, verdict);
       if (!r.verified) std::fprintf(stderr, "drc: verification failed: %s\n", r.first_bad.c_str());
     }
     OutputSet outputs;  // all or none

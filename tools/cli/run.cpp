@@ -38,6 +38,12 @@ void run(const RunCommand& c) {
   // A bad --shard is refused before the config is read or anything is written.
   std::optional<Shard> shard;
   if (!c.shard.empty()) shard = parse_shard(c.shard);
+  if (c.config.empty()) {
+    if (!c.explain)
+      throw std::invalid_argument("drc run needs a CONFIG (--explain alone: the keys)");
+    fmt::print("{}", config_defaults());
+    return;
+  }
   Config cfg = load_config(c.config);
   if (shard) {
     apply_shard(cfg, *shard);
@@ -84,10 +90,11 @@ void add_run(CLI::App& app, int argc, char** argv) {
   auto* cmd = app.add_subcommand(
       "run",
       "Run a config's sweep into a results file (resumes; Ctrl-C stops after the current case)");
-  cmd->add_option("config", c->config, "Experiment config (JSON)")->required();
+  cmd->add_option("config", c->config, "Experiment config (JSON); optional with --explain");
   cmd->add_flag("--force", c->force, "Rerun cases already in the results file");
   cmd->add_flag("--explain", c->explain,
-                "Print every config key with its default, and the expanded cases; run nothing");
+                "Print every config key with its default (the README's key list), and the expanded "
+                "cases of CONFIG if given; run nothing");
   cmd->add_flag("--quiet", c->quiet, "No progress on stderr");
   cmd->add_option(
       "--shard", c->shard,
