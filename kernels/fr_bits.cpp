@@ -219,7 +219,7 @@ struct RowStep {
   /// Extent of piece word k (0..n-1) in the row: all bits, or the row's valid tail.
   std::uint64_t extent(std::uint32_t word, std::uint32_t k, std::uint32_t n) const {
     if (k >= n) return 0;
-    return static_cast<std::int64_t>(word + k) == Wz - 1 ? tail : ~std::uint64_t{0};
+    return static_cast<std::int64_t>(word) + k == Wz - 1 ? tail : ~std::uint64_t{0};
   }
 
   void piece_portable(const std::uint64_t* d, std::uint32_t word, std::uint32_t n, std::int64_t q,
@@ -251,7 +251,7 @@ struct RowStep {
     // Lane k: (d[k] << sr) | (d[k-1] >> (64 - sr)); lane n is the carry word.
     const __m512i sh = _mm512_shldv_epi64(dv, _mm512_maskz_alignr_epi64(0xFF, dv, zero, 7), vsr);
     __m512i ev = _mm512_maskz_set1_epi64(kn, -1);
-    if (static_cast<std::int64_t>(word + n) == Wz) {
+    if (static_cast<std::int64_t>(word) + n == Wz) {
       ev = _mm512_mask_set1_epi64(ev, static_cast<__mmask8>(1u << (n - 1)),
                                   static_cast<long long>(tail));
     }
@@ -536,6 +536,7 @@ KernelInfo make_info(const char* name, const char* summary, KernelFn fn) {
                fn,
                &prepare};
   k.projections = projection_bit(Projection::first_hit);  // the bits answer "first >= threshold"
+  k.reference = "full_scan";  // the verifiers' independent traversal of the same FR rays
   return k;
 }
 

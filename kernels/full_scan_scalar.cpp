@@ -97,6 +97,7 @@ KernelInfo full_scan_scalar_kernel() {
                &run};
   k.honours_early_termination = false;  // it always scans everything
   k.whole_frame = true;
+  k.reference = "fr_ray";  // the walk, an independent traversal of the same rays
   return k;
 }
 

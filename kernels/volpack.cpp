@@ -193,7 +193,7 @@ std::shared_ptr<const void> prepare(const Volume& volume, const View& view,
   for (int a = kHitAlpha; a < 256; ++a) {
     for (int l = 0; l < 256; ++l) {
       const double t = std::min(1.0, std::max(static_cast<double>(l) / a, 1e-3));
-      p->depth_code[static_cast<std::size_t>(a * 256 + l)] =
+      p->depth_code[static_cast<std::size_t>(a) * 256 + static_cast<std::size_t>(l)] =
           static_cast<float>(-std::log(t) / kFogDensity);
     }
   }
@@ -267,7 +267,9 @@ void run(const KernelInput& in, const Tile& tile, FrameBuffers& out, Counters& c
       ++counters.rays_hit;
       const std::size_t i = image.at(static_cast<int>(x), static_cast<int>(y));
       image.hit[i] = 1;
-      image.depth[i] = depth_scale * p.depth_code[static_cast<std::size_t>(alpha * 256 + lum)];
+      image.depth[i] =
+          depth_scale *
+          p.depth_code[static_cast<std::size_t>(alpha) * 256 + static_cast<std::size_t>(lum)];
       image.value[i] = static_cast<float>(alpha) / 255.0f;
     }
   }

@@ -148,7 +148,8 @@ drc::IVec3 ivec3(const std::vector<std::int64_t>& v, const char* what) {
 
 drc::RenderRequest render_request(const drc::Volume& volume, Keywords& kw) {
   drc::RenderRequest req;
-  req.kernel = &drc::find_kernel(kw.get<std::string>("kernel", "fr_ray"));
+  req.kernel = kw.given("kernel") ? &drc::find_kernel(kw.get<std::string>("kernel", ""))
+                                  : &drc::default_kernel();
   drc::RenderParams& p = req.params;
   const std::string projection = kw.get<std::string>("projection", "first_hit");
   p.projection = drc::parse_projection(projection);
@@ -178,18 +179,21 @@ drc::RenderRequest render_request(const drc::Volume& volume, Keywords& kw) {
   const bool angles = kw.given("azimuth") || kw.given("elevation");
   if (kw.given("direction") && angles)
     throw py::value_error("drc: give either direction or azimuth/elevation, not both");
+  const std::int64_t precision = kw.get<std::int64_t>("precision", 1024);
   if (kw.given("direction")) {
     req.direction = ivec3(kw.get<std::vector<std::int64_t>>("direction", {}), "direction");
+    req.facts.view_label =
+        fmt::format("{},{},{}", req.direction[0], req.direction[1], req.direction[2]);
   } else if (angles) {
     const double az = kw.get<double>("azimuth", 0.0), el = kw.get<double>("elevation", 0.0);
-    req.direction = drc::quantize_direction(drc::direction_from_angles(az, el),
-                                            kw.get<std::int64_t>("precision", 1024));
-    req.extra["angles"] = {{"azimuth", az}, {"elevation", el}};
+    req.direction = drc::quantize_direction(drc::direction_from_angles(az, el), precision);
+    req.facts.angles = std::make_pair(az, el);
+    req.facts.view_label = fmt::format("azimuth {} elevation {}", az, el);
+    req.facts.precision = precision;
   } else {
     throw py::value_error("drc: give a view: direction=(dx, dy, dz) or azimuth=, elevation=");
   }
   if (req.direction == drc::IVec3{0, 0, 0}) throw py::value_error("drc: zero direction");
-  req.extra["precision"] = kw.get<std::int64_t>("precision", 1024);
   if (kw.given("up")) {
     const drc::IVec3 u = ivec3(kw.get<std::vector<std::int64_t>>("up", {}), "up");
     if (u == drc::IVec3{0, 0, 0}) throw py::value_error("drc: up must not be zero");
@@ -206,8 +210,7 @@ drc::RenderRequest render_request(const drc::Volume& volume, Keywords& kw) {
   if (req.repeat < 1) throw py::value_error("drc: repeat must be >= 1");
   req.verify = kw.get<bool>("verify", false);
   kw.finish();
-  req.extra["volume"] = {
-      {"source", "numpy"}, {"dims", volume.dims()}, {"dtype", drc::dtype_name(volume.dtype())}};
+  req.facts.source = "numpy";
   return req;
 }
 

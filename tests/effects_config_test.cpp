@@ -108,8 +108,8 @@ TEST(EffectsConfig, RefusalsNameTheirPathBeforeAnyWork) {
 // /sweep/fr_depth (the FR half-step bias, issue 16): multiplies only ray-space first-hit cases,
 // names its cases, refuses an unknown value with its path.
 TEST(EffectsConfig, FrDepthAxis) {
-  const Config cfg = config(R"(, "fr_depth": ["centre", "entry"])", R"(["c60"])",
-                            R"(["fr_ray", "dda"])");
+  const Config cfg =
+      config(R"(, "fr_depth": ["centre", "entry"])", R"(["c60"])", R"(["fr_ray", "dda"])");
   ASSERT_EQ(cfg.cases.size(), 3u);  // fr_ray x 2, dda x 1
   int entry = 0;
   for (const Case& c : cfg.cases) {

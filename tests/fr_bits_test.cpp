@@ -1,8 +1,8 @@
 // fr_bits (kernels/fr_bits.cpp, the bit-sliced first hit) against fr_ray, bit for bit: the ray
 // image (depth, hit_x, value) and the counters (rays.rectangle, rays.crossing, rays.hit equal;
-// visits.tested + visits.proven_empty = fr_ray's visits.tested), in first-hit and visit-all modes, for
-// the vector path and the portable 64-bit path, on every one of the 48 sign/axis classes plus axis
-// and exact-diagonal directions, dims from 1x1x1 to thin and odd shapes (runs past 64 and 512
+// visits.tested + visits.proven_empty = fr_ray's visits.tested), in first-hit and visit-all modes,
+// for the vector path and the portable 64-bit path, on every one of the 48 sign/axis classes plus
+// axis and exact-diagonal directions, dims from 1x1x1 to thin and odd shapes (runs past 64 and 512
 // bits, one 1024-long axis), uint8, uint16 and float32 with NaN voxels, thresholds that hit
 // everything, nothing (NaN, above the type), or something; at several tilings and 1 and 2
 // threads. The verify instantiation goes through the shared verifier (exactly once in visit-all,
@@ -74,7 +74,8 @@ std::string first_difference(const RayImage& a, const RayImage& b) {
 bool same_counters(const Counters& got, const Counters& ref) {
   return got.rays_rectangle == ref.rays_rectangle && got.rays_crossing == ref.rays_crossing &&
          got.rays_hit == ref.rays_hit &&
-         got.voxels_tested + got.voxels_proven_empty == ref.voxels_tested && ref.voxels_proven_empty == 0;
+         got.voxels_tested + got.voxels_proven_empty == ref.voxels_tested &&
+         ref.voxels_proven_empty == 0;
 }
 
 // A random volume of dtype t: about `fill` of the voxels above the threshold's side, the rest

@@ -129,7 +129,7 @@ TEST(Metrics, P95AndRimPixelsApart) {
   }
   ScreenImage img = truth;
   for (int i = 0; i < 20; ++i) img.depth[i] = 10.0f + 0.1f * static_cast<float>(i);  // 0 .. 1.9
-  img.depth[7] = 50;                                                                    // a rim
+  img.depth[7] = 50;                                                                 // a rim
   const AccuracyMetrics m = compare_to_truth(img, truth);
   EXPECT_EQ(m.rim_pixels, 1u);
   EXPECT_DOUBLE_EQ(m.rim_pct, 5.0);

@@ -4,9 +4,7 @@
 
 #include "harness/experiment/record.hpp"
 #include "harness/render/cast.hpp"
-#include "harness/verify/pixel_verify.hpp"
-#include "harness/verify/projection_verify.hpp"
-#include "harness/verify/verify.hpp"
+#include "harness/verify/verify_frame.hpp"
 
 namespace drc {
 
@@ -16,36 +14,6 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// The untimed pass: visits per voxel and the invariants of the kernel's index space; adds the
-// verdicts to the record's visits block and returns what failed.
-std::vector<std::string> verify_render(const KernelInfo& kernel, const KernelInput& in,
-                                       const RenderRequest& req, const Frame& timed,
-                                       nlohmann::json& visits_json) {
-  std::vector<std::string> failures;
-  VisitCounts visits(in.volume.voxel_count());
-  const Frame checked = render_frame(kernel, in, req.parallel, &visits);
-  const bool rays = kernel.space == IndexSpace::rays;
-  const RenderParams& params = in.params;
-  VisitReport report =
-      rays && params.projection == Projection::first_hit
-          ? verify_fr(in.volume, in.view, params, checked.rays, visits, kernel.name)
-          : visit_histogram(visits);
-  if (rays && params.projection != Projection::first_hit) {
-    // mip, xray, composite: the same rays in another order, the exact visit set, mass.
-    report.first_bad = verify_projection(kernel, in, req.parallel, checked.rays, visits, report);
-    visits_json["projection_checks"] = projection_checks(params);
-    visits_json["verified"] = report.first_bad.empty();
-  }
-  add_verification(visits_json, report, params.early_termination);
-  if (!report.ok() || !report.first_bad.empty()) failures.push_back(report.first_bad);
-  if (kernel.space == IndexSpace::pixels) {  // the timed trial's screen, replayed ray by ray
-    const PixelReport pixels = verify_pixels(kernel, in, timed.screen);
-    visits_json["pixel_invariants"] = pixel_report_json(pixels);
-    if (!pixels.ok()) failures.push_back(pixels.first_bad);
-  }
-  return failures;
 }
 
 }  // namespace
@@ -81,27 +49,27 @@ RenderOutcome run_render_job(const Volume& volume, const RenderRequest& req) {
   }
   out.median_s = times.median();
 
-  nlohmann::json& rec = out.record;
-  rec["kernel"] = kernel.name;
-  rec["direction"] = req.direction;
-  rec["threshold"] = req.params.threshold;
-  rec["early_termination"] = req.params.early_termination;
-  rec["skip"] = skip_name(req.params);
-  rec["threads"] = active_threads();
-  rec["grain"] = req.parallel.grain;
-  rec["partitioner"] = partitioner_name(req.parallel.partitioner);
-  rec["view"] = view_json(view);
-  rec["screen"] = screen_json(out.screen);
-  rec["time"] = time_json(times);
-  rec["effects"] = effects_json(req.params, req.effects, stages);
-  rec["stages_s"] = stages_json(stages);
-  rec["prepare_s"] = out.prepare_s;
-  rec["first_frame_s"] = out.first_frame_s;
-  const nlohmann::json counts = counters_json(out.frame.counters);
-  rec["rays"] = counts["rays"];
-  rec["visits"] = counts["visits"];
-  for (const auto& [key, value] : req.extra.items()) rec[key] = value;
-  if (req.verify) out.failures = verify_render(kernel, in, req, out.frame, rec["visits"]);
+  FrameFacts facts = req.facts;
+  facts.kernel = &kernel;
+  facts.dims = volume.dims();
+  facts.dtype = volume.dtype();
+  facts.view = &view;
+  facts.screen = &out.screen;
+  facts.threads = req.threads;
+  facts.parallel = req.parallel;
+  facts.params = req.params;
+  facts.effects = req.effects;
+  facts.times = times;
+  facts.stages = stages;
+  facts.prepare_s = out.prepare_s;
+  facts.first_frame_s = out.first_frame_s;
+  facts.counters = out.frame.counters;
+  out.record = frame_record(facts);
+  if (req.verify) {
+    const FrameVerdict verdict = verify_frame(kernel, in, req.parallel, &out.frame);
+    add_verdict(out.record, verdict);
+    if (!verdict.ok) out.failures.push_back(verdict.message);
+  }
   return out;
 }
 

@@ -12,6 +12,7 @@
 #include "harness/core/kernel.hpp"
 #include "harness/core/screen.hpp"
 #include "harness/core/view.hpp"
+#include "harness/experiment/record.hpp"
 #include "harness/render/effects.hpp"
 #include "harness/render/render.hpp"
 
@@ -28,9 +29,10 @@ struct RenderRequest {
   int threads = 0;   // oneTBB cap; 0: all cores
   int repeat = 1;    // timed frames after the warm-up
   bool verify = false;
-  /// Fields the caller knows and the job does not (volume source and load time, angles,
-  /// precision); merged into the record as given.
-  nlohmann::json extra = nlohmann::json::object();
+  /// What the caller knows and the job does not (source, dims, dtype, load_s, view label, angles,
+  /// precision); the job fills in the rest (kernel, view, screen, threads, parallel options,
+  /// params, effects and everything measured) and builds the record from it (frame_record).
+  FrameFacts facts;
 };
 
 struct RenderOutcome {
@@ -39,7 +41,7 @@ struct RenderOutcome {
   Frame frame;  // the last timed frame
   nlohmann::json record;
   double median_s = 0, prepare_s = 0, first_frame_s = 0;
-  std::vector<std::string> failures;  // verification failures, one line each; empty: passed
+  std::vector<std::string> failures;  // the verification failure (one line); empty: passed
 };
 
 /// Throws std::invalid_argument on a request the kernel refuses (before any work).

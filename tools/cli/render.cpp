@@ -115,15 +115,8 @@ void run(RenderCommand& c) {
   req.threads = c.opt.threads;
   req.repeat = c.repeat;
   req.verify = c.verify;
-  req.extra["volume"] = {{"source", c.opt.volume_source().describe()},
-                         {"dims", volume.dims()},
-                         {"dtype", dtype_name(volume.dtype())},
-                         {"load_s", load_s}};
-  if (c.opt.dir.empty()) {
-    req.extra["angles"] = {{"azimuth", c.opt.azimuth.value_or(0)},
-                           {"elevation", c.opt.elevation.value_or(0)}};
-  }
-  req.extra["precision"] = c.opt.precision;
+  req.facts = c.opt.frame_facts(kernel, volume.dims(), volume.dtype());
+  req.facts.load_s = load_s;
   const RenderOutcome job = run_render_job(volume, req);
   const Frame& frame = job.frame;
   const Screen& screen = job.screen;
