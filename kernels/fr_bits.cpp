@@ -100,20 +100,6 @@ struct FrameTables {
   }
 };
 
-/// Linear index of the normalized voxel (x, y, z) in the original volume (visit marks).
-struct Addressing {
-  std::int64_t origin, sx, sy, sz;
-};
-Addressing original_addressing(const View& view) {
-  const Dims& n = view.dims();
-  const std::int64_t stride[3] = {1, n[0], n[0] * n[1]};
-  const auto& ax = view.axes();
-  const auto& sg = view.signs();
-  const IVec3 o = view.denormalize({0, 0, 0});
-  return {o[0] + n[0] * (o[1] + n[1] * o[2]), sg[ax[0]] * stride[ax[0]], sg[ax[1]] * stride[ax[1]],
-          sg[ax[2]] * stride[ax[2]]};
-}
-
 template <class T>
 struct Cast {
   const View& view;
@@ -277,6 +263,8 @@ struct RowStep {
 #endif
 };
 
+// Long: the timed cast of one tile, slice by slice as bit-slice.md lays it out (alive rays, then
+// per slice the shifted AND, hits, dead rows), its steps commented; its state is the loop's.
 template <class T, bool Early, bool Verify, bool Simd>
 void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
   if (tile.r1 <= tile.r0 || tile.c1 <= tile.c0) return;

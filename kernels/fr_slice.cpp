@@ -44,11 +44,9 @@
 #include <limits>
 #include <stdexcept>
 #include <vector>
-#if defined(__AVX512BW__) || defined(__AVX2__)
-#include <immintrin.h>
-#endif
 
 #include "harness/core/fr_walk.hpp"
+#include "harness/core/lane_test.hpp"
 #include "harness/core/projection.hpp"
 #include "harness/core/slice_layout.hpp"
 #include "kernels/kernels.hpp"
@@ -64,25 +62,6 @@ constexpr std::int64_t kBandWords = std::int64_t{1} << 12;
 // rays: 1.8 -> 3.3 G tests/s) and costs ~15% where it sits in the caches (128^3): only above this.
 constexpr std::uint64_t kPrefetchBytes = std::uint64_t{8} << 20;
 
-/// The "voxel >= threshold" test of ThresholdTest<T>, as a compare in T itself (what a SIMD
-/// compare needs): integer thresholds are clamped into T's range, `possible` is 0 if no value of T
-/// reaches them.
-template <class T>
-struct LaneTest {
-  T t{};
-  std::uint64_t possible = ~std::uint64_t{0};
-  explicit LaneTest(double threshold) {
-    const ThresholdTest<T> exact(threshold);
-    if constexpr (std::is_integral_v<T>) {
-      constexpr auto hi = static_cast<std::int64_t>(std::numeric_limits<T>::max());
-      if (exact.t > hi) possible = 0;
-      t = static_cast<T>(std::clamp<std::int64_t>(exact.t, 0, hi));
-    } else {
-      t = exact.t;
-    }
-  }
-};
-
 /// Bit l set iff voxels[index + l*stride] >= t, for l < count (count <= 64). Any stride; scalar.
 template <class T>
 std::uint64_t object_bits_strided(const T* voxels, std::int64_t index, std::int64_t stride,
@@ -93,67 +72,6 @@ std::uint64_t object_bits_strided(const T* voxels, std::int64_t index, std::int6
   }
   return bits;
 }
-
-/// Bit l set iff v[l] >= t, for the 64 consecutive elements at v (all of them readable).
-#if defined(__AVX512BW__)
-inline std::uint64_t object_bits64(const std::uint8_t* v, std::uint8_t t) {
-  return _mm512_cmpge_epu8_mask(_mm512_loadu_si512(v), _mm512_set1_epi8(static_cast<char>(t)));
-}
-inline std::uint64_t object_bits64(const std::uint16_t* v, std::uint16_t t) {
-  const __m512i tv = _mm512_set1_epi16(static_cast<short>(t));
-  const std::uint64_t lo = _mm512_cmpge_epu16_mask(_mm512_loadu_si512(v), tv);
-  const std::uint64_t hi = _mm512_cmpge_epu16_mask(_mm512_loadu_si512(v + 32), tv);
-  return lo | hi << 32;
-}
-inline std::uint64_t object_bits64(const float* v, float t) {
-  const __m512 tv = _mm512_set1_ps(t);
-  std::uint64_t bits = 0;
-  for (int k = 0; k < 4; ++k) {
-    const std::uint64_t m = _mm512_cmp_ps_mask(_mm512_loadu_ps(v + 16 * k), tv, _CMP_GE_OQ);
-    bits |= m << (16 * k);
-  }
-  return bits;
-}
-#elif defined(__AVX2__)
-inline std::uint64_t object_bits64(const std::uint8_t* v, std::uint8_t t) {
-  const __m256i tv = _mm256_set1_epi8(static_cast<char>(t));
-  std::uint64_t bits = 0;
-  for (int k = 0; k < 2; ++k) {
-    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + 32 * k));
-    const __m256i ge = _mm256_cmpeq_epi8(_mm256_max_epu8(a, tv), a);
-    bits |= std::uint64_t{static_cast<std::uint32_t>(_mm256_movemask_epi8(ge))} << (32 * k);
-  }
-  return bits;
-}
-inline std::uint64_t object_bits64(const std::uint16_t* v, std::uint16_t t) {
-  const __m256i tv = _mm256_set1_epi16(static_cast<short>(t));
-  std::uint64_t bits = 0;
-  for (int k = 0; k < 2; ++k) {
-    const __m256i a = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + 32 * k));
-    const __m256i b = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(v + 32 * k + 16));
-    const __m256i ga = _mm256_cmpeq_epi16(_mm256_max_epu16(a, tv), a);
-    const __m256i gb = _mm256_cmpeq_epi16(_mm256_max_epu16(b, tv), b);
-    // packs interleaves the 128-bit halves: a0-7 b0-7 a8-15 b8-15; the permute restores order.
-    const __m256i ab = _mm256_permute4x64_epi64(_mm256_packs_epi16(ga, gb), 0xD8);
-    bits |= std::uint64_t{static_cast<std::uint32_t>(_mm256_movemask_epi8(ab))} << (32 * k);
-  }
-  return bits;
-}
-inline std::uint64_t object_bits64(const float* v, float t) {
-  const __m256 tv = _mm256_set1_ps(t);
-  std::uint64_t bits = 0;
-  for (int k = 0; k < 8; ++k) {
-    const int m = _mm256_movemask_ps(_mm256_cmp_ps(_mm256_loadu_ps(v + 8 * k), tv, _CMP_GE_OQ));
-    bits |= std::uint64_t{static_cast<std::uint32_t>(m)} << (8 * k);
-  }
-  return bits;
-}
-#else
-template <class T>
-std::uint64_t object_bits64(const T* v, T t) {
-  return object_bits_strided(v, 0, 1, kLanes, t);
-}
-#endif
 
 /// 64 bits of a bit row starting at bit b (the row has a spare word past its last bit).
 inline std::uint64_t bits_at(const std::uint64_t* row, std::int64_t b) {
@@ -176,22 +94,6 @@ inline void prefetch_run(const T* voxels, std::int64_t index, std::int64_t n) {
   for (std::uintptr_t a = begin & ~std::uintptr_t{63}; a < end; a += 64) {
     __builtin_prefetch(reinterpret_cast<const void*>(a));
   }
-}
-
-/// Linear index of the normalized voxel (x, y, z) = origin + x*sx + y*sy + z*sz.
-struct Addressing {
-  std::int64_t origin, sx, sy, sz;
-};
-
-/// The original volume in the normalized frame (mirrors fold into signed strides).
-Addressing original_addressing(const View& view) {
-  const Dims& n = view.dims();
-  const std::int64_t stride[3] = {1, n[0], n[0] * n[1]};
-  const auto& ax = view.axes();
-  const auto& sg = view.signs();
-  const IVec3 o = view.denormalize({0, 0, 0});
-  return {o[0] + n[0] * (o[1] + n[1] * o[2]), sg[ax[0]] * stride[ax[0]], sg[ax[1]] * stride[ax[1]],
-          sg[ax[2]] * stride[ax[2]]};
 }
 
 /// The SliceLayout copy: (x, y, z) at x*Y*Z + (Y-1-y)*Z + (Z-1-z).

@@ -23,29 +23,15 @@
 #include "harness/io/load_nifti.hpp"
 #include "harness/io/load_nrrd.hpp"
 #include "harness/io/volume_source.hpp"
+#include "tests/support/bytes.hpp"
 
 namespace drc {
 namespace {
 
+using test::as_bytes;
+using test::gzip;
+
 namespace fs = std::filesystem;
-
-ByteSpan as_bytes(const std::string& s) {
-  return {reinterpret_cast<const std::byte*>(s.data()), s.size()};
-}
-
-std::string gzip(const std::string& s) {
-  std::string out(compressBound(static_cast<uLong>(s.size())) + 32, '\0');
-  z_stream zs{};
-  deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY);
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(s.data()));
-  zs.avail_in = static_cast<uInt>(s.size());
-  zs.next_out = reinterpret_cast<Bytef*>(out.data());
-  zs.avail_out = static_cast<uInt>(out.size());
-  deflate(&zs, Z_FINISH);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  return out;
-}
 
 // The samples of a 2x1x2 volume in a type's bytes (the Volume's value of each).
 struct Samples {

@@ -20,9 +20,13 @@
 #include "harness/io/load_raw.hpp"
 #include "harness/io/load_xyz.hpp"
 #include "harness/io/volume_source.hpp"
+#include "tests/support/bytes.hpp"
 
 namespace drc {
 namespace {
+
+using test::as_bytes;
+using test::gzip;
 
 namespace fs = std::filesystem;
 
@@ -73,30 +77,11 @@ class TempDir {
   std::string path_;
 };
 
-ByteSpan as_bytes(const std::string& s) {
-  return {reinterpret_cast<const std::byte*>(s.data()), s.size()};
-}
-
 LoadedVolume nrrd(const std::string& text, std::uint64_t max_bytes = Volume::kDefaultMaxBytes) {
   LoadOptions opt;
   opt.path = "test.nrrd";
   opt.max_bytes = max_bytes;
   return parse_nrrd(as_bytes(text), opt);
-}
-
-std::string gzip(const std::string& s) {
-  uLongf n = compressBound(static_cast<uLong>(s.size())) + 32;
-  std::string out(n, '\0');
-  z_stream zs{};
-  deflateInit2(&zs, 6, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY);
-  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(s.data()));
-  zs.avail_in = static_cast<uInt>(s.size());
-  zs.next_out = reinterpret_cast<Bytef*>(out.data());
-  zs.avail_out = static_cast<uInt>(out.size());
-  deflate(&zs, Z_FINISH);
-  out.resize(zs.total_out);
-  deflateEnd(&zs);
-  return out;
 }
 
 std::string error_of(const std::function<void()>& f) {

@@ -15,18 +15,12 @@
 #include "harness/core/views.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
+#include "tests/support/render_one.hpp"
 
 namespace drc {
 namespace {
 
-Frame render(const std::string& kernel_name, const Volume& volume, const View& view,
-             const Screen& screen, const RenderParams& params, int threads = 1) {
-  const KernelInfo& kernel = find_kernel(kernel_name);
-  const ThreadLimit limit(threads);
-  const auto prepared = prepare_kernel(kernel, volume, view, params);
-  const KernelInput in{volume, view, screen, params, prepared.get()};
-  return render_frame(kernel, in, ParallelOptions{});
-}
+using test::render;
 
 struct Agreement {
   std::uint64_t pixels = 0, union_hits = 0, differ = 0;

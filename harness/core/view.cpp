@@ -149,4 +149,14 @@ Vec3 direction_from_angles(double azimuth_deg, double elevation_deg) {
   return {-eye[0], -eye[1], -eye[2]};
 }
 
+Addressing original_addressing(const View& view) {
+  const Dims& n = view.dims();
+  const std::int64_t stride[3] = {1, n[0], n[0] * n[1]};
+  const auto& ax = view.axes();
+  const auto& sg = view.signs();
+  const IVec3 o = view.denormalize({0, 0, 0});
+  return {o[0] + n[0] * (o[1] + n[1] * o[2]), sg[ax[0]] * stride[ax[0]], sg[ax[1]] * stride[ax[1]],
+          sg[ax[2]] * stride[ax[2]]};
+}
+
 }  // namespace drc

@@ -106,6 +106,14 @@ class View {
   Vec3 unit_{};
 };
 
+/// Linear index of the normalized voxel (x, y, z) = origin + x*sx + y*sy + z*sz in a volume
+/// stored x fastest: the view's mirrors fold into signed strides.
+struct Addressing {
+  std::int64_t origin, sx, sy, sz;
+};
+/// The addressing of the original volume in the view's normalized frame.
+Addressing original_addressing(const View& view);
+
 /// Integer direction from a float direction u with precision S: d_i = round(S * u_i / max|u_j|).
 IVec3 quantize_direction(const Vec3& u, std::int64_t precision);
 

@@ -111,6 +111,7 @@ std::vector<ViewSpec> read_views(const json& v, const std::string& path) {
   return out;
 }
 
+// Long: one key of a scene entry after the other, each with its refusal and JSON path.
 SceneSetup read_scene(const json& v, const std::string& path, std::uint64_t default_seed) {
   SceneSetup s;
   s.source.seed = default_seed;
@@ -290,6 +291,7 @@ bool reads_pixels(const Case& c, const SceneSetup&) {
 
 // In expansion order: the cartesian product nests them in this order (scene, dims, kernel and
 // view outermost), so case order and ids are stable.
+// Long by design: the table itself, one entry per axis (splitting it would scatter the one place).
 std::vector<SweepAxis> sweep_axes() {
   std::vector<SweepAxis> a;
   a.push_back({"precision", "int | list, 1024", "S for float directions (presets, angles)",

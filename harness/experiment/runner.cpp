@@ -203,6 +203,163 @@ void check_output_writable(const std::string& path) {
   }
 }
 
+// The accuracy block of a case's record: its image against the scene's analytic truth (and the
+// difference image when the config keeps images).
+void add_accuracy(json& rec, const Config& config, const Case& c, const SceneSetup& scene,
+                  const LoadedVolume& loaded, const View& view, const Screen& base_screen,
+                  const ScreenImage& final_image) {
+  const std::optional<ScreenImage> truth =
+      truth_for(scene, loaded, view, base_screen, c.params.threshold);
+  if (!truth) {
+    rec["accuracy"] = {{"skipped", "no analytic truth for this scene"}};
+    return;
+  }
+  rec["accuracy"] = metrics_json(compare_to_truth(final_image, *truth));
+  if (!config.images_dir.empty()) {
+    const std::string png =
+        (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + "_diff.png")).string();
+    write_png(png, Image8{truth->width, truth->height, 3, difference_rgb(final_image, *truth)});
+    rec["images"]["difference"] = png;
+  }
+}
+
+// The facts of a case's record that its config fixes (the measured ones are the caller's).
+FrameFacts case_facts(const Case& c, const SceneSetup& scene, const Volume& volume,
+                      const View& view, const Screen& base_screen) {
+  FrameFacts facts;
+  facts.kernel = &find_kernel(c.kernel);
+  VolumeSource described = scene.source;
+  if (!scene.has_fixed_dims) described.dims = c.dims;
+  facts.source = described.describe();
+  facts.dims = volume.dims();
+  facts.dtype = volume.dtype();
+  facts.view = &view;
+  facts.view_label = c.view.label;
+  if (c.view.quantize) facts.precision = c.precision;
+  facts.threads = c.threads;
+  facts.effects = c.effects;
+  facts.screen = &base_screen;
+  facts.supersample = c.supersample;
+  return facts;
+}
+
+// One measured case: its record (all but the context index) and what the progress line and the
+// summary need.
+struct MeasuredCase {
+  json record;
+  bool noisy = false, busy = false, verify_failed = false;
+  double load = 0, median_s = 0;
+  std::pair<double, double> interval{0, 0};
+  std::size_t samples = 0;
+};
+
+// Prepares, renders a first frame, times the trial (Google Benchmark owns the loop; the machine's
+// state around it is recorded), then accuracy, verification and images, untimed.
+MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup& scene,
+                          const LoadedVolume& loaded, double load_s, bool quiet,
+                          bool& warned_busy) {
+  MeasuredCase out;
+  const Volume& volume = loaded.volume;
+  const KernelInfo& kernel = find_kernel(c.kernel);
+  const IVec3 dir = c.direction();
+  const View view(volume.dims(), dir);
+  const Screen base_screen = make_screen(view, c.size);
+  const Screen screen =
+      c.supersample > 1 ? make_screen(view, base_screen.width * c.supersample) : base_screen;
+  const ThreadLimit limit(c.threads);
+  ParallelOptions parallel;
+  parallel.grain = c.grain;
+  parallel.partitioner = c.partitioner;
+
+  RenderParams params = c.params;
+  complete_params(params, volume);  // composite's default transfer function needs the volume
+  check_kernel_projection(kernel, params);
+  auto t0 = Clock::now();
+  const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, params);
+  const double prepare_s = seconds_since(t0);
+  const KernelInput in{volume, view, screen, params, prepared.get()};
+
+  // One frame: cast, the chosen image stages, and the box filter of supersampled pixels.
+  Frame frame;
+  ScreenImage shown;
+  StageTimes stages;
+  std::vector<double> cast_seconds;  // the cast of every frame, apart from the image stages
+  auto one_frame = [&]() {
+    prepare_frame(kernel, in, frame);  // the buffers of the case's projection
+    FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
+    const auto t_cast = Clock::now();
+    cast(kernel, in, parallel, buffers, frame.counters);
+    cast_seconds.push_back(seconds_since(t_cast));
+    finish_screen(kernel, in, frame, c.effects, &stages);
+    if (c.supersample > 1) shown = box_downsample(frame.screen, c.supersample);
+  };
+  t0 = Clock::now();
+  one_frame();
+  const double first_frame_s = seconds_since(t0);
+  cast_seconds.clear();
+
+  // The timed trial: Google Benchmark owns the loop; the machine's state around it is recorded.
+  const NoiseProbe before = NoiseProbe::now();
+  if (before.busy() && !warned_busy && !quiet) {
+    std::fprintf(stderr,
+                 "drc: warning: the machine is busy (load %.1f on %u cores): timings may be "
+                 "noisy (each record's noise block has the load)\n",
+                 before.load[0], std::thread::hardware_concurrency());
+    warned_busy = true;
+  }
+  const TimedTrial trial = timed_trial(c, config.timing, [&] {
+    one_frame();
+    benchmark::DoNotOptimize(frame.counters);
+  });
+  const NoiseProbe after = NoiseProbe::now();
+  TimeSummary times{trial.seconds};
+  out.noisy = !trial.settled;
+  out.busy = before.busy() || after.busy();
+  out.load = after.load[0];
+  out.median_s = times.median();
+  out.interval = {trial.median_interval.lo, trial.median_interval.hi};
+  out.samples = trial.seconds.size();
+
+  FrameFacts facts = case_facts(c, scene, volume, view, base_screen);
+  facts.load_s = load_s;
+  facts.parallel = parallel;
+  facts.params = params;
+  facts.times = times;
+  facts.iterations = trial.iterations;
+  facts.stages = stages;
+  facts.prepare_s = prepare_s;
+  facts.first_frame_s = first_frame_s;
+  // The cast alone (median over the timed frames); time - cast_s is the image stages' share.
+  facts.cast_s = TimeSummary{cast_seconds}.median();
+  facts.counters = frame.counters;
+  json& rec = out.record;
+  rec = frame_record(facts);
+  rec["id"] = c.id;
+  rec["scene"] = scene.label;
+  rec["time"]["median_ci_s"] = {trial.median_interval.lo, trial.median_interval.hi};
+  rec["time"]["ci_coverage"] = trial.median_interval.coverage;
+  rec["noisy"] = !trial.settled;
+  rec["noise"] = noise_json(before, after);
+  rec["case"] = resolved_case(config, c);
+  const ScreenImage& final_image = c.supersample > 1 ? shown : frame.screen;
+  if (config.accuracy) add_accuracy(rec, config, c, scene, loaded, view, base_screen, final_image);
+
+  if (config.verify && volume.voxel_count() <= config.verify_max_voxels) {
+    const FrameVerdict verdict = verify_frame(kernel, in, parallel, &frame);
+    add_verdict(rec, verdict);
+    out.verify_failed = !verdict.ok;
+  } else {
+    add_no_verdict(rec, config.verify ? "volume above verify_max_voxels" : "");
+  }
+  if (!config.images_dir.empty()) {
+    const std::string png =
+        (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();
+    write_png(png, projection_image(final_image));
+    rec["images"]["shade"] = png;
+  }
+  return out;
+}
+
 RunSummary run_experiment(const Config& config, const RunOptions& options) {
   ensure_benchmark_initialized();
   check_output_writable(config.output);
@@ -270,130 +427,13 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
       load_s = seconds_since(t0);
       loaded_key = {c.scene, c.dims};
     }
-    const Volume& volume = loaded.volume;
-    const KernelInfo& kernel = find_kernel(c.kernel);
-    const IVec3 dir = c.direction();
-    const View view(volume.dims(), dir);
-    const Screen base_screen = make_screen(view, c.size);
-    const Screen screen =
-        c.supersample > 1 ? make_screen(view, base_screen.width * c.supersample) : base_screen;
-    const ThreadLimit limit(c.threads);
-    ParallelOptions parallel;
-    parallel.grain = c.grain;
-    parallel.partitioner = c.partitioner;
-
-    RenderParams params = c.params;
-    complete_params(params, volume);  // composite's default transfer function needs the volume
-    check_kernel_projection(kernel, params);
-    auto t0 = Clock::now();
-    const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, params);
-    const double prepare_s = seconds_since(t0);
-    const KernelInput in{volume, view, screen, params, prepared.get()};
-
-    // One frame: cast, the chosen image stages, and the box filter of supersampled pixels.
-    Frame frame;
-    ScreenImage shown;
-    StageTimes stages;
-    std::vector<double> cast_seconds;  // the cast of every frame, apart from the image stages
-    auto one_frame = [&]() {
-      prepare_frame(kernel, in, frame);  // the buffers of the case's projection
-      FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
-      const auto t_cast = Clock::now();
-      cast(kernel, in, parallel, buffers, frame.counters);
-      cast_seconds.push_back(seconds_since(t_cast));
-      finish_screen(kernel, in, frame, c.effects, &stages);
-      if (c.supersample > 1) shown = box_downsample(frame.screen, c.supersample);
-    };
-    t0 = Clock::now();
-    one_frame();
-    const double first_frame_s = seconds_since(t0);
-    cast_seconds.clear();
-
-    // The timed trial: Google Benchmark owns the loop; the machine's state around it is recorded.
-    const NoiseProbe before = NoiseProbe::now();
-    if (before.busy() && !warned_busy && !options.quiet) {
-      std::fprintf(stderr,
-                   "drc: warning: the machine is busy (load %.1f on %u cores): timings may be "
-                   "noisy (each record's noise block has the load)\n",
-                   before.load[0], std::thread::hardware_concurrency());
-      warned_busy = true;
-    }
-    const TimedTrial trial = timed_trial(c, config.timing, [&] {
-      one_frame();
-      benchmark::DoNotOptimize(frame.counters);
-    });
-    const NoiseProbe after = NoiseProbe::now();
-    TimeSummary times{trial.seconds};
-    if (!trial.settled) ++summary.noisy;
-    if (before.busy() || after.busy()) ++summary.busy;
-
-    FrameFacts facts;
-    facts.kernel = &kernel;
-    VolumeSource described = scene.source;
-    if (!scene.has_fixed_dims) described.dims = c.dims;
-    facts.source = described.describe();
-    facts.dims = volume.dims();
-    facts.dtype = volume.dtype();
-    facts.load_s = load_s;
-    facts.view = &view;
-    facts.view_label = c.view.label;
-    if (c.view.quantize) facts.precision = c.precision;
-    facts.threads = c.threads;
-    facts.parallel = parallel;
-    facts.params = params;
-    facts.effects = c.effects;
-    facts.screen = &base_screen;
-    facts.supersample = c.supersample;
-    facts.times = times;
-    facts.iterations = trial.iterations;
-    facts.stages = stages;
-    facts.prepare_s = prepare_s;
-    facts.first_frame_s = first_frame_s;
-    // The cast alone (median over the timed frames); time - cast_s is the image stages' share.
-    facts.cast_s = TimeSummary{cast_seconds}.median();
-    facts.counters = frame.counters;
-    json rec = frame_record(facts);
-    rec["id"] = c.id;
-    rec["scene"] = scene.label;
-    rec["time"]["median_ci_s"] = {trial.median_interval.lo, trial.median_interval.hi};
-    rec["time"]["ci_coverage"] = trial.median_interval.coverage;
-    rec["noisy"] = !trial.settled;
-    rec["noise"] = noise_json(before, after);
-    rec["case"] = resolved_case(config, c);
+    const MeasuredCase m =
+        measure_case(config, c, scene, loaded, load_s, options.quiet, warned_busy);
+    json rec = m.record;
     rec["context"] = context_index(results["contexts"], context);
-    const ScreenImage& final_image = c.supersample > 1 ? shown : frame.screen;
-    if (config.accuracy) {
-      const std::optional<ScreenImage> truth =
-          truth_for(scene, loaded, view, base_screen, c.params.threshold);
-      if (truth) {
-        const AccuracyMetrics m = compare_to_truth(final_image, *truth);
-        rec["accuracy"] = metrics_json(m);
-        if (!config.images_dir.empty()) {
-          const std::string png =
-              (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + "_diff.png"))
-                  .string();
-          write_png(png,
-                    Image8{truth->width, truth->height, 3, difference_rgb(final_image, *truth)});
-          rec["images"]["difference"] = png;
-        }
-      } else {
-        rec["accuracy"] = {{"skipped", "no analytic truth for this scene"}};
-      }
-    }
-
-    if (config.verify && volume.voxel_count() <= config.verify_max_voxels) {
-      const FrameVerdict verdict = verify_frame(kernel, in, parallel, &frame);
-      add_verdict(rec, verdict);
-      if (!verdict.ok) ++summary.verify_failures;
-    } else {
-      add_no_verdict(rec, config.verify ? "volume above verify_max_voxels" : "");
-    }
-    if (!config.images_dir.empty()) {
-      const std::string png =
-          (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();
-      write_png(png, projection_image(final_image));
-      rec["images"]["shade"] = png;
-    }
+    if (m.noisy) ++summary.noisy;
+    if (m.busy) ++summary.busy;
+    if (m.verify_failed) ++summary.verify_failures;
     records.push_back(rec);
     ++summary.ran;
     ++ran;
@@ -403,9 +443,9 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
       std::fprintf(stderr,
                    "[%zu/%zu] %s  median %.3f ms [%.3f, %.3f] n=%zu%s  load %.1f  (%.0f s elapsed, "
                    "~%.0f s left)\n",
-                   ci + 1, config.cases.size(), c.id.c_str(), 1e3 * times.median(),
-                   1e3 * trial.median_interval.lo, 1e3 * trial.median_interval.hi,
-                   trial.seconds.size(), trial.settled ? "" : " noisy", after.load[0], el,
+                   ci + 1, config.cases.size(), c.id.c_str(), 1e3 * m.median_s,
+                   1e3 * m.interval.first, 1e3 * m.interval.second, m.samples,
+                   m.noisy ? " noisy" : "", m.load, el,
                    el / static_cast<double>(ran) * static_cast<double>(to_run - ran));
     }
   }

@@ -172,6 +172,8 @@ std::uint64_t nifti_file_bound(ByteSpan head, const std::string& what, std::uint
   return std::min(max_bytes, gz ? gzip_size_bound(declared) : declared);
 }
 
+// Long: the one path from bytes to volume (gzip, pair, extensions, scaling) in file order, each
+// step commented; its header and sample readers are apart.
 LoadedVolume parse_nifti(ByteSpan input, const LoadOptions& opt) {
   const std::string what = fmt::format("nifti '{}'", opt.path);
   Bytes inflated;

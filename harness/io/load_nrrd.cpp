@@ -384,6 +384,8 @@ std::uint64_t nrrd_file_bound(ByteSpan head, const std::string& what, std::uint6
              : h.data_offset + bound;
 }
 
+// Long: one pass over the header lines whose field checks share state (dimension before sizes,
+// the per-axis fields against it, duplicates); the field parsers it calls are apart.
 NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
   const std::string_view text = as_text(bytes);
   if (text.size() < 8 || text.substr(0, 7) != "NRRD000" || text[7] < '1' || text[7] > '9') {
@@ -577,6 +579,8 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
   return h;
 }
 
+// Long: header, data file(s), encoding, byte order and sample conversion in file order, each step
+// commented; the readers it calls are apart.
 LoadedVolume parse_nrrd(ByteSpan bytes, const LoadOptions& opt) {
   const std::string what = fmt::format("nrrd '{}'", opt.path);
   const NrrdHeader h = parse_nrrd_header(bytes, what);

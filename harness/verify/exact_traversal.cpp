@@ -106,6 +106,8 @@ RationalRay rational_ray(const Vec3& origin, const Vec3& direction) {
   return r;
 }
 
+// Long: the exact rational walk with its entry, tie and exit cases side by side, as the DDA it
+// checks has them (a reference is easier to trust read in one piece).
 ExactTraversal exact_traversal(const Dims& dims, const RationalRay& ray) {
   for (int i = 0; i < 3; ++i) {
     if (dims[i] <= 0) throw std::invalid_argument("exact_traversal: dims must be positive");

@@ -101,6 +101,20 @@ HardVolumeSpec read_volume(const json& v, const std::string& path, const Dims& d
   return s;
 }
 
+// Each object of the list at o[key] (if given), read by `read` and then checked for keys it did not
+// read.
+template <class Read>
+void for_each_item(Obj& o, const char* key, Read&& read) {
+  if (!o.has(key)) return;
+  const std::string p = o.path(key);
+  const json& list = get_array(o.at(key), p);
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    Obj item(list[i], fmt::format("{}/{}", p, i));
+    read(item);
+    item.finish();
+  }
+}
+
 void read_minor(const json& v, const std::string& path, HardSetupLimit& lim, int i) {
   if (v.is_number_integer()) {
     lim.minor[i] = get_int(v, path);
@@ -175,60 +189,42 @@ HardCase read_case(const json& v, const std::string& path) {
     }
     c.mirror48 = std::array<std::int64_t, 3>{m[0], m[1], m[2]};
   }
-  if (o.has("setup_limit")) {
-    const std::string p = o.path("setup_limit");
-    const json& list = get_array(o.at("setup_limit"), p);
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      Obj s(list[i], fmt::format("{}/{}", p, i));
-      HardSetupLimit lim;
-      const std::int64_t axis = get_int(s.at("major_axis"), s.path("major_axis"));
-      if (axis < 0 || axis > 2) throw ConfigError(s.path("major_axis"), "major_axis is 0, 1 or 2");
-      lim.major_axis = static_cast<int>(axis);
-      const std::int64_t sign = get_int(s.at("sign"), s.path("sign"));
-      if (sign != 1 && sign != -1) throw ConfigError(s.path("sign"), "sign is 1 or -1");
-      lim.sign = static_cast<int>(sign);
-      const json& minor = get_array(s.at("minor"), s.path("minor"), 2);
-      for (int k = 0; k < 2; ++k)
-        read_minor(minor[k], fmt::format("{}/{}", s.path("minor"), k), lim, k);
-      s.finish();
-      c.setup_limits.push_back(lim);
+  for_each_item(o, "setup_limit", [&](Obj& s) {
+    HardSetupLimit lim;
+    const std::int64_t axis = get_int(s.at("major_axis"), s.path("major_axis"));
+    if (axis < 0 || axis > 2) throw ConfigError(s.path("major_axis"), "major_axis is 0, 1 or 2");
+    lim.major_axis = static_cast<int>(axis);
+    const std::int64_t sign = get_int(s.at("sign"), s.path("sign"));
+    if (sign != 1 && sign != -1) throw ConfigError(s.path("sign"), "sign is 1 or -1");
+    lim.sign = static_cast<int>(sign);
+    const json& minor = get_array(s.at("minor"), s.path("minor"), 2);
+    for (int k = 0; k < 2; ++k)
+      read_minor(minor[k], fmt::format("{}/{}", s.path("minor"), k), lim, k);
+    c.setup_limits.push_back(lim);
+  });
+  for_each_item(o, "refused", [&](Obj& r) {
+    HardRefusal ref;
+    ref.direction = get_ivec3(r.at("direction"), r.path("direction"));
+    ref.message = get_string(r.at("message"), r.path("message"));
+    if (r.has("space")) {
+      const std::string s = get_string(r.at("space"), r.path("space"));
+      if (s == "rays")
+        ref.space = IndexSpace::rays;
+      else if (s == "pixels")
+        ref.space = IndexSpace::pixels;
+      else
+        throw ConfigError(r.path("space"), "space is rays or pixels");
     }
-  }
-  if (o.has("refused")) {
-    const std::string p = o.path("refused");
-    const json& list = get_array(o.at("refused"), p);
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      Obj r(list[i], fmt::format("{}/{}", p, i));
-      HardRefusal ref;
-      ref.direction = get_ivec3(r.at("direction"), r.path("direction"));
-      ref.message = get_string(r.at("message"), r.path("message"));
-      if (r.has("space")) {
-        const std::string s = get_string(r.at("space"), r.path("space"));
-        if (s == "rays")
-          ref.space = IndexSpace::rays;
-        else if (s == "pixels")
-          ref.space = IndexSpace::pixels;
-        else
-          throw ConfigError(r.path("space"), "space is rays or pixels");
-      }
-      r.finish();
-      c.refusals.push_back(ref);
-    }
-  }
-  if (o.has("rays")) {
-    const std::string p = o.path("rays");
-    const json& list = get_array(o.at("rays"), p);
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      Obj r(list[i], fmt::format("{}/{}", p, i));
-      HardRay ray;
-      ray.label = get_string(r.at("label"), r.path("label"));
-      ray.origin = get_vec3(r.at("origin"), r.path("origin"));
-      ray.direction = get_vec3(r.at("direction"), r.path("direction"));
-      if (ray.direction == Vec3{0, 0, 0}) throw ConfigError(r.path("direction"), "zero direction");
-      r.finish();
-      c.rays.push_back(ray);
-    }
-  }
+    c.refusals.push_back(ref);
+  });
+  for_each_item(o, "rays", [&](Obj& r) {
+    HardRay ray;
+    ray.label = get_string(r.at("label"), r.path("label"));
+    ray.origin = get_vec3(r.at("origin"), r.path("origin"));
+    ray.direction = get_vec3(r.at("direction"), r.path("direction"));
+    if (ray.direction == Vec3{0, 0, 0}) throw ConfigError(r.path("direction"), "zero direction");
+    c.rays.push_back(ray);
+  });
   if (o.has("far_origin")) c.far_origin = get_bool(o.at("far_origin"), o.path("far_origin"));
   if (o.has("screen")) {
     const std::int64_t s = get_int(o.at("screen"), o.path("screen"));
