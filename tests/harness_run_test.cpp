@@ -231,6 +231,9 @@ TEST(Config, BadConfigsNameTheirPath) {
   expect_config_error(
       R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": [8, -1], "views": [[1,2,3]]}})",
       "/sweep/dims/1");
+  expect_config_error(  // zero is not positive either (a lax "x < 0" check would let it through)
+      R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["fr_ray"], "dims": [8, 0], "views": [[1,2,3]]}})",
+      "/sweep/dims/1");
   expect_config_error(
       R"({"experiment": "x", "setup": {"scenes": ["c60"]}, "sweep": {"kernels": ["warp_drive"], "dims": 8, "views": [[1,2,3]]}})",
       "/sweep/kernels/0");
