@@ -157,6 +157,26 @@ TEST(Volpack, ThresholdEarlyTerminationAndThreads) {
   EXPECT_EQ(one.counters.rays_rectangle, static_cast<std::uint64_t>(screen.width) * screen.height);
 }
 
+// A pixel hits where VolPack's opacity is >= 128/255 (about 1/2): shear-warp's bilinear resampling
+// leaves rim pixels with less, which cross the object (rays.crossing) but do not hit; every hit
+// pixel's value (its opacity) is >= 128/255.
+TEST(Volpack, HitsAtHalfOpacity) {
+  const Dims dims{48, 48, 48};
+  const Volume volume = voxelize(make_scene("spheres", dims, 3), dims);
+  for (const IVec3& d : {IVec3{3, -5, 7}, IVec3{1, 1, 1}, IVec3{-7, 2, 3}}) {
+    const View view(dims, d);
+    const Screen screen = make_screen(view);
+    const Frame f = render("volpack", volume, view, screen, RenderParams{});
+    ASSERT_GT(f.counters.rays_hit, 100u);
+    EXPECT_LT(f.counters.rays_hit, f.counters.rays_crossing) << "no rim pixel below half opacity";
+    for (std::size_t i = 0; i < f.screen.hit.size(); ++i) {
+      if (f.screen.hit[i]) {
+        ASSERT_GE(f.screen.value[i], 128.0f / 255.0f - 1e-6f) << "pixel " << i;
+      }
+    }
+  }
+}
+
 // VolPack exits the process on sizes it cannot take: the kernel refuses them first.
 TEST(Volpack, RefusesWhatVolPackCannotTake) {
   const KernelInfo& k = find_kernel("volpack");
