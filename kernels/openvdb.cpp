@@ -39,6 +39,7 @@
 #include <mutex>
 #include <vector>
 
+#include "harness/core/fp_hold.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -50,18 +51,6 @@ using Leaf = Grid::TreeType::LeafNodeType;
 using Ray = openvdb::math::Ray<double>;
 using Intersector = openvdb::tools::VolumeRayIntersector<Grid>;
 constexpr std::int64_t kLeafDim = Leaf::DIM;  // 8
-
-// Holds the caller's floating-point environment (trap masks included) around OpenVDB's code.
-class FpHold {
- public:
-  FpHold() { std::feholdexcept(&env_); }
-  ~FpHold() { std::fesetenv(&env_); }
-  FpHold(const FpHold&) = delete;
-  FpHold& operator=(const FpHold&) = delete;
-
- private:
-  std::fenv_t env_;
-};
 
 struct Prepared {
   Grid::Ptr grid;

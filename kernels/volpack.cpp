@@ -45,6 +45,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "harness/core/fp_hold.hpp"
 #include "kernels/kernels.hpp"
 
 namespace drc {
@@ -54,18 +55,6 @@ namespace {
 constexpr double kMaxRayOpacity = 0.95;  // VP_MAX_RAY_OPACITY: early ray termination
 constexpr int kHitAlpha = 128;           // a pixel hits where opacity >= 128 / 255
 constexpr double kFogDensity = 1.0;      // exp(-D): the best-resolved depth code in 8 bits
-
-// Holds the caller's floating-point environment (trap masks included) around a VolPack call.
-class FpHold {
- public:
-  FpHold() { std::feholdexcept(&env_); }
-  ~FpHold() { std::fesetenv(&env_); }
-  FpHold(const FpHold&) = delete;
-  FpHold& operator=(const FpHold&) = delete;
-
- private:
-  std::fenv_t env_;
-};
 
 void check_vp(vpContext* vpc, vpResult r, const char* what) {
   if (r != VP_OK) {
