@@ -6,7 +6,9 @@ PKGS=(g++ cmake make pkg-config libtbb-dev libbenchmark-dev nlohmann-json3-dev l
       python3-matplotlib python3-numpy python3-scipy python3-jsonschema
       clang teem-apps nifti-bin openbabel python3-nibabel
       libvolpack1-dev   # libvolpack1-dev: the optional peer kernel volpack
-      libopenvdb-dev    # libopenvdb-dev: the optional peer kernel openvdb
+      libopenvdb-dev    # libopenvdb-dev: the optional peer kernel openvdb and .vdb volumes
+      libopenexr-dev    # optional: .exr images
+      libgdcm-dev       # optional: DICOM series
       ccache            # ccache: tools/mutants.py's scratch builds reuse the Release objects
       pybind11-dev python3-dev python3-pandas time)  # the Python module (python/), pandas for drc.results.frame; time: tests/cli/bad_input.sh
 # Optional: Open MPI for the sort-last renderer (cmake -DDRC_MPI=ON); DRC_WITH_MPI=1 ./setup.sh.

@@ -52,6 +52,38 @@ endfunction()
 drc_room(core LIBS TBB::tbb fmt::fmt)
 drc_room(scenes DEPS drc_core)
 drc_room(io DEPS drc_scenes drc_core LIBS PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json)
+# Optional image and volume formats, found at configure time like VolPack (setup.sh installs them):
+# OpenEXR for .exr images.
+find_package(OpenEXR CONFIG QUIET)
+if(OpenEXR_FOUND)
+  message(STATUS "OpenEXR found: ${OpenEXR_VERSION} (.exr images)")
+  target_link_libraries(drc_io PRIVATE OpenEXR::OpenEXR)
+  target_compile_definitions(drc_io PRIVATE DRC_HAVE_OPENEXR)
+else()
+  message(STATUS "OpenEXR not found: no .exr images (apt-get install libopenexr-dev)")
+endif()
+# OpenVDB for .vdb volumes: found by header and library like VolPack (its FindOpenVDB.cmake needs
+# boost_iostreams' CMake files, which Debian's libopenvdb-dev does not pull in).
+find_path(OPENVDB_INCLUDE_DIR openvdb/openvdb.h)
+find_library(OPENVDB_LIBRARY openvdb)
+if(OPENVDB_INCLUDE_DIR AND OPENVDB_LIBRARY AND TARGET Imath::Imath)
+  message(STATUS "OpenVDB found: ${OPENVDB_LIBRARY} (.vdb volumes)")
+  target_include_directories(drc_io SYSTEM PRIVATE ${OPENVDB_INCLUDE_DIR})
+  target_link_libraries(drc_io PRIVATE ${OPENVDB_LIBRARY} Imath::Imath TBB::tbb)
+  target_compile_definitions(drc_io PRIVATE DRC_HAVE_OPENVDB)
+else()
+  message(STATUS "OpenVDB not found: no .vdb volumes (apt-get install libopenvdb-dev)")
+endif()
+# GDCM for DICOM series.
+find_package(GDCM CONFIG QUIET)
+if(GDCM_FOUND AND TARGET gdcmMSFF)
+  message(STATUS "GDCM found: ${GDCM_VERSION} (DICOM series)")
+  target_include_directories(drc_io SYSTEM PRIVATE ${GDCM_INCLUDE_DIRS})
+  target_link_libraries(drc_io PRIVATE gdcmMSFF)
+  target_compile_definitions(drc_io PRIVATE DRC_HAVE_GDCM)
+else()
+  message(STATUS "GDCM not found: no DICOM series (apt-get install libgdcm-dev)")
+endif()
 
 # kernels/: one file per kernel and the registry. The peer renderers (kernels/volpack.cpp,
 # kernels/openvdb.cpp) are optional: each is built only when its library is found.

@@ -154,6 +154,7 @@ void cast_tile(const KernelInput& in, const Tile& tile, const V* voxels, FrameBu
   ScreenImage& image = *out.screen;
   T u[3];
   to_scalar(in.view.unit_direction(), u);
+  const double depth_scale = in.view.depth_scale();  // grid t to world depth (1: unit spacing)
   VisitCounts* visits = out.visits;
   for (std::int64_t y = tile.r0; y < tile.r1; ++y) {
     for (std::int64_t x = tile.c0; x < tile.c1; ++x) {
@@ -173,7 +174,7 @@ void cast_tile(const KernelInput& in, const Tile& tile, const V* voxels, FrameBu
       ++counters.rays_hit;
       const std::size_t i = image.at(static_cast<int>(x), static_cast<int>(y));
       image.hit[i] = 1;
-      image.depth[i] = static_cast<float>(r.depth);
+      image.depth[i] = static_cast<float>(static_cast<double>(r.depth) * depth_scale);
       image.value[i] = r.value;
     }
   }

@@ -224,6 +224,7 @@ void cast_tile(const KernelInput& in, const Tile& tile, const V* voxels, FrameBu
   const TrilinearField<V> field(voxels, in.volume.dims());
   const Vec3 unit = in.view.unit_direction();
   const double u[3] = {unit[0], unit[1], unit[2]};
+  const double depth_scale = in.view.depth_scale();  // grid t to world depth (1: unit spacing)
   ScreenImage& image = *out.screen;
   VisitCounts* visits = out.visits;
   for (std::int64_t y = tile.r0; y < tile.r1; ++y) {
@@ -242,7 +243,7 @@ void cast_tile(const KernelInput& in, const Tile& tile, const V* voxels, FrameBu
       ++counters.rays_hit;
       const std::size_t i = image.at(static_cast<int>(x), static_cast<int>(y));
       image.hit[i] = 1;
-      image.depth[i] = static_cast<float>(r.depth);
+      image.depth[i] = static_cast<float>(r.depth * depth_scale);
       image.value[i] = static_cast<float>(r.value);
       for (int a = 0; a < 3; ++a) image.normal[3 * i + a] = static_cast<float>(r.normal[a]);
     }

@@ -111,7 +111,12 @@ std::uint64_t count_objects(const T* voxels, std::uint64_t count,
 
 std::shared_ptr<const void> prepare(const Volume& volume, const View& view,
                                     const RenderParams& params) {
-  (void)view;
+  if (!view.unit_spacing()) {
+    // set_view maps grid coordinates with drc's screen axes; with spacing they are world axes.
+    throw std::invalid_argument(
+        "volpack: unit voxel spacing only (the view hand-over is in grid units); resample the "
+        "volume or use another kernel");
+  }
   const Dims& n = volume.dims();
   for (int a = 0; a < 3; ++a) {
     if (n[a] < 2 || n[a] > VP_MAX_VOLUME_DIM) {

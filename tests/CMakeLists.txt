@@ -13,9 +13,11 @@ add_test(NAME cli_run_interrupt_resume COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/r
 add_test(NAME cli_errors COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_errors.sh $<TARGET_FILE:drc>)
 add_test(NAME cli_raw_volume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_raw_volume.sh $<TARGET_FILE:drc>)
 add_test(NAME cli_print_ray COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_print_ray.sh $<TARGET_FILE:drc>)
-set_tests_properties(cli_raw_volume cli_print_ray PROPERTIES SKIP_RETURN_CODE 77)
 # The README's config key list is the axis table's (drc run --explain).
 add_test(NAME cli_readme_keys COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/readme_keys.sh $<TARGET_FILE:drc> ${PROJECT_SOURCE_DIR}/README.md)
+# Renderer expectations: spacing, image formats by extension, cameras.
+add_test(NAME cli_renderer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/renderer.sh $<TARGET_FILE:drc> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_raw_volume cli_print_ray cli_renderer PROPERTIES SKIP_RETURN_CODE 77)
 # Sharded sweeps: shard-and-merge == one run up to timings; bad shards and merges refused.
 add_test(NAME cli_shard_merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/shard_merge.sh $<TARGET_FILE:drc>)
 # Numbers you can trust: drc compare/table/export on known data, and every results file

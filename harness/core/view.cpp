@@ -18,7 +18,9 @@ std::int64_t abs64(std::int64_t v) {
 
 }  // namespace
 
-View::View(const Dims& dims, const IVec3& direction) : dims_(dims), d_(direction) {
+View::View(const Dims& dims, const IVec3& direction, const Vec3& spacing)
+    : dims_(dims), d_(direction), spacing_(spacing) {
+  check_spacing(spacing);
   for (int i = 0; i < 3; ++i) {
     if (dims[i] <= 0) {
       throw std::invalid_argument(
@@ -70,6 +72,13 @@ View::View(const Dims& dims, const IVec3& direction) : dims_(dims), d_(direction
                                static_cast<double>(d_[1]) * static_cast<double>(d_[1]) +
                                static_cast<double>(d_[2]) * static_cast<double>(d_[2]));
   for (int i = 0; i < 3; ++i) unit_[i] = static_cast<double>(d_[i]) / len;
+  // World direction S d / |S d|; with unit spacing the same operations on the same numbers, so
+  // world_unit_ == unit_ and depth_scale_ == 1 bit for bit.
+  const Vec3 sd{static_cast<double>(d_[0]) * spacing_[0], static_cast<double>(d_[1]) * spacing_[1],
+                static_cast<double>(d_[2]) * spacing_[2]};
+  const double world_len = std::sqrt(sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2]);
+  for (int i = 0; i < 3; ++i) world_unit_[i] = sd[i] / world_len;
+  depth_scale_ = world_len / len;
 }
 
 RaySpan View::ray_span(std::int64_t k1, std::int64_t k2) const {
@@ -105,22 +114,29 @@ Vec3 View::volume_center() const {
 
 double View::continuous_depth(const Vec3& p) const {
   const Vec3 c = volume_center();
-  return (p[0] - c[0]) * unit_[0] + (p[1] - c[1]) * unit_[1] + (p[2] - c[2]) * unit_[2] +
+  const Vec3& s = spacing_;
+  const Vec3& u = world_unit_;
+  return (p[0] - c[0]) * s[0] * u[0] + (p[1] - c[1]) * s[1] * u[1] + (p[2] - c[2]) * s[2] * u[2] +
          bounding_radius();
 }
 
 double View::bounding_radius() const {
-  const auto n0 = static_cast<double>(dims_[0]), n1 = static_cast<double>(dims_[1]),
-             n2 = static_cast<double>(dims_[2]);
+  const double n0 = static_cast<double>(dims_[0]) * spacing_[0],
+               n1 = static_cast<double>(dims_[1]) * spacing_[1],
+               n2 = static_cast<double>(dims_[2]) * spacing_[2];
   return 0.5 * std::sqrt(n0 * n0 + n1 * n1 + n2 * n2);
 }
 
 std::string View::describe() const {
   static constexpr char kAxis[] = {'x', 'y', 'z'};
-  return fmt::format(
+  std::string text = fmt::format(
       "dims {}x{}x{} dir ({},{},{}) major {} w={} a1={} a2={} c={} k1 [{}, {}] k2 [{}, {}]",
       dims_[0], dims_[1], dims_[2], d_[0], d_[1], d_[2], kAxis[axis_[0]], w_, a1_, a2_, c_, k1_min_,
       k1_max_, k2_min_, k2_max_);
+  if (!unit_spacing()) {
+    text += fmt::format(" spacing {},{},{}", spacing_[0], spacing_[1], spacing_[2]);
+  }
+  return text;
 }
 
 IVec3 quantize_direction(const Vec3& u, std::int64_t precision) {
@@ -138,6 +154,64 @@ IVec3 quantize_direction(const Vec3& u, std::int64_t precision) {
     d[i] = static_cast<std::int64_t>(std::llround(static_cast<double>(precision) * u[i] / m));
   }
   return d;
+}
+
+Vec3 world_to_grid_direction(const Vec3& u, const Vec3& spacing) {
+  check_spacing(spacing);
+  return {u[0] / spacing[0], u[1] / spacing[1], u[2] / spacing[2]};
+}
+
+IVec3 grid_direction(const Vec3& world, const Vec3& spacing, std::int64_t precision) {
+  return quantize_direction(world_to_grid_direction(world, spacing), precision);
+}
+
+IVec3 grid_direction(const IVec3& world, const Vec3& spacing, std::int64_t precision) {
+  check_spacing(spacing);
+  if (spacing[0] == spacing[1] && spacing[1] == spacing[2]) return world;
+  return grid_direction(Vec3{static_cast<double>(world[0]), static_cast<double>(world[1]),
+                             static_cast<double>(world[2])},
+                        spacing, precision);
+}
+
+void check_spacing(const Vec3& spacing) {
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(spacing[i]) || !(spacing[i] > 0) || spacing[i] > 1e12 ||
+        spacing[i] < 1e-12) {
+      throw std::invalid_argument(
+          fmt::format("voxel spacing must be finite and in [1e-12, 1e12], got {},{},{}", spacing[0],
+                      spacing[1], spacing[2]));
+    }
+  }
+}
+
+Vec3 parse_spacing(const std::string& text) {
+  Vec3 s{};
+  std::size_t start = 0;
+  int n = 0;
+  while (start <= text.size() && n < 4) {
+    const std::size_t end = std::min(text.find(',', start), text.size());
+    const std::string item = text.substr(start, end - start);
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (item.empty() || used != item.size() || n == 3) {
+      throw std::invalid_argument(
+          fmt::format("bad spacing '{}': expected SX,SY,SZ or one value", text));
+    }
+    s[n++] = v;
+    start = end + 1;
+  }
+  if (n == 1) s = {s[0], s[0], s[0]};
+  if (n != 1 && n != 3) {
+    throw std::invalid_argument(
+        fmt::format("bad spacing '{}': expected SX,SY,SZ or one value", text));
+  }
+  check_spacing(s);
+  return s;
 }
 
 Vec3 direction_from_angles(double azimuth_deg, double elevation_deg) {

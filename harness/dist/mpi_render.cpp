@@ -177,6 +177,12 @@ Brick load_brick(const VolumeSource& src, const MpiSession& s) {
     // Made whole by this rank, then cropped: peak memory is the whole volume (generators and
     // parsed formats have no slab entry point yet).
     const LoadedVolume whole = load_volume(src);
+    const Vec3 sp = whole.render_spacing();
+    if (!(sp[0] == 1 && sp[1] == 1 && sp[2] == 1)) {
+      throw std::invalid_argument(
+          "mpirun drc render renders in voxel units only: this volume has a voxel spacing "
+          "(render it without mpirun, or resample it)");
+    }
     b.dims = whole.volume.dims();
     b.dtype = whole.volume.dtype();
     if (s.size() > b.dims[2]) {

@@ -35,11 +35,15 @@ nlohmann::json view_json(const View& v) {
           {"a2", v.a2()},
           {"c", v.c()},
           {"k1_range", {v.k1_min(), v.k1_max()}},
-          {"k2_range", {v.k2_min(), v.k2_max()}}};
+          {"k2_range", {v.k2_min(), v.k2_max()}},
+          {"spacing", v.spacing()},
+          {"world_direction", v.world_direction()}};
 }
 
 nlohmann::json screen_json(const Screen& s) {
-  return {{"width", s.width}, {"height", s.height}, {"pitch", s.pitch}, {"e1", s.e1}, {"e2", s.e2}};
+  // pitch, e1, e2 and origin are world quantities (units of the volume's spacing).
+  return {{"width", s.width}, {"height", s.height}, {"pitch", s.pitch},
+          {"e1", s.e1},       {"e2", s.e2},         {"origin", s.origin}};
 }
 
 nlohmann::json counters_json(const Counters& c) {
@@ -71,6 +75,11 @@ nlohmann::json frame_record(const FrameFacts& f) {
   rec["source"] = f.source;
   rec["dims"] = f.dims;
   rec["volume"] = {{"dtype", dtype_name(f.dtype)}, {"load_s", f.load_s}};
+  if (f.spacing) {
+    rec["volume"]["spacing"] = *f.spacing;
+    rec["volume"]["spacing_applied"] = f.spacing_applied;
+    rec["volume"]["units"] = f.spacing_unit;
+  }
   rec["view"] = view_json(*f.view);
   rec["view"]["label"] = f.view_label;
   if (f.angles)
@@ -87,6 +96,7 @@ nlohmann::json frame_record(const FrameFacts& f) {
   if (kernel.reads & kReadsRefine) rec["refine"] = p.refine;
   rec["screen"] = screen_json(*f.screen);
   rec["screen"]["supersample"] = f.supersample;
+  if (!f.camera.is_null()) rec["camera"] = f.camera;
   rec["time"] = time_json(f.times);
   if (f.iterations > 0) rec["time"]["iterations"] = f.iterations;
   // What the frame simulated: the projection and only the stages that ran (each timed apart, as

@@ -32,6 +32,11 @@ struct FrameFacts {
   Dims dims{};
   DType dtype = DType::u8;
   double load_s = 0;
+  /// The file's voxel spacing and units, and whether the view applies it (LoadedVolume); recorded
+  /// in `volume` when set.
+  std::optional<Vec3> spacing;
+  bool spacing_applied = false;
+  std::string spacing_unit;
   const View* view = nullptr;
   std::string view_label;  // the config's view label, or how the direction was given
   std::optional<std::pair<double, double>> angles;  // azimuth, elevation (degrees), if given
@@ -49,6 +54,7 @@ struct FrameFacts {
   double first_frame_s = 0;
   std::optional<double> cast_s;  // the cast alone, median over the timed frames (drc run)
   Counters counters;
+  nlohmann::json camera;  // the replayable camera (drc render); null: none recorded
 };
 
 /// The one frame record of `drc run` (each case), `drc render --json` and MPI rendering: kernel,

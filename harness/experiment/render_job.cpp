@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "harness/experiment/record.hpp"
+#include "harness/experiment/runner.hpp"
 #include "harness/render/cast.hpp"
 #include "harness/verify/verify_frame.hpp"
 
@@ -24,16 +25,28 @@ RenderOutcome run_render_job(const Volume& volume, const RenderRequest& req) {
   check_kernel_projection(kernel, req.params);
   check_effects(req.effects, req.params.projection);
   RenderOutcome out;
-  out.view = std::make_unique<View>(volume.dims(), req.direction);
+  if (req.supersample < 1) throw std::invalid_argument("supersample must be >= 1");
+  out.view = std::make_unique<View>(volume.dims(), req.direction, req.spacing);
   const View& view = *out.view;
-  out.screen = make_screen(view, req.size, req.up);
+  const int ss = req.supersample;
+  Screen fine;  // the screen the kernel renders: the shown one, s times finer when supersampled
+  if (req.frame) {
+    out.screen = make_screen(view, *req.frame, req.up);
+    ScreenFrame f = *req.frame;
+    f.width = out.screen.width * ss;
+    f.height = out.screen.height * ss;
+    fine = ss > 1 ? make_screen(view, f, req.up) : out.screen;
+  } else {
+    out.screen = make_screen(view, req.size, req.up);
+    fine = ss > 1 ? make_screen(view, out.screen.width * ss, req.up) : out.screen;
+  }
   const ThreadLimit limit(req.threads);
   // The kernel's per-volume preparation (fr_slice's slice layout) runs once, timed apart; frames
   // reuse it. prepare_s + first_frame_s is the time to the first image.
   const auto t_prepare = Clock::now();
   const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, req.params);
   out.prepare_s = seconds_since(t_prepare);
-  const KernelInput in{volume, view, out.screen, req.params, prepared.get()};
+  const KernelInput in{volume, view, fine, req.params, prepared.get()};
 
   // One Frame for every frame: its buffers (and the image stages' scratch) are kept, so a steady
   // frame allocates nothing.
@@ -48,6 +61,7 @@ RenderOutcome run_render_job(const Volume& volume, const RenderRequest& req) {
     times.seconds.push_back(seconds_since(t0));
   }
   out.median_s = times.median();
+  out.shown = ss > 1 ? box_downsample(out.frame.screen, ss) : out.frame.screen;
 
   FrameFacts facts = req.facts;
   facts.kernel = &kernel;
@@ -55,6 +69,7 @@ RenderOutcome run_render_job(const Volume& volume, const RenderRequest& req) {
   facts.dtype = volume.dtype();
   facts.view = &view;
   facts.screen = &out.screen;
+  facts.supersample = ss;
   facts.threads = req.threads;
   facts.parallel = req.parallel;
   facts.params = req.params;

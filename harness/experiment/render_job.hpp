@@ -4,6 +4,7 @@
 // every byte of output; this function writes nothing.
 #pragma once
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -23,9 +24,13 @@ struct RenderRequest {
   RenderParams params;  // completed (complete_params) and checked against the kernel
   ParallelOptions parallel;
   ImageEffects effects;
-  IVec3 direction{0, 0, 1};
-  Vec3 up{0, 0, 0};  // zero: the screen's default up
-  int size = 0;      // screen width = height; 0: the volume diagonal
+  IVec3 direction{0, 0, 1};  // the grid direction the FR rays take (not re-quantized)
+  Vec3 spacing{1, 1, 1};     // voxel size the view applies (world = spacing * grid)
+  Vec3 up{0, 0, 0};          // zero: the screen's default up
+  int size = 0;              // screen width = height; 0: the volume diagonal (without `frame`)
+  /// The full framing (size W x H, zoom, pan, fitted extent); overrides `size` when set.
+  std::optional<ScreenFrame> frame;
+  int supersample = 1;  // s x s rays per shown pixel, box filtered into RenderOutcome::shown
   int threads = 0;   // oneTBB cap; 0: all cores
   int repeat = 1;    // timed frames after the warm-up
   bool verify = false;
@@ -37,8 +42,9 @@ struct RenderRequest {
 
 struct RenderOutcome {
   std::unique_ptr<View> view;
-  Screen screen;
-  Frame frame;  // the last timed frame
+  Screen screen;        // the screen shown
+  Frame frame;          // the last timed frame (supersampled screen when supersample > 1)
+  ScreenImage shown;    // the shown image: frame.screen, or its supersample box filter
   nlohmann::json record;
   double median_s = 0, prepare_s = 0, first_frame_s = 0;
   std::vector<std::string> failures;  // the verification failure (one line); empty: passed

@@ -164,12 +164,15 @@ ScreenImage box_downsample(const ScreenImage& fine, int s) {
   for (int y = 0; y < out.height; ++y) {
     for (int x = 0; x < out.width; ++x) {
       int hits = 0;
-      double depth = 0, value = 0, shade = 0;
+      double depth = 0, value = 0, shade = 0, rgb[3] = {0, 0, 0};
       Vec3 n{0, 0, 0};
       for (int dy = 0; dy < s; ++dy) {
         for (int dx = 0; dx < s; ++dx) {
           const std::size_t i = fine.at(x * s + dx, y * s + dy);
           shade += fine.shade[i];
+          if (!fine.rgb.empty()) {
+            for (int a = 0; a < 3; ++a) rgb[a] += fine.rgb[3 * i + a];
+          }
           if (!fine.hit[i]) continue;
           ++hits;
           depth += fine.depth[i];
@@ -179,6 +182,10 @@ ScreenImage box_downsample(const ScreenImage& fine, int s) {
       }
       const std::size_t o = out.at(x, y);
       out.shade[o] = static_cast<float>(shade / (s * s));
+      if (!fine.rgb.empty()) {  // composite colour, box filtered like the shade
+        if (out.rgb.empty()) out.rgb.assign(3 * out.shade.size(), 0.0f);
+        for (int a = 0; a < 3; ++a) out.rgb[3 * o + a] = static_cast<float>(rgb[a] / (s * s));
+      }
       if (2 * hits < s * s) continue;
       out.hit[o] = 1;
       out.depth[o] = static_cast<float>(depth / hits);
@@ -261,8 +268,9 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
   MeasuredCase out;
   const Volume& volume = loaded.volume;
   const KernelInfo& kernel = find_kernel(c.kernel);
-  const IVec3 dir = c.direction();
-  const View view(volume.dims(), dir);
+  const Vec3 spacing = loaded.render_spacing();
+  const IVec3 dir = grid_direction(c.direction(), spacing, c.precision);
+  const View view(volume.dims(), dir, spacing);
   const Screen base_screen = make_screen(view, c.size);
   const Screen screen =
       c.supersample > 1 ? make_screen(view, base_screen.width * c.supersample) : base_screen;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -12,11 +13,14 @@
 
 #include "harness/io/atomic_file.hpp"
 #include "harness/io/load_common.hpp"
+#include "harness/io/load_dicom.hpp"
+#include "harness/io/load_metaimage.hpp"
 #include "harness/io/load_molecule.hpp"
 #include "harness/io/load_nifti.hpp"
 #include "harness/io/load_nrrd.hpp"
 #include "harness/io/load_pdb.hpp"
 #include "harness/io/load_raw.hpp"
+#include "harness/io/load_vdb.hpp"
 #include "harness/io/load_xyz.hpp"
 #include "harness/scenes/generators.hpp"
 
@@ -111,6 +115,15 @@ const std::vector<FormatInfo>& formats_table() {
       {"nifti", ".nii .nii.gz .hdr",
        "NIfTI-1: either byte order, uint8..float64, scl_slope/scl_inter, pixdim spacing, "
        "sform/qform recorded; .hdr/.img pairs"},
+      {"metaimage", ".mha .mhd",
+       "MetaImage (ITK): attached (.mha) or detached (.mhd) data, zlib compression, any scalar "
+       "type, either byte order; ElementSpacing applied, TransformMatrix axis-aligned only"},
+      {"vdb", ".vdb",
+       "OpenVDB (when built with libopenvdb-dev): the first float or bool grid (param grid=NAME), "
+       "densified over its active box within --max-memory; voxel size applied"},
+      {"dicom", "a directory",
+       "DICOM series through GDCM (when built with libgdcm-dev): single-frame grey slices of one "
+       "series sorted by position, Rescale Slope/Intercept, Pixel Spacing and slice step applied"},
       {"pdb", ".pdb .ent (.gz)",
        "Protein Data Bank ATOM/HETATM records (first model), voxelized as van der Waals spheres; "
        "params voxel, size, margin, radius_scale, bonds, bond_radius, water"},
@@ -139,6 +152,8 @@ std::string format_from_extension(std::string name) {
   if (ends_with(name, ".raw")) return "raw";
   if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return "nrrd";
   if (ends_with(name, ".nii") || ends_with(name, ".hdr")) return "nifti";
+  if (ends_with(name, ".mha") || ends_with(name, ".mhd")) return "metaimage";
+  if (ends_with(name, ".vdb")) return "vdb";
   if (ends_with(name, ".pdb") || ends_with(name, ".ent")) return "pdb";
   if (ends_with(name, ".xyz")) return "xyz";
   return "";
@@ -147,6 +162,8 @@ std::string format_from_extension(std::string name) {
 std::string format_from_content(const Bytes& head) {
   const std::string_view t(reinterpret_cast<const char*>(head.data()), head.size());
   if (t.rfind("NRRD000", 0) == 0) return "nrrd";
+  if (t.size() >= 8 && t.substr(0, 8) == std::string_view(" BDV\0\0\0\0", 8)) return "vdb";
+  if (t.rfind("ObjectType = Image", 0) == 0 || t.rfind("NDims = ", 0) == 0) return "metaimage";
   if (head.size() >= 348) {
     const auto* b = reinterpret_cast<const unsigned char*>(head.data());
     const std::uint32_t le =
@@ -296,7 +313,8 @@ LoadedVolume load_file(const VolumeSource& source) {
     throw std::invalid_argument(
         fmt::format("--dtype applies to raw files; '{}' is {}", source.file, format));
   }
-  if (source.dims[0] > 0 && (format == "nrrd" || format == "nifti")) {
+  if (source.dims[0] > 0 && (format == "nrrd" || format == "nifti" || format == "metaimage" ||
+                             format == "vdb" || format == "dicom")) {
     throw std::invalid_argument(fmt::format(
         "--dims does not apply to {} files, which carry their own dims; use --resample X,Y,Z",
         format));
@@ -336,12 +354,32 @@ LoadedVolume load_file(const VolumeSource& source) {
         nrrd_file_bound(read_head(source.file, kHeadBytes), what, source.max_bytes);
     out =
         parse_nrrd(read_declared(source.file, bound, source.max_bytes, what), load_options(source));
+    out.spacing_applies = true;
   } else if (format == "nifti") {
     ParamReader(source.params, "nifti").finish();
     const std::uint64_t bound =
         nifti_file_bound(read_head(source.file, kHeadBytes), what, source.max_bytes);
     out = parse_nifti(read_declared(source.file, bound, source.max_bytes, what),
                       load_options(source));
+    out.spacing_applies = true;
+  } else if (format == "dicom") {
+    ParamReader(source.params, "dicom").finish();
+    out = load_dicom_series(source.file, source.max_bytes);
+    out.spacing_applies = true;
+  } else if (format == "vdb") {
+    std::map<std::string, std::string> rest = source.params;
+    std::string grid;
+    if (auto it = rest.find("grid"); it != rest.end()) {
+      grid = it->second;
+      rest.erase(it);
+    }
+    ParamReader(rest, "vdb").finish();
+    out = load_vdb(source.file, grid, source.max_bytes);
+    out.spacing_applies = true;
+  } else if (format == "metaimage") {
+    ParamReader(source.params, "metaimage").finish();
+    out = parse_metaimage(read_file_bytes(source.file, source.max_bytes), load_options(source));
+    out.spacing_applies = true;
   } else {
     const bool pdb = format == "pdb";
     ParamReader p(source.params, format);
@@ -363,9 +401,13 @@ std::string detect_format(const std::string& path, const std::string& forced,
     for (const auto& f : formats_table()) {
       if (forced == f.name) return forced;
     }
+    std::vector<std::string> names;
+    for (const auto& f : formats_table()) names.emplace_back(f.name);
     throw std::invalid_argument(
-        fmt::format("unknown format '{}': expected raw, nrrd, nifti, pdb or xyz", forced));
+        fmt::format("unknown format '{}': expected one of {}", forced, fmt::join(names, ", ")));
   }
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return "dicom";  // a DICOM series directory
   (void)InputFile(path);  // a regular file (a FIFO or device is refused, never waited on)
   const std::string by_name =
       format_from_extension(std::filesystem::path(path).filename().string());
@@ -383,12 +425,55 @@ std::string detect_format(const std::string& path, const std::string& forced,
       path));
 }
 
+namespace {
+
+void check_axis_aligned(const LoadedVolume& v, const std::string& what) {
+  static constexpr char kAxis[] = {'x', 'y', 'z'};
+  for (int a = 0; a < 3; ++a) {
+    const Vec3& d = v.axes[a];
+    const double len = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    int nonzero = 0;
+    for (double c : d) nonzero += std::fabs(c) > 1e-6 * len ? 1 : 0;
+    if (nonzero > 1) {
+      throw std::invalid_argument(fmt::format(
+          "{}: index axis {} maps to the oblique world vector ({},{},{}) (sform/qform or space "
+          "directions): drc renders axis-aligned grids only; resample it onto an axis-aligned "
+          "grid first (e.g. nibabel's resample_to_output or teem's unu resample)",
+          what, kAxis[a], d[0], d[1], d[2]));
+    }
+  }
+}
+
+}  // namespace
+
 LoadedVolume load_volume(const VolumeSource& source) {
   if (source.scene.empty() == source.file.empty()) {
     throw std::invalid_argument(
         "give exactly one of a scene (--scene) or a volume file (--volume)");
   }
   LoadedVolume out = source.scene.empty() ? load_file(source) : load_builtin(source);
+  if (out.spacing_applies) {
+    check_axis_aligned(out, fmt::format("{} '{}'", out.format, source.file));
+  }
+  if (source.spacing) {
+    check_spacing(*source.spacing);
+    if (out.spacing_applies && out.spacing != *source.spacing) {
+      out.notes.push_back(fmt::format("--spacing {},{},{} replaces the file's {},{},{}",
+                                      (*source.spacing)[0], (*source.spacing)[1],
+                                      (*source.spacing)[2], out.spacing[0], out.spacing[1],
+                                      out.spacing[2]));
+    }
+    out.spacing = *source.spacing;
+    out.spacing_applies = true;
+    for (int a = 0; a < 3; ++a) {
+      out.axes[a] = {0, 0, 0};
+      out.axes[a][a] = out.spacing[a];
+    }
+    if (out.scene && !(out.spacing[0] == 1 && out.spacing[1] == 1 && out.spacing[2] == 1)) {
+      out.scene.reset();
+      out.notes.push_back("--spacing stretches the scene: its analytic form is dropped");
+    }
+  }
   if (source.resample) {
     const Dims from = out.volume.dims();
     const Dims& to = *source.resample;

@@ -32,6 +32,8 @@ struct VolumeSource {
   /// source does not take is an error.
   std::map<std::string, std::string> params;
   std::optional<Dims> resample;  // resample the loaded volume to these dims
+  /// Voxel size SX,SY,SZ in world units (--spacing): raw files have none; it replaces a file's.
+  std::optional<Vec3> spacing;
   ResampleFilter filter = ResampleFilter::trilinear;
   /// Called with each note a loader makes (a type conversion, a default it chose). Unset: silent.
   std::function<void(const std::string&)> on_note;
@@ -45,9 +47,15 @@ struct LoadedVolume {
   Vec3 spacing{1, 1, 1};  // voxel size along x, y, z (file units: mm for NIfTI, Å for molecules)
   std::string spacing_unit;  // "mm", "Å", ... or empty when the file does not say
   /// Index axis i maps to world vector axes[i] (NRRD space directions, NIfTI sform/qform when
-  /// present; spacing along the identity otherwise). Recorded, not applied: the ray caster works
-  /// in index space.
+  /// present; spacing along the identity otherwise). load_volume refuses oblique axes (a vector
+  /// with more than one non-zero component): drc renders axis-aligned grids, index axes kept.
   std::array<Vec3, 3> axes{Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}};
+  /// Whether `spacing` is the grid's physical voxel size that the view applies (scanner formats,
+  /// raw with --spacing). Scenes and molecules are voxelized by drc and rendered in voxel units
+  /// (their analytic truth is in voxel units); their spacing is recorded only.
+  bool spacing_applies = false;
+  /// The spacing the view uses: `spacing` when it applies, else 1,1,1.
+  Vec3 render_spacing() const { return spacing_applies ? spacing : Vec3{1, 1, 1}; }
   Vec3 origin{0, 0, 0};
   std::vector<std::string> notes;  // conversions and choices made, one line each
 };

@@ -70,7 +70,9 @@ std::array<std::int64_t, 2> nearest_ray(const View& view, const Vec3& p) {
 }
 
 void HitPoints::reset(const View& view) {
-  if (built_ && view.dims() == view_.dims() && view.direction() == view_.direction()) return;
+  if (built_ && view.dims() == view_.dims() && view.direction() == view_.direction() &&
+      view.spacing() == view_.spacing())
+    return;
   view_ = view;
   built_ = true;
   const auto X = static_cast<std::size_t>(view.X());
@@ -113,14 +115,17 @@ void HitPoints::reset(const View& view) {
     top_[i] = static_cast<double>(last_[i]);
   }
   centre_ = view.volume_center();
-  u_ = view.unit_direction();
+  spacing_ = view.spacing();
+  u_ = view.world_direction();
   radius_ = view.bounding_radius();
 }
 
 PixelRayMap::PixelRayMap(const View& view, const Screen& screen) : view_(view), screen_(screen) {
   const auto k00 = ray_coordinates(view, screen.pixel_center(0, 0));
-  // The linear part of ray_coordinates applied to one pixel step along e1 and along e2.
-  auto linear = [&](const Vec3& e) {
+  // The linear part of ray_coordinates applied to one pixel step along e1 and along e2 (world
+  // steps, taken to the grid by S^-1 as pixel_center does).
+  auto linear = [&](const Vec3& world) {
+    const Vec3 e = view.to_grid(world);
     const auto& ax = view.axes();
     const auto& sg = view.signs();
     double q[3];
@@ -143,8 +148,10 @@ PixelRayMap::PixelRayMap(const View& view, const Screen& screen) : view_(view), 
   // (screen coordinates, the volume's extent, ray coordinates): each is within ~2^-46 top of the
   // exact affine map. A margin of 2^-30 top leaves a factor 2^16 to spare.
   double top = static_cast<double>(std::max({view.dims()[0], view.dims()[1], view.dims()[2]}));
-  for (int i = 0; i < 3; ++i) top += std::fabs(screen.origin[i]);
-  top += (static_cast<double>(screen.width) + screen.height) * screen.pitch;
+  const Vec3& sp = view.spacing();
+  const double min_spacing = std::min({sp[0], sp[1], sp[2]});
+  for (int i = 0; i < 3; ++i) top += std::fabs(screen.origin[i] / sp[i]);
+  top += (static_cast<double>(screen.width) + screen.height) * screen.pitch / min_spacing;
   top += std::fabs(k0_[0]) + std::fabs(k0_[1]);
   eps_ = std::ldexp(top + 1.0, -30);
 }

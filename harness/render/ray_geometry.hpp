@@ -71,9 +71,9 @@ class HitPoints {
   /// view.continuous_depth of that voxel, bit for bit.
   double voxel_depth(std::int64_t k1, std::int64_t k2, std::int64_t x) const {
     const IVec3 p = voxel(k1, k2, x);
-    return (static_cast<double>(p[0]) - centre_[0]) * u_[0] +
-           (static_cast<double>(p[1]) - centre_[1]) * u_[1] +
-           (static_cast<double>(p[2]) - centre_[2]) * u_[2] + radius_;
+    return (static_cast<double>(p[0]) - centre_[0]) * spacing_[0] * u_[0] +
+           (static_cast<double>(p[1]) - centre_[1]) * spacing_[1] * u_[1] +
+           (static_cast<double>(p[2]) - centre_[2]) * spacing_[2] * u_[2] + radius_;
   }
 
  private:
@@ -85,7 +85,7 @@ class HitPoints {
   std::array<bool, 3> flip_{};         // normalized axis i runs against the original one
   std::array<double, 3> top_{};        // dims - 1 along normalized axis i, as zbuffer_point has it
   std::array<std::int64_t, 3> last_{};
-  Vec3 centre_{}, u_{};
+  Vec3 centre_{}, u_{}, spacing_{1, 1, 1};  // u_: the world direction
   double radius_ = 0;
 };
 

@@ -106,6 +106,14 @@ Vec3 volume_gradient(const Volume& v, const IVec3& p) {
   return g;
 }
 
+// The world gradient of a grid gradient: d/dworld_a = d/dgrid_a / spacing_a (unchanged, bit for
+// bit, with unit spacing).
+Vec3 world_gradient(const View& view, Vec3 g) {
+  if (view.unit_spacing()) return g;
+  for (int a = 0; a < 3; ++a) g[a] /= view.spacing()[a];
+  return g;
+}
+
 IVec3 nearest_voxel(const Volume& v, const Vec3& p) {
   IVec3 q{};
   for (int a = 0; a < 3; ++a) {
@@ -240,7 +248,7 @@ void grid_normals(std::int64_t rows, std::int64_t cols, NormalMode mode, bool ro
 void ray_normals(const KernelInput& in, const RayImage& img, NormalMode mode,
                  StageBuffers::Impl& b) {
   const HitPoints& points = b.points;
-  const Vec3 u = in.view.unit_direction();
+  const Vec3 u = in.view.world_direction();  // normals and shading are world quantities
   RayPayload& out = b.ray;
   out.size(img.depth.size());
   auto fill = [&](std::int64_t r, PointRow& row) {
@@ -250,14 +258,18 @@ void ray_normals(const KernelInput& in, const RayImage& img, NormalMode mode,
       const std::size_t i = base + static_cast<std::size_t>(c);
       const bool hit = img.depth[i] >= 0;
       row.ok[static_cast<std::size_t>(c)] = hit;
-      if (hit) row.p[static_cast<std::size_t>(c)] = points.point(k1, c + img.k2_min, img.hit_x[i]);
+      if (hit)
+        row.p[static_cast<std::size_t>(c)] =
+            in.view.to_world(points.point(k1, c + img.k2_min, img.hit_x[i]));
     }
   };
   auto gradient = [&](std::int64_t r, std::size_t c, const Vec3&, Vec3& g) {
     const std::size_t i = static_cast<std::size_t>(r * img.cols) + c;
-    g = volume_gradient(
-        in.volume,
-        points.voxel(r + img.k1_min, static_cast<std::int64_t>(c) + img.k2_min, img.hit_x[i]));
+    g = world_gradient(
+        in.view,
+        volume_gradient(in.volume, points.voxel(r + img.k1_min, static_cast<std::int64_t>(c) +
+                                                                    img.k2_min,
+                                                img.hit_x[i])));
   };
   struct Store {
     const RayImage& img;
@@ -290,20 +302,20 @@ void ray_normals(const KernelInput& in, const RayImage& img, NormalMode mode,
 // Normals of a pixel-space kernel's screen from its depth (and Lambert shading if `lambert`).
 void pixel_normals(const KernelInput& in, ScreenImage& s, NormalMode mode, bool lambert,
                    StageBuffers::Impl& b) {
-  const Vec3 u = in.view.unit_direction();
+  const Vec3 u = in.view.world_direction();  // normals and shading are world quantities
   const Screen& screen = in.screen;
   auto fill = [&](std::int64_t y, PointRow& row) {
     for (int x = 0; x < s.width; ++x) {
       const std::size_t i = s.at(x, static_cast<int>(y));
       row.ok[static_cast<std::size_t>(x)] = s.hit[i];
       if (!s.hit[i]) continue;
-      const Vec3 p = screen.pixel_center(static_cast<double>(x), static_cast<double>(y));
+      const Vec3 p = screen.world_center(static_cast<double>(x), static_cast<double>(y));
       Vec3& out = row.p[static_cast<std::size_t>(x)];
       for (int a = 0; a < 3; ++a) out[a] = p[a] + s.depth[i] * u[a];
     }
   };
   auto gradient = [&](std::int64_t, std::size_t, const Vec3& p, Vec3& g) {
-    g = volume_gradient(in.volume, nearest_voxel(in.volume, p));
+    g = world_gradient(in.view, volume_gradient(in.volume, nearest_voxel(in.volume, in.view.to_grid(p))));
   };
   struct Store {
     ScreenImage& s;
@@ -592,6 +604,26 @@ void shade_lambert(ScreenImage& s, const Vec3& u) {
       s, [&](std::size_t i) { s.shade[i] = s.hit[i] ? lambert_shade(&s.normal[3 * i], u) : 0.0f; });
 }
 
+// Ambient + diffuse + Blinn-Phong specular with a headlight: light and eye both along -u, so the
+// half vector is -u and n.h = n.l.
+void shade_phong(ScreenImage& s, const Vec3& u) {
+  constexpr double kAmbient = 0.1, kDiffuse = 0.7, kSpecular = 0.3;
+  for_pixels(s, [&](std::size_t i) {
+    if (!s.hit[i]) {
+      s.shade[i] = 0.0f;
+      return;
+    }
+    const float* n = &s.normal[3 * i];
+    const double nl = std::max(0.0, -(n[0] * u[0] + n[1] * u[1] + n[2] * u[2]));
+    double spec = nl * nl;  // (n.h)^32 by five squarings
+    spec *= spec;
+    spec *= spec;
+    spec *= spec;
+    spec *= spec;
+    s.shade[i] = static_cast<float>(std::min(1.0, kAmbient + kDiffuse * nl + kSpecular * spec));
+  });
+}
+
 // Grey map of a projection: shade = value / max value over the screen (0 where nothing).
 void shade_grey(ScreenImage& s) {
   const float top = tbb::parallel_reduce(
@@ -612,7 +644,7 @@ void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const Ray
                       StageTimes& times) {
   using Clock = std::chrono::steady_clock;
   StageBuffers::Impl& b = buffers.impl();
-  const Vec3 u = in.view.unit_direction();
+  const Vec3 u = in.view.world_direction();  // normals and shading are world quantities
   times = {};
   bool shaded = false;  // shading already ran, fused into the pass before it
   if (kernel.space == IndexSpace::rays) {
@@ -651,6 +683,17 @@ void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const Ray
     pixel_normals(in, s, effects.normals, shaded, b);
     times.normals_s = elapsed_s(t0);
     times.normals_ran = true;
+  } else if (kernel.computes_normals && !in.view.unit_spacing()) {
+    // The kernel's normals are grid gradients: the world normal is S^-1 n, renormalized.
+    const Vec3& sp = in.view.spacing();
+    for_pixels(s, [&](std::size_t i) {
+      if (!s.hit[i]) return;
+      float* o = &s.normal[3 * i];
+      const Vec3 n{o[0] / sp[0], o[1] / sp[1], o[2] / sp[2]};
+      const double len = std::sqrt(dot(n, n));
+      if (!(len > 0)) return;
+      for (int a = 0; a < 3; ++a) o[a] = static_cast<float>(n[a] / len);
+    });
   }
   // Shading, only if asked; without it shade is the hit mask (the warp wrote it for ray-space
   // kernels; pixel-space kernels filled hit themselves).
@@ -661,6 +704,8 @@ void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const Ray
       const auto t0 = Clock::now();
       if (effects.shading == Shading::lambert) {
         shade_lambert(s, u);
+      } else if (effects.shading == Shading::phong) {
+        shade_phong(s, u);
       } else {
         shade_grey(s);
       }

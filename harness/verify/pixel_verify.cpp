@@ -172,8 +172,9 @@ PixelReport verify_pixels(const KernelInfo& kernel, const KernelInput& in,
       }
       const bool image_hit = image.hit[i] != 0;
       if (trace.hit != image_hit ||
-          (image_hit && (!same_bits(static_cast<float>(trace.depth), image.depth[i]) ||
-                         !same_bits(trace.value, image.value[i])))) {
+          (image_hit &&
+           (!same_bits(static_cast<float>(trace.depth * in.view.depth_scale()), image.depth[i]) ||
+            !same_bits(trace.value, image.value[i])))) {
         fail(x, y,
              fmt::format("the replay gives hit {} depth {} value {}, the frame hit {} depth {} "
                          "value {}",

@@ -11,6 +11,8 @@
 
 #include "harness/core/fr_walk.hpp"
 #include "harness/experiment/render_job.hpp"
+#include "harness/io/camera_file.hpp"
+#include "harness/io/image_files.hpp"
 #include "harness/io/image_io.hpp"
 #include "tools/cli/commands.hpp"
 #include "tools/cli/options.hpp"
@@ -24,7 +26,7 @@ namespace {
 
 struct RenderCommand {
   RenderOptions opt;
-  std::string out, json, ray_image, depth, ray;
+  std::string out, json, ray_image, depth, ray, save_camera;
   int repeat = 1;
   bool verify = false;
 };
@@ -75,14 +77,25 @@ void run(RenderCommand& c) {
 
   const ParallelOptions parallel = c.opt.parallel();
   const ImageEffects effects = c.opt.effects();
-  const IVec3 dir = c.opt.direction();
-  const Vec3 up = c.opt.up_vector();
+  if (c.opt.camera_file.empty()) {
+    c.opt.direction();  // refused before loading when malformed; mapped through the spacing below
+    c.opt.up_vector();
+    int w = 0, h = 0;
+    c.opt.screen_size(w, h);
+  }
   if (c.repeat < 1) throw std::invalid_argument("--repeat must be >= 1");
   if (c.out.empty() && c.json.empty() && c.ray_image.empty() && c.depth.empty() && c.ray.empty() &&
-      !c.verify) {
+      c.save_camera.empty() && !c.verify) {
     throw std::invalid_argument(
         "nothing to do: give --out, --json, --ray-image, --depth, --ray or --verify");
   }
+  // Output formats from the extensions, refused before any work.
+  const ImageFormat out_format =
+      c.out.empty() ? ImageFormat::png : image_format_for(c.out, "--out");
+  const ImageFormat depth_format =
+      c.depth.empty() ? ImageFormat::pfm : image_format_for(c.depth, "--depth");
+  const ImageFormat ray_format =
+      c.ray_image.empty() ? ImageFormat::pfm : image_format_for(c.ray_image, "--ray-image");
   if (!c.ray_image.empty() && kernel.space != IndexSpace::rays) {
     throw std::invalid_argument(
         fmt::format("--ray-image needs a ray-space kernel; {} renders pixels", kernel.name));
@@ -92,14 +105,18 @@ void run(RenderCommand& c) {
     throw std::invalid_argument(
         "--ray prints one ray and writes no file: leave out --out, --json, --ray-image, --depth");
   }
-  check_outputs({c.out, c.depth, c.ray_image, c.json});  // before any work
+  check_outputs({c.out, c.depth, c.ray_image, c.json, c.save_camera});  // before any work
   const auto t_load = Clock::now();
   const LoadedVolume loaded = load_volume(c.opt.volume_source());
   const double load_s = std::chrono::duration<double>(Clock::now() - t_load).count();
   const Volume& volume = loaded.volume;
+  c.opt.resolve_transfer(params, volume);
   complete_params(params, volume);
   check_kernel_projection(kernel, params);  // before any work or output
-  const View view(volume.dims(), dir);
+  const Vec3 spacing = loaded.render_spacing();
+  Camera camera = c.opt.camera(volume, spacing, params.threshold);
+  const IVec3 dir = camera.direction;
+  const View view(volume.dims(), dir, spacing);
   if (!c.ray.empty()) {
     print_ray(view, volume, c.ray);
     return;
@@ -110,32 +127,52 @@ void run(RenderCommand& c) {
   req.parallel = parallel;
   req.effects = effects;
   req.direction = dir;
-  req.up = up;
-  req.size = c.opt.size;
+  req.spacing = spacing;
+  req.up = camera.up;
+  req.frame = camera.frame;
+  req.supersample = camera.supersample;
   req.threads = c.opt.threads;
   req.repeat = c.repeat;
   req.verify = c.verify;
   req.facts = c.opt.frame_facts(kernel, volume.dims(), volume.dtype());
   req.facts.load_s = load_s;
+  req.facts.spacing = loaded.spacing;
+  req.facts.spacing_applied = loaded.spacing_applies;
+  req.facts.spacing_unit = loaded.spacing_unit;
   const RenderOutcome job = run_render_job(volume, req);
+  camera.frame.width = job.screen.width;  // the camera file names the size it produced
+  camera.frame.height = job.screen.height;
+  nlohmann::json rec = job.record;
+  rec["camera"] = camera_json(camera);
   const Frame& frame = job.frame;
-  const Screen& screen = job.screen;
-  const nlohmann::json& rec = job.record;
+  const ScreenImage& shown = job.shown;
   for (const std::string& failure : job.failures) {
     std::fprintf(stderr, "drc: verification failed: %s\n", failure.c_str());
   }
   const bool failed = !job.failures.empty();
 
   OutputSet outputs;  // all or none
-  if (!c.out.empty()) outputs.add(c.out, encode_png(projection_image(frame.screen)));
-  if (!c.depth.empty())
-    outputs.add(c.depth, encode_pfm(screen.width, screen.height, frame.screen.depth));
+  if (!c.out.empty()) {
+    const bool composite = params.projection == Projection::composite;
+    outputs.add(c.out,
+                out_format == ImageFormat::png
+                    ? encode_png(with_background(projection_image(shown), shown, camera.background,
+                                                 composite))
+                    : encode_screen_image(out_format, projection_image(shown), shown, composite));
+  }
+  if (!c.depth.empty()) {
+    outputs.add(c.depth,
+                encode_scalar_image(depth_format, {shown.width, shown.height, shown.depth, -1.0f}));
+  }
   if (!c.ray_image.empty()) {
-    outputs.add(c.ray_image,
-                encode_pfm(static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows),
-                           ray_projection_values(frame.rays, params.projection)));
+    outputs.add(
+        c.ray_image,
+        encode_scalar_image(ray_format,
+                            {static_cast<int>(frame.rays.cols), static_cast<int>(frame.rays.rows),
+                             ray_projection_values(frame.rays, params.projection), -1.0f}));
   }
   if (!c.json.empty()) outputs.add(c.json, rec.dump(2) + "\n");
+  if (!c.save_camera.empty()) outputs.add(c.save_camera, camera_json(camera).dump(2) + "\n");
   outputs.commit();
   std::fprintf(
       stderr,
@@ -160,13 +197,21 @@ void add_render(CLI::App& app) {
   c->opt.add_volume(cmd);
   c->opt.add_view(cmd, true);
   c->opt.add_kernel(cmd);
-  cmd->add_option("--out", c->out, "The projection's image (PNG; grey, composite in RGB)");
-  cmd->add_option("--json", c->json, "Write the frame's record (JSON)");
+  cmd->add_option("--out", c->out,
+                  "The projection's image; the extension picks the format: .png (8-bit grey, "
+                  "composite in RGB), .pfm, .nrrd (float), .exr (half RGBA + float depth Z, "
+                  "normal N.X/N.Y/N.Z, value)");
+  cmd->add_option("--json", c->json, "Write the frame's record (JSON; its camera replays it)");
+  cmd->add_option("--save-camera", c->save_camera,
+                  "Write the camera (JSON) for --camera: the same image bit for bit");
   cmd->add_option("--ray-image", c->ray_image,
-                  "Ray image as one-channel PFM: row r is k1 = k1min + r, column c is "
+                  "Ray image, one channel (.pfm, .nrrd, .exr, 16-bit .png): row r is k1 = k1min + "
+                  "r, column c is "
                   "k2 = k2min + c, value the projection's: first_hit the discrete depth or -1, "
                   "mip the maximum, xray the sum, composite the accumulated opacity");
-  cmd->add_option("--depth", c->depth, "Screen depth (PFM), -1 where the pixel misses");
+  cmd->add_option("--depth", c->depth,
+                  "Screen depth in world units, -1 where the pixel misses: .pfm, .nrrd, .exr "
+                  "(float), .png (16-bit, the map in its text chunk)");
   cmd->add_option("--ray", c->ray, "Print one ray's voxels, remainders and depths: K1,K2");
   cmd->add_option("--repeat", c->repeat, "Frames timed after one warm-up (median recorded)")
       ->capture_default_str()

@@ -27,9 +27,22 @@ void render_mpi(const RenderOptions& opt, const RenderOutputs& o) {
     job.params = opt.params();
     job.parallel = opt.parallel();
     job.effects = opt.effects();
+    if (!opt.spacing.empty()) {
+      throw std::invalid_argument("--spacing is not supported under mpirun yet (voxel units only)");
+    }
     job.direction = opt.direction();
     job.up = opt.up_vector();
-    job.screen_size = opt.size;
+    {
+      const ScreenFrame f = opt.screen_frame();
+      if (f.width != f.height || f.zoom != 1.0 || f.pan[0] != 0 || f.pan[1] != 0 || opt.fit ||
+          !opt.eye.empty() || !opt.look_at.empty() || !opt.camera_file.empty() ||
+          !opt.background.empty()) {
+        throw std::invalid_argument(
+            "under mpirun the screen is square and unzoomed: --size W only (no WxH, --zoom, "
+            "--pan, --fit, --eye, --look-at, --camera, --background)");
+      }
+      job.screen_size = f.width;
+    }
     job.source = opt.volume_source();
     job.repeat = o.repeat;
     job.verify = o.verify;
