@@ -40,8 +40,9 @@ Shading parse_shading(const std::string& s) {
   if (s == "none") return Shading::none;
   if (s == "lambert") return Shading::lambert;
   if (s == "grey") return Shading::grey;
+  if (s == "phong") return Shading::phong;
   throw std::invalid_argument(
-      fmt::format("unknown shading '{}': expected none, lambert or grey", s));
+      fmt::format("unknown shading '{}': expected none, lambert, grey or phong", s));
 }
 
 const char* normal_mode_name(NormalMode m) {
@@ -68,13 +69,18 @@ const char* shading_name(Shading s) {
       return "lambert";
     case Shading::grey:
       return "grey";
+    case Shading::phong:
+      return "phong";
   }
   return "?";
 }
 
 void check_effects(const ImageEffects& e) {
-  if (e.shading == Shading::lambert && e.normals == NormalMode::none) {
-    throw std::invalid_argument("Lambert shading needs normals: pick --normals or --shading none");
+  if ((e.shading == Shading::lambert || e.shading == Shading::phong) &&
+      e.normals == NormalMode::none) {
+    throw std::invalid_argument(
+        fmt::format("{} shading needs normals: pick --normals or --shading none",
+                    e.shading == Shading::lambert ? "Lambert" : "Blinn-Phong"));
   }
 }
 

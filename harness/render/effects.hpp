@@ -29,6 +29,7 @@ enum class Shading {
   none,     // no shading stage: shade = hit mask (written by the warp); composite keeps its colour
   lambert,  // ambient 0.12 + diffuse 0.88 with a headlight
   grey,     // grey map of the screen value normalized by its maximum (mip, xray)
+  phong,    // ambient 0.1 + diffuse 0.7 + Blinn-Phong specular 0.3 (n.h)^32, headlight (h = -u)
 };
 enum class Projection;  // harness/core/kernel.hpp
 struct RenderParams;    // harness/core/kernel.hpp
@@ -52,7 +53,7 @@ struct StageTimes {
 
 NormalMode parse_normal_mode(const std::string& s);  // none|forward|central|gradient
 Warp parse_warp(const std::string& s);               // nearest|bilinear
-Shading parse_shading(const std::string& s);         // none|lambert|grey
+Shading parse_shading(const std::string& s);         // none|lambert|grey|phong
 FrDepth parse_fr_depth(const std::string& s);        // centre|entry
 const char* normal_mode_name(NormalMode m);
 const char* warp_name(Warp w);
