@@ -78,7 +78,8 @@ void run(RenderCommand& c) {
   const ParallelOptions parallel = c.opt.parallel();
   const ImageEffects effects = c.opt.effects();
   if (c.opt.camera_file.empty()) {
-    c.opt.direction();  // refused before loading when malformed; mapped through the spacing below
+    // Refused before loading when malformed; mapped through the spacing below.
+    if (c.opt.eye.empty()) c.opt.direction();
     c.opt.up_vector();
     int w = 0, h = 0;
     c.opt.screen_size(w, h);
