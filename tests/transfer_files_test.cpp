@@ -1,11 +1,11 @@
 // Transfer functions by name and from ParaView colour map JSON (issue 18).
+#include "harness/io/transfer_files.hpp"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-
-#include "harness/io/transfer_files.hpp"
 
 namespace drc {
 namespace {
@@ -23,8 +23,8 @@ TEST(TransferFiles, PresetsSpanTheRangeAndAreValid) {
 }
 
 TEST(TransferFiles, ParaViewColourMapRescaledToTheVolume) {
-  const auto path = std::filesystem::temp_directory_path() /
-                    ("drc_cmap_" + std::to_string(::getpid()) + ".json");
+  const auto path =
+      std::filesystem::temp_directory_path() / ("drc_cmap_" + std::to_string(::getpid()) + ".json");
   std::ofstream(path) << R"([{"Name": "test", "ColorSpace": "RGB",
       "RGBPoints": [-1, 0, 0, 1,  0, 0, 1, 0,  1, 1, 0, 0],
       "Points": [-1, 0, 0.5, 0,  1, 0.8, 0.5, 0]}])";

@@ -4,8 +4,8 @@
 // every byte of output; this function writes nothing.
 #pragma once
 #include <memory>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,8 +31,8 @@ struct RenderRequest {
   /// The full framing (size W x H, zoom, pan, fitted extent); overrides `size` when set.
   std::optional<ScreenFrame> frame;
   int supersample = 1;  // s x s rays per shown pixel, box filtered into RenderOutcome::shown
-  int threads = 0;   // oneTBB cap; 0: all cores
-  int repeat = 1;    // timed frames after the warm-up
+  int threads = 0;      // oneTBB cap; 0: all cores
+  int repeat = 1;       // timed frames after the warm-up
   bool verify = false;
   /// What the caller knows and the job does not (source, dims, dtype, load_s, view label, angles,
   /// precision); the job fills in the rest (kernel, view, screen, threads, parallel options,
@@ -42,9 +42,9 @@ struct RenderRequest {
 
 struct RenderOutcome {
   std::unique_ptr<View> view;
-  Screen screen;        // the screen shown
-  Frame frame;          // the last timed frame (supersampled screen when supersample > 1)
-  ScreenImage shown;    // the shown image: frame.screen, or its supersample box filter
+  Screen screen;      // the screen shown
+  Frame frame;        // the last timed frame (supersampled screen when supersample > 1)
+  ScreenImage shown;  // the shown image: frame.screen, or its supersample box filter
   nlohmann::json record;
   double median_s = 0, prepare_s = 0, first_frame_s = 0;
   std::vector<std::string> failures;  // the verification failure (one line); empty: passed

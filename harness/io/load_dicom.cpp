@@ -77,7 +77,7 @@ LoadedVolume load_dicom_series(const std::string& directory, std::uint64_t max_b
   for (const auto& f : dir.GetFilenames()) {
     if (std::filesystem::is_regular_file(f)) files.push_back(f);
   }
-  if (files.empty()) throw LoadError(fmt::format("{}: no files", what));
+  if (files.empty()) throw LoadError(fmt::format("{}: the directory has no files", what));
   if (files.size() > 100000) throw LoadError(fmt::format("{}: more than 100000 files", what));
   std::sort(files.begin(), files.end());
   // One series only: the Series Instance UID of every slice must agree.
@@ -94,6 +94,14 @@ LoadedVolume load_dicom_series(const std::string& directory, std::uint64_t max_b
           what, files.size()));
     }
     sorted = sorter.GetFilenames();
+    // IPPSorter leaves out the files it cannot place (a stray non-DICOM file, a slice without a
+    // position): every file of the directory must be a slice, or the series is refused.
+    if (sorted.size() != files.size()) {
+      throw LoadError(fmt::format(
+          "{}: {} of the {} files are not slices of the series (non-DICOM files or slices "
+          "without an image position)",
+          what, files.size() - sorted.size(), files.size()));
+    }
     z_spacing = sorter.GetZSpacing();
     if (!(z_spacing > 0)) {
       throw LoadError(fmt::format("{}: the slice positions are not regularly spaced", what));

@@ -407,7 +407,17 @@ std::string detect_format(const std::string& path, const std::string& forced,
         fmt::format("unknown format '{}': expected one of {}", forced, fmt::join(names, ", ")));
   }
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return "dicom";  // a DICOM series directory
+  if (std::filesystem::is_directory(path, ec)) {
+    // A directory is a DICOM series, unless its name says it is meant to be a file.
+    const std::string named =
+        format_from_extension(std::filesystem::path(path).filename().string());
+    if (!named.empty()) {
+      throw std::invalid_argument(
+          fmt::format("'{}' is a directory, not a {} file (a directory is read as a DICOM series)",
+                      path, named));
+    }
+    return "dicom";
+  }
   (void)InputFile(path);  // a regular file (a FIFO or device is refused, never waited on)
   const std::string by_name =
       format_from_extension(std::filesystem::path(path).filename().string());
@@ -419,10 +429,12 @@ std::string detect_format(const std::string& path, const std::string& forced,
   const std::string by_content = format_from_content(head);
   if (!by_content.empty()) return by_content;
   if (raw_hints_given) return "raw";
+  std::vector<std::string> names;
+  for (const auto& f : formats_table()) names.emplace_back(f.name);
   throw std::invalid_argument(fmt::format(
-      "cannot tell the format of '{}' from its name or content: give --format raw, nrrd, nifti, "
-      "pdb or xyz (raw also needs --dims and --dtype)",
-      path));
+      "cannot tell the format of '{}' from its name or content: give --format {} (raw also "
+      "needs --dims and --dtype)",
+      path, fmt::join(names, ", ")));
 }
 
 namespace {

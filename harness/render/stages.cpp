@@ -266,10 +266,9 @@ void ray_normals(const KernelInput& in, const RayImage& img, NormalMode mode,
   auto gradient = [&](std::int64_t r, std::size_t c, const Vec3&, Vec3& g) {
     const std::size_t i = static_cast<std::size_t>(r * img.cols) + c;
     g = world_gradient(
-        in.view,
-        volume_gradient(in.volume, points.voxel(r + img.k1_min, static_cast<std::int64_t>(c) +
-                                                                    img.k2_min,
-                                                img.hit_x[i])));
+        in.view, volume_gradient(in.volume, points.voxel(r + img.k1_min,
+                                                         static_cast<std::int64_t>(c) + img.k2_min,
+                                                         img.hit_x[i])));
   };
   struct Store {
     const RayImage& img;
@@ -315,7 +314,8 @@ void pixel_normals(const KernelInput& in, ScreenImage& s, NormalMode mode, bool 
     }
   };
   auto gradient = [&](std::int64_t, std::size_t, const Vec3& p, Vec3& g) {
-    g = world_gradient(in.view, volume_gradient(in.volume, nearest_voxel(in.volume, in.view.to_grid(p))));
+    g = world_gradient(in.view,
+                       volume_gradient(in.volume, nearest_voxel(in.volume, in.view.to_grid(p))));
   };
   struct Store {
     ScreenImage& s;

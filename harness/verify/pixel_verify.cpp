@@ -136,7 +136,8 @@ PixelReport verify_pixels(const KernelInfo& kernel, const KernelInput& in,
   r.traced = kernel.trace != nullptr;
   const Dims& n = in.volume.dims();
   const IVec3& d = in.view.direction();
-  const Vec3 u = in.view.unit_direction();
+  const Vec3 u = in.view.unit_direction();        // the grid direction the rays march
+  const Vec3 facing = in.view.world_direction();  // normals are world vectors
   const std::string where =
       fmt::format("kernel {} dir ({},{},{}) dims {}x{}x{} threshold {}", kernel.name, d[0], d[1],
                   d[2], n[0], n[1], n[2], in.params.threshold);
@@ -154,7 +155,7 @@ PixelReport verify_pixels(const KernelInfo& kernel, const KernelInput& in,
     for (int x = 0; x < image.width; ++x) {
       ++r.pixels;
       const std::size_t i = image.at(x, y);
-      if (std::string bad = check_pixel(image, i, u); !bad.empty()) {
+      if (std::string bad = check_pixel(image, i, facing); !bad.empty()) {
         fail(x, y, bad);
         continue;
       }

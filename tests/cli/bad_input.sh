@@ -351,9 +351,14 @@ refuse "the same file twice" "twice" render "${SCENE[@]}" --out out/o.png --dept
 refuse "the same file twice, another name" "twice" render "${SCENE[@]}" --out out/o.png --json out/../out/o.png
 cp data/cube_8x8x8_uint8.raw data/in_8x8x8_uint8.raw
 refuse "convert over its input" "input" convert data/in_8x8x8_uint8.raw data/in_8x8x8_uint8.raw --force
-refuse "render --out over its --volume" "input" render --volume data/in_8x8x8_uint8.raw --dir 1,2,3 --out data/in_8x8x8_uint8.raw
-ln data/in_8x8x8_uint8.raw data/hard_8x8x8_uint8.raw
-refuse "render --depth over a hard link of its --volume" "input" render --volume data/in_8x8x8_uint8.raw --dir 1,2,3 --depth data/hard_8x8x8_uint8.raw
+# NRRD is both a volume and an output format: an output over the volume (or a link to it) is
+# refused by name, not only by an extension that happens not to be an image format.
+printf 'NRRD0004\ntype: uint8\ndimension: 3\nsizes: 8 8 8\nencoding: raw\n\n' >data/in.nrrd
+cat data/cube_8x8x8_uint8.raw >>data/in.nrrd
+refuse "render --out over its --volume" "input" render --volume data/in.nrrd --dir 1,2,3 --out data/in.nrrd
+ln data/in.nrrd data/hard.nrrd
+refuse "render --depth over a hard link of its --volume" "input" render --volume data/in.nrrd --dir 1,2,3 --depth data/hard.nrrd
+refuse "render --out with a volume's extension" ".raw" render --volume data/in_8x8x8_uint8.raw --dir 1,2,3 --out data/in_8x8x8_uint8.raw
 refuse "hardcases --out over its config" "input" hardcases --config out/o.json --out out/o.json --quiet
 refuse "a 256-character output name" "name too long" render "${SCENE[@]}" --out "out/$(printf 'n%.0s' {1..256}).png"
 long=$(printf 'n%.0s' {1..248})

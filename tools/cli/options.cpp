@@ -108,6 +108,17 @@ CLI::Validator number_in(double lo, double hi) {
       fmt::format("NUMBER in {}", range_text(lo, hi)), kValidatorName);
 }
 
+namespace {
+
+// A text option that must not be empty when given (--size '' would silently mean the default).
+CLI::Validator non_empty() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string { return text.empty() ? "an empty value" : ""; },
+      "TEXT");
+}
+
+}  // namespace
+
 void check_numeric_options(const CLI::App& app) {
   for (const CLI::Option* o : app.get_options()) {
     const std::string type = o->get_type_name();
@@ -173,12 +184,14 @@ void RenderOptions::add_view(CLI::App* cmd, bool with_direction) {
       ->check(integer_in(1, std::int64_t{1} << 50));
   cmd->add_option("--size", size_text,
                   "Screen W or WxH pixels (default: square, one pixel per smallest voxel across "
-                  "the volume's diagonal)");
+                  "the volume's diagonal)")
+      ->check(non_empty());
   cmd->add_option("--up", up, "Up vector UX,UY,UZ orienting the screen (default 0,0,1)");
   cmd->add_option("--zoom", zoom, "Magnification: the field of view is the diagonal / zoom")
       ->capture_default_str()
       ->check(number_in(1e-6, 1e6));
-  cmd->add_option("--pan", pan, "PX,PY: move the view centre right and up, in world units");
+  cmd->add_option("--pan", pan, "PX,PY: move the view centre right and up, in world units")
+      ->check(non_empty());
   cmd->add_flag("--fit", fit, "Frame the box of the voxels >= threshold (then --zoom, --pan)");
   cmd->add_option("--supersample", supersample,
                   "S: S x S rays per pixel, box filtered (1..8; the shown image, depth and "
@@ -186,17 +199,21 @@ void RenderOptions::add_view(CLI::App* cmd, bool with_direction) {
       ->capture_default_str()
       ->check(integer_in(1, 8));
   cmd->add_option("--background", background,
-                  "R,G,B in [0, 1]: colour of missed pixels in the PNG (default 0,0,0)");
+                  "R,G,B in [0, 1]: colour of missed pixels in the PNG (default 0,0,0)")
+      ->check(non_empty());
   if (with_direction) {
     cmd->add_option("--eye", eye,
                     "EX,EY,EZ: eye point in world coordinates (spacing x voxel index); with "
                     "--look-at (default the volume centre) it gives the direction: projection "
-                    "is parallel, FR rays are parallel lines");
+                    "is parallel, FR rays are parallel lines")
+        ->check(non_empty());
     cmd->add_option("--look-at", look_at,
-                    "LX,LY,LZ: world point at the screen centre (default the volume centre)");
+                    "LX,LY,LZ: world point at the screen centre (default the volume centre)")
+        ->check(non_empty());
     cmd->add_option("--camera", camera_file,
                     "Replay a camera: a file of --save-camera or a render's --json record; sets "
-                    "direction, up, size, zoom, pan, fit and background");
+                    "direction, up, size, zoom, pan, fit and background")
+        ->check(non_empty());
   }
 }
 

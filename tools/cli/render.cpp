@@ -90,6 +90,7 @@ void run(RenderCommand& c) {
     throw std::invalid_argument(
         "nothing to do: give --out, --json, --ray-image, --depth, --ray or --verify");
   }
+  check_outputs({c.out, c.depth, c.ray_image, c.json, c.save_camera});  // before any work
   // Output formats from the extensions, refused before any work.
   const ImageFormat out_format =
       c.out.empty() ? ImageFormat::png : image_format_for(c.out, "--out");
@@ -106,7 +107,6 @@ void run(RenderCommand& c) {
     throw std::invalid_argument(
         "--ray prints one ray and writes no file: leave out --out, --json, --ray-image, --depth");
   }
-  check_outputs({c.out, c.depth, c.ray_image, c.json, c.save_camera});  // before any work
   const auto t_load = Clock::now();
   const LoadedVolume loaded = load_volume(c.opt.volume_source());
   const double load_s = std::chrono::duration<double>(Clock::now() - t_load).count();
