@@ -84,6 +84,7 @@ def render_case(drc, outdir, case):
     stem = os.path.join(outdir, f"{scene}_{kernel}_{view}")
     cmd = [drc, "render", "--scene", scene, "--dims", str(dims), "--seed", str(seed),
            "--kernel", kernel, "--dir", ",".join(map(str, direction)), "--threads", "1",
+           "--normals", "forward", "--warp", "nearest",  # the look the configs record
            "--out", stem + ".png", "--depth", stem + ".depth.pfm", "--json", stem + ".json"]
     if "threshold" in sweep:
         cmd += ["--threshold", str(as_list(sweep["threshold"])[0])]
