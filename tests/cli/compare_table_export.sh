@@ -28,7 +28,7 @@ for rec in a["cases"]:
     rec["time"]["all_s"] = [1e-3 * (1 + 0.01 * i) for i in range(6)]
     rec["time"]["median_s"] = 1.025e-3
 json.dump(a, open(f"{d}/syn.json", "w"))
-for name, f in (("slow", 3.0), ("fast", 0.3)):
+for name, f in (("slow", 3.0), ("fast", 0.3), ("slow10", 1.1)):
     b = json.loads(json.dumps(a))
     for rec in b["cases"]:
         rec["time"]["all_s"] = [x * f for x in rec["time"]["all_s"]]
@@ -57,6 +57,16 @@ set -e
 grep -q "regression: 8 cases" "$dir/gate.err" || { cat "$dir/gate.err"; exit 1; }
 "$DRC" compare "$dir/syn.json" "$dir/fast.json" --fail-if-slower 10 --quiet >"$dir/fast.txt"
 grep -q "8 faster, 0 slower" "$dir/fast.txt" || { cat "$dir/fast.txt"; exit 1; }
+# The noise threshold: 10 % slower with disjoint samples is significant; its interval lies within
+# [1.1 / 1.05, 1.155 / 1.0], so it is "slower" outside a 2 % band and within a 20 % one.
+"$DRC" compare "$dir/syn.json" "$dir/slow10.json" --noise-threshold 2 >"$dir/n2.txt"
+grep -q "0 faster, 8 slower" "$dir/n2.txt" || { cat "$dir/n2.txt"; exit 1; }
+"$DRC" compare "$dir/syn.json" "$dir/slow10.json" --noise-threshold 20 >"$dir/n20.txt"
+grep -q "0 faster, 0 slower, 8 no significant difference" "$dir/n20.txt" || { cat "$dir/n20.txt"; exit 1; }
+grep -q "within the 20% noise threshold" "$dir/n20.txt" || { cat "$dir/n20.txt"; exit 1; }
+grep -q "8 significant changes within it" "$dir/n20.txt" || { cat "$dir/n20.txt"; exit 1; }
+"$DRC" compare "$dir/syn.json" "$dir/slow.json" --noise-threshold 20 >"$dir/n20s.txt"
+grep -q "0 faster, 8 slower" "$dir/n20s.txt" || { cat "$dir/n20s.txt"; exit 1; }
 # Matching by fields: threads=1 against threads=2 of the same file.
 "$DRC" compare "$dir/a.json" "$dir/a.json" --by kernel,scene,dims,view --filter-a threads=1 \
   --filter-b threads=2 >"$dir/by.txt"
@@ -79,6 +89,7 @@ refuse "no case in common" "$DRC" compare "$dir/a.json" "$dir/other.json"
 refuse "not a drc results file" "$DRC" compare "$dir/a.json" "$dir/cfg.json"
 refuse "not valid JSON" "$DRC" compare "$dir/a.json" "$0"
 refuse "cannot open" "$DRC" compare "$dir/a.json" "$dir/missing.json"
+refuse "noise-threshold" "$DRC" compare "$dir/a.json" "$dir/a.json" --noise-threshold 100
 refuse "two records match" "$DRC" compare "$dir/a.json" "$dir/a.json" --by kernel
 refuse "expected FIELD=VALUE" "$DRC" table "$dir/a.json" --filter threads
 refuse "no record passes" "$DRC" table "$dir/a.json" --filter threads=7

@@ -283,6 +283,7 @@ struct CompareCommand {
   std::string a, b, by;
   std::vector<std::string> filters, filters_a, filters_b;
   double alpha = 0.05;
+  double noise_threshold_pct = 0;  // --noise-threshold: changes inside +-P % are not verdicts
   double fail_if_slower_pct = 0;
   bool gate_given = false;
   bool quiet = false;
@@ -345,7 +346,10 @@ void compare(const CompareCommand& c) {
     for (const auto& key : common)
       if (ka.at(key) == &rec) order.push_back(key);
   }
-  std::size_t faster = 0, slower = 0, same = 0, gate_failures = 0;
+  if (!(c.noise_threshold_pct >= 0 && c.noise_threshold_pct < 100))
+    throw std::invalid_argument("--noise-threshold is a percentage in [0, 100)");
+  const double band = c.noise_threshold_pct / 100;
+  std::size_t faster = 0, slower = 0, same = 0, within_noise = 0, gate_failures = 0;
   std::vector<double> ratios;
   std::string out = fmt::format(
       "| case | A median ms | B median ms | B/A | 95 % interval | p | verdict |\n"
@@ -358,10 +362,19 @@ void compare(const CompareCommand& c) {
     const double ratio = ma > 0 ? mb / ma : 0;
     const stats::MannWhitney u = stats::mann_whitney_u(sa, sb);
     const stats::Interval ci = stats::bootstrap_ratio_of_medians(sa, sb);
-    // Significant: the U test rejects at alpha and the interval of the ratio excludes 1.
+    // Significant: the U test rejects at alpha and the interval of the ratio excludes 1. A verdict
+    // also needs the whole interval outside the noise band [1 - t, 1 + t] (criterion.rs's
+    // noise_threshold): a significant change smaller than the machine's run-to-run drift is
+    // reported as within the noise, not as faster or slower.
     const bool significant = u.p < c.alpha && (ci.hi < 1 || ci.lo > 1);
+    const bool outside_band = ci.hi < 1 - band || ci.lo > 1 + band;
     std::string verdict = "no significant difference";
-    if (significant && ratio < 1) {
+    if (significant && !outside_band) {
+      verdict = fmt::format("no significant difference (within the {}% noise threshold)",
+                            c.noise_threshold_pct);
+      ++same;
+      ++within_noise;
+    } else if (significant && ratio < 1) {
       verdict = "faster";
       ++faster;
     } else if (significant && ratio > 1) {
@@ -386,9 +399,12 @@ void compare(const CompareCommand& c) {
   std::string summary = fmt::format(
       "{} cases compared (B = {} against A = {}{}): {} faster, {} slower, {} no significant "
       "difference ({:.0f} %); geometric mean of B/A {:.3f}. Mann-Whitney U at alpha {}, bootstrap "
-      "95 % interval of the ratio of medians; a verdict needs both.",
+      "95 % interval of the ratio of medians; a verdict needs both{}.",
       n, c.b, c.a, by.empty() ? ", matched by id" : ", matched by " + c.by, faster, slower, same,
-      n ? 100.0 * static_cast<double>(same) / static_cast<double>(n) : 0.0, gm, c.alpha);
+      n ? 100.0 * static_cast<double>(same) / static_cast<double>(n) : 0.0, gm, c.alpha,
+      band > 0 ? fmt::format(" and the interval outside +-{}% ({} significant changes within it)",
+                             c.noise_threshold_pct, within_noise)
+               : "");
   if (ka.size() > common.size() || kb.size() > common.size())
     summary += fmt::format(" Unmatched: {} of A, {} of B.", ka.size() - common.size(),
                            kb.size() - common.size());
@@ -460,6 +476,12 @@ void add_results(CLI::App& app) {
   cmp->add_option("--alpha", c->alpha, "Significance level of the U test")
       ->capture_default_str()
       ->check(number_in(1e-12, 0.5));
+  cmp->add_option("--noise-threshold", c->noise_threshold_pct,
+                  "P: a significant change whose 95 % interval reaches into +-P % of 1 is 'no "
+                  "significant difference (within the noise threshold)' (criterion.rs's "
+                  "noise_threshold; default 0: every significant change is a verdict)")
+      ->capture_default_str()
+      ->check(number_in(0, 99));
   auto* gate_opt =
       cmp->add_option("--fail-if-slower", c->fail_if_slower_pct,
                       "P: exit 1 when a case is significantly slower by more than P percent or the "
