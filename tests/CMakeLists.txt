@@ -23,6 +23,9 @@ add_test(NAME cli_shard_merge COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/shard
 # Numbers you can trust: drc compare/table/export on known data, and every results file
 # (committed, fresh, merged) against results/schema/results.schema.json.
 add_test(NAME cli_compare_table_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/compare_table_export.sh $<TARGET_FILE:drc>)
+# The peers report (tools/performance_peers.py) on a tiny sweep of its four kernels.
+add_test(NAME cli_performance_peers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/performance_peers.sh $<TARGET_FILE:drc> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_performance_peers PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME results_schema COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/results_schema.sh $<TARGET_FILE:drc>)
 # Bad input never costs data (issue 15): 200+ refusals over commands, files, outputs, configs and
 # merge, a full disk, FIFOs, device nodes, concurrent runs and a 50-kill soak; bombs' peak memory
