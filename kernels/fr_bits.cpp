@@ -513,6 +513,11 @@ std::shared_ptr<const void> prepare(const Volume& volume, const View& view,
   return build_bits(volume, view, params);
 }
 
+bool serves(const void* prepared, const Volume& volume, const View& view,
+            const RenderParams& params) {
+  return static_cast<const BitSlices*>(prepared)->serves(view, volume.dtype(), params.threshold);
+}
+
 KernelInfo make_info(const char* name, const char* summary, KernelFn fn) {
   KernelInfo k{name,
                summary,
@@ -523,6 +528,7 @@ KernelInfo make_info(const char* name, const char* summary, KernelFn fn) {
                /*computes_normals=*/false,
                fn,
                &prepare};
+  k.serves = &serves;
   k.projections = projection_bit(Projection::first_hit);  // the bits answer "first >= threshold"
   k.reference = "full_scan";  // the verifiers' independent traversal of the same FR rays
   return k;

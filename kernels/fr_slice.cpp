@@ -712,6 +712,12 @@ std::shared_ptr<const void> prepare(const Volume& volume, const View& view, cons
   return std::make_shared<const SliceLayout>(volume, view);
 }
 
+// The layout serves every view of its class (dims, major axis, signs) and every threshold; the
+// per-view depth tables are rebuilt by run() when the direction differs.
+bool serves(const void* prepared, const Volume& volume, const View& view, const RenderParams&) {
+  return static_cast<const SliceLayout*>(prepared)->layout_matches(view, volume.dtype());
+}
+
 }  // namespace
 
 KernelInfo fr_slice_kernel() {
@@ -725,6 +731,7 @@ KernelInfo fr_slice_kernel() {
       /*computes_normals=*/false,
       &run,
       &prepare};
+  k.serves = &serves;
   k.projections = kAllProjections;  // mip, xray, composite over the same rays (project_tile)
   k.reads = kReadsSkip;             // empty-space skipping (--skip)
   k.reference = "full_scan";

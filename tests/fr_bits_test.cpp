@@ -361,6 +361,53 @@ TEST(FrBits, PreparedPerViewClass) {
   EXPECT_FALSE(bits->serves(first, DType::u16, 128));
 }
 
+// PreparedCache (what drc run keeps across cases): reuse within fr_bits' class and binarized
+// threshold and within fr_slice's class at any threshold; a new preparation for another class,
+// threshold (fr_bits), kernel or volume; frames from a reused preparation are fr_ray's bit for bit.
+TEST(PreparedCache, ReusesWhatServesAndNothingElse) {
+  const ThreadLimit one(1);
+  const KernelInfo& bits = find_kernel("fr_bits");
+  const KernelInfo& slice = find_kernel("fr_slice");
+  const Volume volume = random_volume({20, 17, 15}, DType::u8, 0.05, 7);
+  const Volume other = random_volume({20, 17, 15}, DType::u8, 0.05, 8);
+  RenderParams params;
+  params.threshold = 128;
+  ParallelOptions parallel;
+  PreparedCache cache;
+  const View first(volume.dims(), {9, 4, -2});
+  const std::shared_ptr<const void> made = cache.get(bits, volume, first, params);
+  EXPECT_FALSE(cache.reused());
+  for (const IVec3& d : {IVec3{5, 5, -1}, IVec3{1000, 3, -999}}) {
+    const View view(volume.dims(), d);
+    const std::shared_ptr<const void> p = cache.get(bits, volume, view, params);
+    EXPECT_TRUE(cache.reused());
+    EXPECT_EQ(p.get(), made.get());
+    const Result ref = cast_with(fr_ray(), volume, view, params, parallel, nullptr);
+    const Result got = cast_with(bits, volume, view, params, parallel, p.get());
+    EXPECT_TRUE(got.rays == ref.rays && same_counters(got.counters, ref.counters))
+        << first_difference(got.rays, ref.rays);
+  }
+  cache.get(bits, volume, View(volume.dims(), {9, -4, -2}), params);  // another class
+  EXPECT_FALSE(cache.reused());
+  RenderParams higher = params;
+  higher.threshold = 129;
+  cache.get(bits, volume, View(volume.dims(), {9, -4, -2}), higher);  // another threshold
+  EXPECT_FALSE(cache.reused());
+  cache.get(bits, other, View(volume.dims(), {9, -4, -2}), higher);  // another volume
+  EXPECT_FALSE(cache.reused());
+  // fr_slice's layout serves every threshold of its class.
+  cache.get(slice, volume, first, params);
+  EXPECT_FALSE(cache.reused());  // another kernel
+  const std::shared_ptr<const void> layout = cache.get(slice, volume, first, higher);
+  EXPECT_TRUE(cache.reused());
+  const Result ref = cast_with(fr_ray(), volume, first, higher, parallel, nullptr);
+  const Result got = cast_with(slice, volume, first, higher, parallel, layout.get());
+  EXPECT_TRUE(got.rays == ref.rays) << first_difference(got.rays, ref.rays);
+  cache.clear();
+  cache.get(slice, volume, first, params);
+  EXPECT_FALSE(cache.reused());
+}
+
 // The capability check of the registry: fr_bits serves first_hit only.
 TEST(FrBits, OtherProjectionsRefused) {
   const KernelInfo& kernel = find_kernel("fr_bits");

@@ -74,7 +74,10 @@ def cast(recs):
 
 
 def first_image(recs):  # preparation (classification, grid, slice layout) + the first frame
-    return med((r.get("prepare_s") or 0.0) + r["first_frame_s"] for r in recs)
+    # A case whose preparation drc run reused from an earlier view of its class prepared nothing:
+    # it is not a first image after a change, so it is left out.
+    fresh = [r for r in recs if not r.get("prepared", {}).get("reused")]
+    return med((r.get("prepare_s") or 0.0) + r["first_frame_s"] for r in fresh)
 
 
 def noisy(recs):

@@ -151,6 +151,10 @@ using TraceFn = void (*)(const KernelInput&, const Vec3& origin, const Vec3& dir
 /// Optional per-volume (and per-view, per-parameter) preparation, run once before frames and
 /// timed apart. Returns an opaque object the harness passes back as KernelInput::prepared.
 using PrepareFn = std::shared_ptr<const void> (*)(const Volume&, const View&, const RenderParams&);
+/// Optional, with PrepareFn: whether an object `prepare` built for this volume (for an earlier
+/// view and params) serves a frame of `view` with `params` as it is, so that a camera moving
+/// within the kernel's view class prepares nothing (PreparedCache, harness/render/cast.hpp).
+using ServesFn = bool (*)(const void* prepared, const Volume&, const View&, const RenderParams&);
 
 /// Parameters beyond the threshold and early termination that a kernel reads (KernelInfo::reads):
 /// records list them only for such kernels, configs refuse an axis no selected kernel reads.
@@ -166,6 +170,7 @@ struct KernelInfo {
   bool computes_normals;  // fills ScreenImage::normal itself
   KernelFn run;
   PrepareFn prepare = nullptr;
+  ServesFn serves = nullptr;  // null: a prepared object serves only the frame it was made for
   TraceFn trace = nullptr;  // per-pixel kernels: step-by-step replay of one ray (pixel_verify)
   /// False for kernels that visit every voxel whatever params.early_termination says
   /// (full_scan): the FR verifier then holds them to the visit-all contract in both modes.

@@ -264,7 +264,7 @@ struct MeasuredCase {
 // state around it is recorded), then accuracy, verification and images, untimed.
 MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup& scene,
                           const LoadedVolume& loaded, double load_s, bool quiet,
-                          bool& warned_busy) {
+                          bool& warned_busy, PreparedCache& cache, std::string& prepared_by) {
   MeasuredCase out;
   const Volume& volume = loaded.volume;
   const KernelInfo& kernel = find_kernel(c.kernel);
@@ -282,9 +282,13 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
   RenderParams params = c.params;
   complete_params(params, volume);  // composite's default transfer function needs the volume
   check_kernel_projection(kernel, params);
+  // The kernel's preparation, kept across cases of this volume while it serves them (a view of
+  // the same class; PreparedCache): a reused one costs nothing and the record names the case that
+  // made it.
   auto t0 = Clock::now();
-  const std::shared_ptr<const void> prepared = prepare_kernel(kernel, volume, view, params);
-  const double prepare_s = seconds_since(t0);
+  const std::shared_ptr<const void> prepared = cache.get(kernel, volume, view, params);
+  const double prepare_s = cache.reused() ? 0.0 : seconds_since(t0);
+  if (!cache.reused()) prepared_by = c.id;
   const KernelInput in{volume, view, screen, params, prepared.get()};
 
   // One frame: cast, the chosen image stages, and the box filter of supersampled pixels.
@@ -348,6 +352,9 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
   rec["time"]["ci_coverage"] = trial.median_interval.coverage;
   rec["noisy"] = !trial.settled;
   rec["noise"] = noise_json(before, after);
+  if (kernel.prepare != nullptr) {
+    rec["prepared"] = {{"reused", cache.reused()}, {"by_case", prepared_by}};
+  }
   rec["case"] = resolved_case(config, c);
   const ScreenImage& final_image = c.supersample > 1 ? shown : frame.screen;
   if (config.accuracy) add_accuracy(rec, config, c, scene, loaded, view, base_screen, final_image);
@@ -412,6 +419,8 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
   const std::size_t to_run = plan.to_measure;
   std::size_t ran = 0;
   bool warned_busy = false;
+  PreparedCache cache;      // the kernel's preparation, kept while it serves the next case
+  std::string prepared_by;  // the case whose preparation the cache holds
 
   for (std::size_t ci = 0; ci < config.cases.size(); ++ci) {
     const Case& c = config.cases[ci];
@@ -431,12 +440,14 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
       VolumeSource src = scene.source;
       if (!scene.has_fixed_dims) src.dims = c.dims;
       const auto t0 = Clock::now();
+      cache.clear();  // before the volume it was made for goes
       loaded = load_volume(src);
       load_s = seconds_since(t0);
       loaded_key = {c.scene, c.dims};
     }
     const MeasuredCase m =
-        measure_case(config, c, scene, loaded, load_s, options.quiet, warned_busy);
+        measure_case(config, c, scene, loaded, load_s, options.quiet, warned_busy, cache,
+                     prepared_by);
     json rec = m.record;
     rec["context"] = context_index(results["contexts"], context);
     if (m.noisy) ++summary.noisy;

@@ -118,4 +118,26 @@ std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volum
   return kernel.prepare ? kernel.prepare(volume, view, params) : nullptr;
 }
 
+std::shared_ptr<const void> PreparedCache::get(const KernelInfo& kernel, const Volume& volume,
+                                               const View& view, const RenderParams& params) {
+  reused_ = prepared_ != nullptr && kernel_ == &kernel && volume_ == &volume &&
+            voxels_ == volume.raw_bytes() && kernel.serves != nullptr &&
+            kernel.serves(prepared_.get(), volume, view, params);
+  if (reused_) return prepared_;
+  prepared_.reset();  // before preparing: never two copies of a large layout at once
+  prepared_ = prepare_kernel(kernel, volume, view, params);
+  kernel_ = &kernel;
+  volume_ = &volume;
+  voxels_ = volume.raw_bytes();
+  return prepared_;
+}
+
+void PreparedCache::clear() {
+  prepared_.reset();
+  kernel_ = nullptr;
+  volume_ = nullptr;
+  voxels_ = nullptr;
+  reused_ = false;
+}
+
 }  // namespace drc

@@ -44,4 +44,25 @@ void cast(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions
 std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volume& volume,
                                            const View& view, const RenderParams& params);
 
+/// A kernel's prepared object kept across the frames (and `drc run`'s cases) of one volume: get()
+/// hands back the kept object when the same kernel made it for the same volume and the kernel's
+/// `serves` accepts the new view and params (fr_slice's layout: every view of its class and every
+/// threshold; fr_bits' bit slices: its class and binarized threshold), else drops it and prepares
+/// anew. The caller clears it when the volume changes.
+class PreparedCache {
+ public:
+  std::shared_ptr<const void> get(const KernelInfo& kernel, const Volume& volume, const View& view,
+                                  const RenderParams& params);
+  /// Whether the last get() reused the kept object (nothing was prepared).
+  bool reused() const { return reused_; }
+  void clear();
+
+ private:
+  const KernelInfo* kernel_ = nullptr;
+  const Volume* volume_ = nullptr;
+  const void* voxels_ = nullptr;  // the volume's buffer: a new volume at the same address differs
+  std::shared_ptr<const void> prepared_;
+  bool reused_ = false;
+};
+
 }  // namespace drc
