@@ -171,7 +171,7 @@ struct KernelInfo {
   KernelFn run;
   PrepareFn prepare = nullptr;
   ServesFn serves = nullptr;  // null: a prepared object serves only the frame it was made for
-  TraceFn trace = nullptr;  // per-pixel kernels: step-by-step replay of one ray (pixel_verify)
+  TraceFn trace = nullptr;    // per-pixel kernels: step-by-step replay of one ray (pixel_verify)
   /// False for kernels that visit every voxel whatever params.early_termination says
   /// (full_scan): the FR verifier then holds them to the visit-all contract in both modes.
   bool honours_early_termination = true;

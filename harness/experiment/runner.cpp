@@ -263,8 +263,8 @@ struct MeasuredCase {
 // Prepares, renders a first frame, times the trial (Google Benchmark owns the loop; the machine's
 // state around it is recorded), then accuracy, verification and images, untimed.
 MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup& scene,
-                          const LoadedVolume& loaded, double load_s, bool quiet,
-                          bool& warned_busy, PreparedCache& cache, std::string& prepared_by) {
+                          const LoadedVolume& loaded, double load_s, bool quiet, bool& warned_busy,
+                          PreparedCache& cache, std::string& prepared_by) {
   MeasuredCase out;
   const Volume& volume = loaded.volume;
   const KernelInfo& kernel = find_kernel(c.kernel);
@@ -445,9 +445,8 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
       load_s = seconds_since(t0);
       loaded_key = {c.scene, c.dims};
     }
-    const MeasuredCase m =
-        measure_case(config, c, scene, loaded, load_s, options.quiet, warned_busy, cache,
-                     prepared_by);
+    const MeasuredCase m = measure_case(config, c, scene, loaded, load_s, options.quiet,
+                                        warned_busy, cache, prepared_by);
     json rec = m.record;
     rec["context"] = context_index(results["contexts"], context);
     if (m.noisy) ++summary.noisy;
