@@ -2,7 +2,7 @@
 # The exact FR kernels (fr_slice, fr_bits) against the peers VolPack and OpenVDB, 1 thread
 # (issue 17's targets): configs/performance_peers.json (c60, molecule, spheres, cloud 0.2 at
 # 128^3-512^3 and the MRI head, 4 views) and configs/performance_peers_1024.json (spheres 1024^3,
-# 2 views), then tools/performance_peers.py -> results/performance_peers.md. About 10 minutes on a
+# 2 views; 1 thread, grain 4096), then tools/performance_peers.py -> results/performance_peers.md. About 3-5 minutes on a
 # 2-core machine. Needs a Release build with VolPack and OpenVDB found (setup.sh installs them).
 # Usage: tools/performance_peers.sh [BUILD_DIR]   (default build; FORCE=1 reruns every case)
 set -euo pipefail

@@ -48,6 +48,8 @@ grep -q "8 cases compared.*0 faster, 0 slower, 8 no significant difference" "$di
 "$DRC" compare "$dir/syn.json" "$dir/slow.json" >"$dir/slow.txt"
 grep -q "0 faster, 8 slower" "$dir/slow.txt" || { cat "$dir/slow.txt"; exit 1; }
 grep -q "geometric mean of B/A 3.000" "$dir/slow.txt" || { cat "$dir/slow.txt"; exit 1; }
+grep -q "Note: 8 of the 8 verdicts say slower" "$dir/slow.txt" || { echo "no drift note"; cat "$dir/slow.txt"; exit 1; }
+grep -q "Note:" "$dir/same.txt" && { echo "a drift note without verdicts"; cat "$dir/same.txt"; exit 1; }
 grep -q "| 3.000 | \[2.9[0-9]*, 3.0[0-9]*\] | 0.00216 | slower" "$dir/slow.txt" || { echo "no ratio interval"; cat "$dir/slow.txt"; exit 1; }
 set +e
 "$DRC" compare "$dir/syn.json" "$dir/slow.json" --fail-if-slower 10 --quiet >/dev/null 2>"$dir/gate.err"
