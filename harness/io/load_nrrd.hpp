@@ -9,6 +9,10 @@
 // Refused, with a clear message: bzip2 encoding, "block" type, `data file: LIST` and the
 // formatted multi-file form, more than three axes of size > 1, missing required fields, sizes
 // whose product overflows or passes the memory budget, data shorter or longer than the sizes.
+// An own parser rather than teem's (libteem-dev): nrrdLoad reads from a path and allocates the
+// data from the header's sizes before a caller can bound it, and the loaders need a reader over a
+// byte span whose size was bounded first (the memory budget, the gzip bound and the fuzz target of
+// tests/fuzz), as the NIfTI reader does for niftilib.
 #pragma once
 #include <optional>
 #include <string>
