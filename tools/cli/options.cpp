@@ -114,7 +114,7 @@ namespace {
 CLI::Validator non_empty() {
   return CLI::Validator(
       [](std::string& text) -> std::string { return text.empty() ? "an empty value" : ""; },
-      "TEXT");
+      "");  // no description: --help shows the option's type alone
 }
 
 }  // namespace
