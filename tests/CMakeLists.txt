@@ -36,6 +36,9 @@ if(DRC_SANITIZE)
 else()
   set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 900)
 endif()
+# The longest tests start first (ctest -j runs a higher COST first; a clean clone has no timing
+# history), so they overlap the short ones instead of running alone at the end.
+set_tests_properties(cli_bad_input PROPERTIES COST 10000)
 # Sort-last MPI rendering: only in DRC_MPI builds, label mpi (ctest -L mpi).
 if(DRC_MPI)
   add_test(NAME mpi_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_render.sh $<TARGET_FILE:drc>)
@@ -55,7 +58,7 @@ find_program(DRC_CLANGXX clang++)
 if(DRC_CLANGXX AND NOT DRC_SANITIZE)
   add_test(NAME fuzz_loaders COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.sh 12)
   set_tests_properties(fuzz_loaders PROPERTIES LABELS fuzz TIMEOUT 1200 SKIP_RETURN_CODE 77
-                       ENVIRONMENT DRC_FUZZ_BUILD=${CMAKE_BINARY_DIR}/fuzz)
+                       ENVIRONMENT DRC_FUZZ_BUILD=${CMAKE_BINARY_DIR}/fuzz COST 20000)
 endif()
 
 # The Python module against the CLI (python/): every kernel, numpy in memory vs `drc render` on
