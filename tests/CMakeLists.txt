@@ -36,9 +36,6 @@ if(DRC_SANITIZE)
 else()
   set_tests_properties(cli_bad_input PROPERTIES TIMEOUT 900)
 endif()
-# The longest tests start first (ctest -j runs a higher COST first; a clean clone has no timing
-# history), so they overlap the short ones instead of running alone at the end.
-set_tests_properties(cli_bad_input PROPERTIES COST 10000)
 # Sort-last MPI rendering: only in DRC_MPI builds, label mpi (ctest -L mpi).
 if(DRC_MPI)
   add_test(NAME mpi_render COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/mpi_render.sh $<TARGET_FILE:drc>)
@@ -57,6 +54,9 @@ set_property(SOURCE loaders_test.cpp hard_cases_test.cpp APPEND PROPERTY COMPILE
 find_program(DRC_CLANGXX clang++)
 if(DRC_CLANGXX AND NOT DRC_SANITIZE)
   add_test(NAME fuzz_loaders COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run_fuzz.sh 12)
+  # COST: the longest test starts first (a clean clone has no timing history), so its clang
+  # build overlaps the short tests instead of running alone at the end. cli_bad_input keeps its
+  # place: its 1 s bound on each refusal is not for the busiest minutes of the run.
   set_tests_properties(fuzz_loaders PROPERTIES LABELS fuzz TIMEOUT 1200 SKIP_RETURN_CODE 77
                        ENVIRONMENT DRC_FUZZ_BUILD=${CMAKE_BINARY_DIR}/fuzz COST 20000)
 endif()
