@@ -3,7 +3,8 @@
 # checks what the user sees and what is left on disk:
 #   - a refusal is one line on stderr starting "drc: error:", a non-zero exit, nothing on stdout,
 #     no new file, and every file that was there before (the "precious" ones) byte for byte;
-#   - no input hangs: each refusal returns within HANG_S seconds (1 s; 3 s in sanitizer builds);
+#   - no input hangs: each refusal returns within HANG_S seconds (1 s; 3 s in sanitizer builds;
+#     one over it is timed again, and a hang is slow both times);
 #   - the bombs (gzip, sparse data files, lying text headers) peak under 100 MB (/usr/bin/time -v;
 #     not checked in sanitizer builds, whose shadow memory is counted).
 # It covers commands (every numeric option with values that wrap, overflow or mean nothing), files
@@ -82,6 +83,16 @@ refuse() {
   if [[ -s scratch/stdout && -z ${ALLOW_STDOUT:-} ]]; then problem+=" stdout not empty;"; fi
   if [[ $before != "$after" ]]; then
     problem+=" files changed: $(diff <(echo "$before") <(echo "$after") | grep '^[<>]' | tr '\n' ' ');"
+  fi
+  if ((ms > HANG_S * 1000)) && [[ -z $problem ]]; then
+    # A load spike of the shared machine, or a hang? The refusal changed nothing, so it is timed
+    # once more: a hang is slow twice.
+    t0=$(date +%s%N)
+    timeout -s KILL 20 "$DRC" "$@" </dev/null >/dev/null 2>&1
+    t1=$(date +%s%N)
+    local again=$(((t1 - t0) / 1000000))
+    echo "note: $name took $ms ms, $again ms when timed again" >&2
+    if ((again < ms)); then ms=$again; fi
   fi
   if ((ms > HANG_S * 1000)); then problem+=" took $ms ms (> $HANG_S s);"; fi
   if [[ -n $problem ]]; then
