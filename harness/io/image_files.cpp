@@ -34,52 +34,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-// --- PNG in memory ---------------------------------------------------------------------------
-
-void png_append(png_structp png, png_bytep data, png_size_t n) {
-  auto* out = static_cast<std::string*>(png_get_io_ptr(png));
-  out->append(reinterpret_cast<const char*>(data), n);
-}
-void png_no_flush(png_structp) {}
-
-// bit_depth 8 (channels 1 or 3, bytes) or 16 (1 channel, big-endian rows as PNG stores them).
-std::string encode_png_rows(int width, int height, int channels, int bit_depth,
-                            const std::vector<std::uint8_t>& rows, const std::string& key,
-                            const std::string& text) {
-  std::string out;
-  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png ? png_create_info_struct(png) : nullptr;
-  if (!png || !info) {
-    png_destroy_write_struct(&png, &info);
-    throw std::runtime_error("libpng: out of memory");
-  }
-  if (setjmp(png_jmpbuf(png))) {
-    png_destroy_write_struct(&png, &info);
-    throw std::runtime_error("libpng failed encoding an image");
-  }
-  png_set_write_fn(png, &out, png_append, png_no_flush);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
-               bit_depth, channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
-               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  png_text t{};
-  std::string k = key, v = text;
-  if (!key.empty()) {
-    t.compression = PNG_TEXT_COMPRESSION_NONE;
-    t.key = k.data();
-    t.text = v.data();
-    png_set_text(png, info, &t, 1);
-  }
-  png_write_info(png, info);
-  const std::size_t stride =
-      static_cast<std::size_t>(width) * static_cast<std::size_t>(channels * bit_depth / 8);
-  for (int y = 0; y < height; ++y) {
-    png_write_row(png, const_cast<png_bytep>(rows.data() + static_cast<std::size_t>(y) * stride));
-  }
-  png_write_end(png, nullptr);
-  png_destroy_write_struct(&png, &info);
-  return out;
-}
-
 // --- PFM and NRRD ----------------------------------------------------------------------------
 
 std::string encode_pfm_channels(int width, int height, int channels,

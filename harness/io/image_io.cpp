@@ -24,13 +24,9 @@ void no_flush(png_structp) {}
 
 }  // namespace
 
-std::string encode_png(const Image8& image) {
-  if (image.width <= 0 || image.height <= 0 || (image.channels != 1 && image.channels != 3) ||
-      image.pixels.size() != static_cast<std::size_t>(image.width) *
-                                 static_cast<std::size_t>(image.height) *
-                                 static_cast<std::size_t>(image.channels)) {
-    throw std::invalid_argument("encode_png: the image is empty or its size does not match");
-  }
+std::string encode_png_rows(int width, int height, int channels, int bit_depth,
+                            const std::vector<std::uint8_t>& rows, const std::string& key,
+                            const std::string& text) {
   std::string out;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
@@ -43,18 +39,36 @@ std::string encode_png(const Image8& image) {
     throw std::runtime_error("libpng failed encoding an image");
   }
   png_set_write_fn(png, &out, append_png_bytes, no_flush);
-  png_set_IHDR(png, info, static_cast<png_uint_32>(image.width),
-               static_cast<png_uint_32>(image.height), 8,
-               image.channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE,
-               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_set_IHDR(png, info, static_cast<png_uint_32>(width), static_cast<png_uint_32>(height),
+               bit_depth, channels == 3 ? PNG_COLOR_TYPE_RGB : PNG_COLOR_TYPE_GRAY,
+               PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_text t{};
+  std::string k = key, v = text;
+  if (!key.empty()) {
+    t.compression = PNG_TEXT_COMPRESSION_NONE;
+    t.key = k.data();
+    t.text = v.data();
+    png_set_text(png, info, &t, 1);
+  }
   png_write_info(png, info);
-  const std::size_t stride = static_cast<std::size_t>(image.width) * image.channels;
-  for (int y = 0; y < image.height; ++y) {
-    png_write_row(png, const_cast<png_bytep>(image.pixels.data() + y * stride));
+  const std::size_t stride =
+      static_cast<std::size_t>(width) * static_cast<std::size_t>(channels * bit_depth / 8);
+  for (int y = 0; y < height; ++y) {
+    png_write_row(png, const_cast<png_bytep>(rows.data() + static_cast<std::size_t>(y) * stride));
   }
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   return out;
+}
+
+std::string encode_png(const Image8& image) {
+  if (image.width <= 0 || image.height <= 0 || (image.channels != 1 && image.channels != 3) ||
+      image.pixels.size() != static_cast<std::size_t>(image.width) *
+                                 static_cast<std::size_t>(image.height) *
+                                 static_cast<std::size_t>(image.channels)) {
+    throw std::invalid_argument("encode_png: the image is empty or its size does not match");
+  }
+  return encode_png_rows(image.width, image.height, image.channels, 8, image.pixels, "", "");
 }
 
 void write_png(const std::string& path, const Image8& image) {

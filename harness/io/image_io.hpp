@@ -17,6 +17,12 @@ struct Image8 {
 };
 
 std::string encode_png(const Image8& image);
+/// The PNG writer under encode_png: `rows` top to bottom, bit_depth 8 (channels 1 or 3) or 16
+/// (1 channel, big-endian samples as PNG stores them); a tEXt chunk `key: text` unless key is
+/// empty.
+std::string encode_png_rows(int width, int height, int channels, int bit_depth,
+                            const std::vector<std::uint8_t>& rows, const std::string& key = "",
+                            const std::string& text = "");
 void write_png(const std::string& path, const Image8& image);
 Image8 read_png(const std::string& path);  // grey or RGB 8-bit; for tests and tools
 
