@@ -13,6 +13,8 @@
 #include <memory>
 #include <stdexcept>
 
+#include "harness/io/load_common.hpp"
+
 #ifdef DRC_HAVE_OPENEXR
 #include <Imath/half.h>
 #include <OpenEXR/ImfChannelList.h>
@@ -27,12 +29,6 @@
 namespace drc {
 
 namespace {
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 // --- PFM and NRRD ----------------------------------------------------------------------------
 
@@ -162,7 +158,7 @@ const char* image_format_name(ImageFormat f) {
 }
 
 ImageFormat image_format_for(const std::string& path, const std::string& what) {
-  const std::string ext = lower(std::filesystem::path(path).extension().string());
+  const std::string ext = lower_ascii(std::filesystem::path(path).extension().string());
   if (ext == ".png") return ImageFormat::png;
   if (ext == ".pfm") return ImageFormat::pfm;
   if (ext == ".nrrd") return ImageFormat::nrrd;

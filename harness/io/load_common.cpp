@@ -219,6 +219,25 @@ Bytes read_file_head(const std::string& path, std::size_t n) {
   return InputFile(path).head(n);
 }
 
+std::string trim_blanks(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string_view::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return std::string(s.substr(b, e - b + 1));
+}
+
+std::string lower_ascii(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+std::string shown(std::string_view s, std::size_t max_chars) {
+  std::string out;
+  for (char c : s.substr(0, max_chars)) out += (c >= 32 && c < 127) ? c : '?';
+  return s.size() > max_chars ? out + "..." : out;
+}
+
 std::string companion_path(const std::string& path, const std::string& name) {
   const std::filesystem::path p(name);
   if (p.is_absolute()) return name;

@@ -13,6 +13,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "harness/core/limits.hpp"
@@ -64,6 +65,14 @@ Bytes read_file_bytes(const std::string& path, std::uint64_t max_bytes);
 std::string read_file_text(const std::string& path, std::uint64_t max_bytes, bool is_input = true);
 /// Up to the first n bytes of a file (an InputFile: regular files only, never blocks).
 Bytes read_file_head(const std::string& path, std::size_t n);
+
+/// Header text: `s` without leading and trailing blanks (space, tab, CR).
+std::string trim_blanks(std::string_view s);
+/// `s` in ASCII lower case (keys, extensions).
+std::string lower_ascii(std::string s);
+/// At most `max_chars` characters of an offending value, non-printable ones as '?', "..." when
+/// cut: error lines stay one line.
+std::string shown(std::string_view s, std::size_t max_chars = 40);
 
 /// `name` relative to the directory of `path`, unless it is absolute.
 std::string companion_path(const std::string& path, const std::string& name);

@@ -11,19 +11,6 @@ namespace drc {
 
 namespace {
 
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::string shown(const std::string& s) {
-  std::string out;
-  for (char c : s.substr(0, 60)) out += (c >= 32 && c < 127) ? c : '?';
-  return s.size() > 60 ? out + "..." : out;
-}
-
 std::vector<double> numbers(const std::string& value, const std::string& key,
                             const std::string& what) {
   std::istringstream in(value);
@@ -38,7 +25,7 @@ std::vector<double> numbers(const std::string& value, const std::string& key,
       used = 0;
     }
     if (used != tok.size() || !std::isfinite(x)) {
-      throw LoadError(fmt::format("{}: bad number '{}' in {}", what, shown(tok), key));
+      throw LoadError(fmt::format("{}: bad number '{}' in {}", what, shown(tok, 60), key));
     }
     v.push_back(x);
     if (v.size() > 16) throw LoadError(fmt::format("{}: too many values in {}", what, key));
@@ -51,7 +38,8 @@ bool boolean(const std::string& value, const std::string& key, const std::string
   std::transform(v.begin(), v.end(), v.begin(), [](unsigned char c) { return std::tolower(c); });
   if (v == "true" || v == "1") return true;
   if (v == "false" || v == "0") return false;
-  throw LoadError(fmt::format("{}: {} must be True or False, got '{}'", what, key, shown(value)));
+  throw LoadError(
+      fmt::format("{}: {} must be True or False, got '{}'", what, key, shown(value, 60)));
 }
 
 SampleType element_type(const std::string& v, const std::string& what) {
@@ -65,7 +53,7 @@ SampleType element_type(const std::string& v, const std::string& what) {
   const auto it = kTypes.find(v);
   if (it == kTypes.end()) {
     throw LoadError(fmt::format("{}: unsupported ElementType '{}' (scalar MET_CHAR ... MET_DOUBLE)",
-                                what, shown(v)));
+                                what, shown(v, 60)));
   }
   return it->second;
 }
@@ -86,18 +74,19 @@ LoadedVolume parse_metaimage(ByteSpan bytes, const LoadOptions& opt) {
     const std::string line(text.substr(pos, nl - pos));
     pos = nl + 1;
     if (++lines > 1000) throw LoadError(fmt::format("{}: header has more than 1000 lines", what));
-    if (trim(line).empty()) continue;
+    if (trim_blanks(line).empty()) continue;
     const auto eq = line.find('=');
     if (eq == std::string::npos) {
       throw LoadError(
           fmt::format("{}: header line {} '{}' is not 'Key = Value' (binary data "
                       "before ElementDataFile?)",
-                      what, lines, shown(line)));
+                      what, lines, shown(line, 60)));
     }
-    const std::string key = trim(line.substr(0, eq)), value = trim(line.substr(eq + 1));
+    const std::string key = trim_blanks(line.substr(0, eq)),
+                      value = trim_blanks(line.substr(eq + 1));
     if (key.empty()) throw LoadError(fmt::format("{}: header line {} has no key", what, lines));
     if (!fields.emplace(key, value).second) {
-      throw LoadError(fmt::format("{}: field '{}' given twice", what, shown(key)));
+      throw LoadError(fmt::format("{}: field '{}' given twice", what, shown(key, 60)));
     }
     if (key == "ElementDataFile") {
       found_data_file = true;
@@ -126,12 +115,12 @@ LoadedVolume parse_metaimage(ByteSpan bytes, const LoadOptions& opt) {
     return found;
   };
   if (const auto* t = get({"ObjectType"}); t && *t != "Image") {
-    throw LoadError(fmt::format("{}: ObjectType '{}' is not Image", what, shown(*t)));
+    throw LoadError(fmt::format("{}: ObjectType '{}' is not Image", what, shown(*t, 60)));
   }
   const auto ndims = numbers(need("NDims"), "NDims", what);
   if (ndims.size() != 1 || (ndims[0] != 2 && ndims[0] != 3)) {
     throw LoadError(
-        fmt::format("{}: NDims must be 2 or 3, got '{}'", what, shown(fields["NDims"])));
+        fmt::format("{}: NDims must be 2 or 3, got '{}'", what, shown(fields["NDims"], 60)));
   }
   const auto n = static_cast<std::size_t>(ndims[0]);
   const auto sizes = numbers(need("DimSize"), "DimSize", what);
@@ -150,7 +139,7 @@ LoadedVolume parse_metaimage(ByteSpan bytes, const LoadOptions& opt) {
     const auto ch = numbers(*c, "ElementNumberOfChannels", what);
     if (ch.size() != 1 || ch[0] != 1) {
       throw LoadError(
-          fmt::format("{}: {} channels per voxel; only scalar volumes", what, shown(*c)));
+          fmt::format("{}: {} channels per voxel; only scalar volumes", what, shown(*c, 60)));
     }
   }
   if (const auto* b = get({"BinaryData"}); b && !boolean(*b, "BinaryData", what)) {
@@ -208,10 +197,10 @@ LoadedVolume parse_metaimage(ByteSpan bytes, const LoadOptions& opt) {
              file.find(' ') != std::string::npos) {
     throw LoadError(fmt::format(
         "{}: ElementDataFile '{}': lists and file patterns (one file per slice) are not supported",
-        what, shown(file)));
+        what, shown(file, 60)));
   } else {
     if (!opt.read_companion) {
-      throw LoadError(fmt::format("{}: data file '{}' cannot be read here", what, shown(file)));
+      throw LoadError(fmt::format("{}: data file '{}' cannot be read here", what, shown(file, 60)));
     }
     companion = opt.read_companion(file, opt.max_bytes);
     data = companion;
@@ -236,7 +225,7 @@ LoadedVolume parse_metaimage(ByteSpan bytes, const LoadOptions& opt) {
       const auto v = numbers(*cs, "CompressedDataSize", what);
       if (v.size() != 1 || v[0] < 0 || v[0] > static_cast<double>(data.size())) {
         throw LoadError(fmt::format("{}: CompressedDataSize {} passes the {} bytes of data", what,
-                                    shown(*cs), data.size()));
+                                    shown(*cs, 60), data.size()));
       }
       data = data.subspan(0, static_cast<std::size_t>(v[0]));
     }

@@ -15,26 +15,6 @@ namespace drc {
 
 namespace {
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-// Prints at most 40 characters of an offending value: error lines stay one line.
-std::string shown(const std::string& s) {
-  std::string out;
-  for (char c : s.substr(0, 40)) out += (c >= 32 && c < 127) ? c : '?';
-  return s.size() > 40 ? out + "..." : out;
-}
-
 std::vector<std::string> split_ws(const std::string& s) {
   std::vector<std::string> out;
   std::size_t i = 0;
@@ -54,7 +34,7 @@ bool parse_double(const std::string& tok, double& v) {
   if (first != last && *first == '+') ++first;
   auto [ptr, ec] = std::from_chars(first, last, v);
   if (ec == std::errc() && ptr == last) return true;
-  const std::string l = lower(tok);
+  const std::string l = lower_ascii(tok);
   if (l == "nan") {
     v = std::numeric_limits<double>::quiet_NaN();
     return true;
@@ -123,7 +103,7 @@ std::optional<SampleType> nrrd_type(const std::string& name) {
   };
   // Inner runs of blanks count as one ("unsigned  char").
   std::string canon;
-  for (const auto& w : split_ws(lower(name))) canon += (canon.empty() ? "" : " ") + w;
+  for (const auto& w : split_ws(lower_ascii(name))) canon += (canon.empty() ? "" : " ") + w;
   const auto it = kTypes.find(canon);
   if (it == kTypes.end()) return std::nullopt;
   return it->second;
@@ -132,7 +112,7 @@ std::optional<SampleType> nrrd_type(const std::string& name) {
 // "(x,y,z)" with optional blanks; or "none".
 std::optional<Vec3> parse_vector(const std::string& tok, const std::string& what, bool& none) {
   none = false;
-  if (lower(tok) == "none") {
+  if (lower_ascii(tok) == "none") {
     none = true;
     return std::nullopt;
   }
@@ -144,7 +124,7 @@ std::optional<Vec3> parse_vector(const std::string& tok, const std::string& what
   for (char ch : tok.substr(1, tok.size() - 2) + ",") {
     if (ch == ',') {
       double v = 0;
-      if (!parse_double(trim(cur), v) || !std::isfinite(v)) {
+      if (!parse_double(trim_blanks(cur), v) || !std::isfinite(v)) {
         throw LoadError(fmt::format("{}: bad vector '{}'", what, shown(tok)));
       }
       c.push_back(v);
@@ -427,8 +407,8 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
       throw LoadError(fmt::format("{}: NRRD header line {} '{}' is not 'field: value'", what,
                                   line_no, shown(line)));
     }
-    const std::string field = lower(trim(line.substr(0, colon_space)));
-    const std::string value = trim(line.substr(colon_space + 2));
+    const std::string field = lower_ascii(trim_blanks(line.substr(0, colon_space)));
+    const std::string value = trim_blanks(line.substr(colon_space + 2));
     if (++seen[field] > 1) {
       throw LoadError(fmt::format("{}: NRRD field '{}' appears twice", what, shown(field)));
     }
@@ -458,7 +438,7 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
       }
       have_sizes = true;
     } else if (field == "encoding") {
-      const std::string e = lower(value);
+      const std::string e = lower_ascii(value);
       if (e == "raw")
         h.encoding = "raw";
       else if (e == "gzip" || e == "gz")
@@ -477,7 +457,7 @@ NrrdHeader parse_nrrd_header(ByteSpan bytes, const std::string& what) {
       }
       have_encoding = true;
     } else if (field == "endian") {
-      const std::string e = lower(value);
+      const std::string e = lower_ascii(value);
       if (e != "little" && e != "big") {
         throw LoadError(fmt::format("{}: '{}' is neither little nor big", where, shown(value)));
       }

@@ -136,18 +136,12 @@ const std::vector<FormatInfo>& formats_table() {
 
 namespace {
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
-
 bool ends_with(const std::string& s, const std::string& e) {
   return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
 }
 
 std::string format_from_extension(std::string name) {
-  name = lower(name);
+  name = lower_ascii(name);
   if (ends_with(name, ".gz")) name.resize(name.size() - 3);
   if (ends_with(name, ".raw")) return "raw";
   if (ends_with(name, ".nrrd") || ends_with(name, ".nhdr")) return "nrrd";
@@ -326,7 +320,7 @@ LoadedVolume load_file(const VolumeSource& source) {
     Dims dims = source.dims;
     std::optional<DType> dtype = source.dtype;
     std::string name = source.file;
-    if (ends_with(lower(name), ".gz")) name.resize(name.size() - 3);
+    if (ends_with(lower_ascii(name), ".gz")) name.resize(name.size() - 3);
     const RawSpec spec = parse_raw_name(name);
     if (dims[0] == 0) {
       if (!spec.found) {
