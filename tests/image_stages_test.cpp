@@ -209,6 +209,43 @@ TEST(ImageStages, HitPointsEqualZbufferPoints) {
   }
 }
 
+// The hit depth from per-axis tables is View::continuous_depth of the hit voxel bit for bit, at
+// unit and at anisotropic spacing, and the vectorized row form gives the same floats (-1 for a
+// miss, hit_x -1).
+TEST(ImageStages, VoxelDepthTablesEqualContinuousDepth) {
+  const Volume volume = test_volume();
+  for (const Vec3& spacing : {Vec3{1, 1, 1}, Vec3{0.7, 1.0, 2.5}}) {
+    for (const IVec3& d : kDirections) {
+      const View view(volume.dims(), d, spacing);
+      HitPoints points;
+      points.reset(view);
+      for (std::int64_t k1 = view.k1_min(); k1 <= view.k1_max(); k1 += 3) {
+        std::vector<std::int32_t> hit_x;
+        std::vector<float> want;
+        for (std::int64_t k2 = view.k2_min(); k2 <= view.k2_max(); ++k2) {
+          const RaySpan span = view.ray_span(k1, k2);
+          // One voxel per ray, the middle of its span; a miss where the ray has none.
+          const std::int64_t x = span.entry <= span.exit ? (span.entry + span.exit) / 2 : -1;
+          hit_x.push_back(static_cast<std::int32_t>(x));
+          if (x < 0) {
+            want.push_back(-1.0f);
+            continue;
+          }
+          const IVec3 v = points.voxel(k1, k2, x);
+          const double ref = view.continuous_depth(
+              {static_cast<double>(v[0]), static_cast<double>(v[1]), static_cast<double>(v[2])});
+          const double got = points.voxel_depth(k1, k2, x);
+          ASSERT_EQ(std::memcmp(&ref, &got, sizeof ref), 0) << k1 << "," << k2 << "," << x;
+          want.push_back(static_cast<float>(ref));
+        }
+        std::vector<float> row(hit_x.size(), 7.0f);
+        points.voxel_depth_row(k1, view.k2_min(), hit_x.size(), hit_x.data(), row.data());
+        ASSERT_EQ(std::memcmp(row.data(), want.data(), row.size() * sizeof(float)), 0) << k1;
+      }
+    }
+  }
+}
+
 TEST(ImageStages, BilinearWithinTheMapMargin) {
   const Volume volume = test_volume();
   std::uint64_t pixels = 0, hit_changed = 0;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
+#include <stdexcept>
 
 namespace drc {
 
@@ -118,6 +120,39 @@ void HitPoints::reset(const View& view) {
   spacing_ = view.spacing();
   u_ = view.world_direction();
   radius_ = view.bounding_radius();
+  for (int i = 0; i < 3; ++i) {
+    const int a = axis_[i];
+    from_[a] = i;
+    auto& t = term_[a];
+    t.resize(static_cast<std::size_t>(last_[i] + 1));
+    for (std::int64_t q = 0; q <= last_[i]; ++q) {
+      const std::int64_t p = flip_[i] ? last_[i] - q : q;
+      t[static_cast<std::size_t>(q)] = (static_cast<double>(p) - centre_[a]) * spacing_[a] * u_[a];
+    }
+  }
+}
+
+void HitPoints::voxel_depth_row(std::int64_t k1, std::int64_t k2_first, std::size_t n,
+                                const std::int32_t* __restrict hit_x,
+                                float* __restrict depth) const {
+  const std::int64_t* __restrict f1 = f1_.data();
+  const std::int64_t* __restrict f2 = f2_.data();
+  const double* __restrict t0 = term_[0].data();
+  const double* __restrict t1 = term_[1].data();
+  const double* __restrict t2 = term_[2].data();
+  const int from0 = from_[0], from1 = from_[1], from2 = from_[2];
+  const double radius = radius_;
+  for (std::size_t c = 0; c < n; ++c) {
+    const std::int32_t x = hit_x[c];
+    const bool hit = x >= 0;
+    const std::int64_t xi = hit ? x : 0;
+    // A miss reads the tables at q = 0 (always in range) and writes -1.
+    const std::int64_t q[3] = {xi, hit ? f1[xi] - k1 : 0,
+                               hit ? f2[xi] - (k2_first + static_cast<std::int64_t>(c)) : 0};
+    auto pick = [&](int from) { return from == 0 ? q[0] : from == 1 ? q[1] : q[2]; };
+    const double d = ((t0[pick(from0)] + t1[pick(from1)]) + t2[pick(from2)]) + radius;
+    depth[c] = hit ? static_cast<float>(d) : -1.0f;
+  }
 }
 
 PixelRayMap::PixelRayMap(const View& view, const Screen& screen) : view_(view), screen_(screen) {
@@ -156,40 +191,48 @@ PixelRayMap::PixelRayMap(const View& view, const Screen& screen) : view_(view), 
   eps_ = std::ldexp(top + 1.0, -30);
 }
 
-int PixelRayMap::nearest_row(int y, const RayImage& rays, std::int64_t* k1, std::int64_t* k2,
-                             std::int64_t* slot) const {
+int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const {
+  if (rays.rows * rays.cols >= std::numeric_limits<std::int32_t>::max()) {
+    throw std::length_error("nearest_slots: a ray image of 2^31 rays or more");
+  }
   const double b1 = k0_[0] + y * dy_[0], b2 = k0_[1] + y * dy_[1];
+  const double dx1 = dx_[0], dx2 = dx_[1];
   const double lo = eps_, hi = 1.0 - eps_;
   const int width = screen_.width;
-  bool any_close = false;
+  const std::int64_t k1_min = rays.k1_min, k2_min = rays.k2_min;
+  const auto rows = static_cast<std::uint64_t>(rays.rows),
+             cols = static_cast<std::uint64_t>(rays.cols);
+  auto slot_of = [&](std::int64_t k1, std::int64_t k2) -> std::int64_t {
+    const auto r = static_cast<std::uint64_t>(k1 - k1_min),
+               c = static_cast<std::uint64_t>(k2 - k2_min);
+    return (r < rows) & (c < cols) ? static_cast<std::int32_t>(r * cols + c) : -1;
+  };
+  // floor as an integer: truncate, then step down where truncation rounded up. std::floor is the
+  // same value but keeps the loop scalar (GCC does not vectorize it under -ftrapping-math).
+  auto floor_i64 = [](double h) {
+    const auto t = static_cast<std::int64_t>(h);
+    return t - static_cast<std::int64_t>(static_cast<double>(t) > h);
+  };
   // Round half up on the stepped coordinate; a pixel within eps of a half is marked with slot -2
-  // and redone by nearest_ray below (llround rounds half away from zero).
+  // and redone by nearest_ray below (llround rounds half away from zero). Branch-free (bitwise
+  // tests, selects), so that the compiler vectorizes the row.
+  int close_count = 0;
   for (int x = 0; x < width; ++x) {
-    const double h1 = (b1 + x * dx_[0]) + 0.5, h2 = (b2 + x * dx_[1]) + 0.5;
-    const double f1 = std::floor(h1), f2 = std::floor(h2);
-    const double r1 = h1 - f1, r2 = h2 - f2;
-    const bool close = r1 < lo || r1 > hi || r2 < lo || r2 > hi;
-    any_close |= close;
-    k1[x] = static_cast<std::int64_t>(f1);
-    k2[x] = static_cast<std::int64_t>(f2);
-    slot[x] = close ? -2 : 0;
+    const double h1 = (b1 + x * dx1) + 0.5, h2 = (b2 + x * dx2) + 0.5;
+    const std::int64_t i1 = floor_i64(h1), i2 = floor_i64(h2);
+    const double r1 = h1 - static_cast<double>(i1), r2 = h2 - static_cast<double>(i2);
+    const bool close = (r1 < lo) | (r1 > hi) | (r2 < lo) | (r2 > hi);
+    close_count += close;
+    slot[x] = close ? -2 : slot_of(i1, i2);
   }
-  int redone = 0;
-  if (any_close) {
+  if (close_count > 0) {
     for (int x = 0; x < width; ++x) {
       if (slot[x] != -2) continue;
       const auto k = nearest_ray(view_, screen_.pixel_center(x, y));
-      k1[x] = k[0];
-      k2[x] = k[1];
-      ++redone;
+      slot[x] = slot_of(k[0], k[1]);
     }
   }
-  const std::int64_t rows = rays.rows, cols = rays.cols;
-  for (int x = 0; x < width; ++x) {
-    const std::int64_t r = k1[x] - rays.k1_min, c = k2[x] - rays.k2_min;
-    slot[x] = (r >= 0 && r < rows && c >= 0 && c < cols) ? r * cols + c : -1;
-  }
-  return redone;
+  return close_count;
 }
 
 }  // namespace drc

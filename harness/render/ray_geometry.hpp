@@ -68,13 +68,20 @@ class HitPoints {
   double entry_depth(std::int64_t k1, std::int64_t k2, std::int64_t x) const {
     return fr_entry_depth(view_, k1, k2, x);
   }
-  /// view.continuous_depth of that voxel, bit for bit.
+  /// view.continuous_depth of that voxel, bit for bit: the sum, in the original axis order, of
+  /// each axis' term (p - centre) spacing u, read from a table per axis.
   double voxel_depth(std::int64_t k1, std::int64_t k2, std::int64_t x) const {
-    const IVec3 p = voxel(k1, k2, x);
-    return (static_cast<double>(p[0]) - centre_[0]) * spacing_[0] * u_[0] +
-           (static_cast<double>(p[1]) - centre_[1]) * spacing_[1] * u_[1] +
-           (static_cast<double>(p[2]) - centre_[2]) * spacing_[2] * u_[2] + radius_;
+    const auto xi = static_cast<std::size_t>(x);
+    const std::int64_t q[3] = {x, f1_[xi] - k1, f2_[xi] - k2};
+    return ((term_[0][static_cast<std::size_t>(q[from_[0]])] +
+             term_[1][static_cast<std::size_t>(q[from_[1]])]) +
+            term_[2][static_cast<std::size_t>(q[from_[2]])]) +
+           radius_;
   }
+  /// voxel_depth of the rays (k1, k2_first + c), c in [0, n), as floats, from their hit voxels'
+  /// hit_x (-1, a miss, gives depth -1); branch-free, so that the row vectorizes.
+  void voxel_depth_row(std::int64_t k1, std::int64_t k2_first, std::size_t n,
+                       const std::int32_t* hit_x, float* depth) const;
 
  private:
   View view_{{1, 1, 1}, {1, 0, 0}};
@@ -87,6 +94,10 @@ class HitPoints {
   std::array<std::int64_t, 3> last_{};
   Vec3 centre_{}, u_{}, spacing_{1, 1, 1};  // u_: the world direction
   double radius_ = 0;
+  // Per original axis a: its depth term (p_a - centre_a) spacing_a u_a over the normalized
+  // coordinate q of the axis that feeds it (from_[a]: p_a = flip ? last - q : q).
+  std::array<std::vector<double>, 3> term_;
+  std::array<int, 3> from_{};
 };
 
 /// The pixel-to-ray map of a screen, stepped: ray_coordinates(view, screen.pixel_center(x, y)) is
@@ -103,10 +114,11 @@ class PixelRayMap {
   double k2(int x, int y) const { return (k0_[1] + y * dy_[1]) + x * dx_[1]; }
   double eps() const { return eps_; }
 
-  /// For pixels [0, width) of row y: the nearest ray (k1, k2) and its slot in `rays` (r * cols +
-  /// c), or slot -1 outside the ray rectangle. Returns how many pixels needed nearest_ray itself.
-  int nearest_row(int y, const RayImage& rays, std::int64_t* k1, std::int64_t* k2,
-                  std::int64_t* slot) const;
+  /// For pixels [0, width) of row y: the slot in `rays` (r * cols + c) of each pixel's nearest
+  /// ray, or -1 outside the ray rectangle. Returns how many pixels needed nearest_ray itself.
+  /// 32-bit slots (the warp gathers 16 per instruction): a ray image of 2^31 rays or more, which
+  /// no memory budget admits (8 GiB per payload array), is refused with std::length_error.
+  int nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const;
 
  private:
   const View& view_;

@@ -32,7 +32,7 @@ struct ThreadRows {
   PointRow rows[3];
   std::vector<double> tangent[6];  // the two tangents of one row's cells, for facing_normals
   std::vector<float> normal[3];    // one row's normals (pixel grids)
-  std::vector<std::int64_t> k1, k2, slot;
+  std::vector<std::int32_t> slot;  // one screen row's nearest rays
 };
 
 }  // namespace
@@ -385,15 +385,27 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
         for (std::int64_t r = range.begin(); r < range.end(); ++r) {
           const std::int64_t k1 = r + img.k1_min;
           const std::size_t base = static_cast<std::size_t>(r * img.cols);
-          for (std::int64_t c = 0; c < img.cols; ++c) {
-            const std::size_t i = base + static_cast<std::size_t>(c);
-            const bool hit = img.depth[i] >= 0;
-            out.hit[i] = hit ? 1 : 0;
-            const std::int64_t k2 = c + img.k2_min;
-            out.depth[i] = !hit    ? -1.0f
-                           : entry ? static_cast<float>(points.entry_depth(k1, k2, img.hit_x[i]))
-                                   : static_cast<float>(points.voxel_depth(k1, k2, img.hit_x[i]));
-            out.value[i] = hit ? img.value[i] : 0.0f;
+          const auto cols = static_cast<std::size_t>(img.cols);
+          const std::int32_t* __restrict hit_x = img.hit_x.data() + base;
+          const std::int32_t* __restrict ray_depth = img.depth.data() + base;
+          const float* __restrict value = img.value.data() + base;
+          std::int32_t* __restrict hit = out.hit.data() + base;
+          float* __restrict depth = out.depth.data() + base;
+          float* __restrict out_value = out.value.data() + base;
+          if (entry) {
+            for (std::size_t c = 0; c < cols; ++c) {
+              const auto k2 = static_cast<std::int64_t>(c) + img.k2_min;
+              depth[c] =
+                  hit_x[c] < 0 ? -1.0f : static_cast<float>(points.entry_depth(k1, k2, hit_x[c]));
+            }
+          } else {
+            points.voxel_depth_row(k1, img.k2_min, cols, hit_x, depth);
+          }
+          for (std::size_t c = 0; c < cols; ++c) {  // a hit is a ray with a discrete depth
+            const bool h = ray_depth[c] >= 0;
+            hit[c] = h ? 1 : 0;
+            depth[c] = h ? depth[c] : -1.0f;
+            out_value[c] = h ? value[c] : 0.0f;
           }
         }
       });
@@ -405,34 +417,44 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
 
 // One screen row of the nearest warp of a first-hit image: a gather of each pixel's ray payload
 // (the sentinel for pixels outside the rectangle), with the Lambert shade of the gathered normal.
+// The row loop takes every buffer as a restrict-qualified parameter (each is its own vector), so
+// that it vectorizes into gathers.
 template <bool kNormals, bool kLambert>
-void gather_first_hit(const RayPayload& p, const std::int64_t* slot, std::size_t width,
-                      std::size_t sentinel, const Vec3& u, ScreenImage& s, std::size_t row) {
-  std::uint8_t* hit = s.hit.data() + row;
-  float* depth = s.depth.data() + row;
-  float* value = s.value.data() + row;
-  float* shade = s.shade.data() + row;
-  float* normal = s.normal.data() + 3 * row;
-  const double u0 = u[0], u1 = u[1], u2 = u[2];
+void gather_row(std::size_t width, const std::int32_t* __restrict slot, std::int32_t sentinel,
+                const std::int32_t* __restrict p_hit, const float* __restrict p_depth,
+                const float* __restrict p_value, const float* __restrict p_nx,
+                const float* __restrict p_ny, const float* __restrict p_nz, double u0, double u1,
+                double u2, std::uint8_t* __restrict hit, float* __restrict depth,
+                float* __restrict value, float* __restrict shade, float* __restrict normal) {
   for (std::size_t x = 0; x < width; ++x) {
-    const std::size_t si = slot[x] < 0 ? sentinel : static_cast<std::size_t>(slot[x]);
-    const std::int32_t h = p.hit[si];
+    const std::int32_t sx = slot[x];
+    const std::int32_t si = sx < 0 ? sentinel : sx;
+    const std::int32_t h = p_hit[si];
     hit[x] = static_cast<std::uint8_t>(h);
-    depth[x] = p.depth[si];
-    value[x] = p.value[si];
-    const float n0 = kNormals ? p.nx[si] : 0.0f, n1 = kNormals ? p.ny[si] : 0.0f,
-                n2 = kNormals ? p.nz[si] : 0.0f;
+    depth[x] = p_depth[si];
+    value[x] = p_value[si];
+    const float n0 = kNormals ? p_nx[si] : 0.0f, n1 = kNormals ? p_ny[si] : 0.0f,
+                n2 = kNormals ? p_nz[si] : 0.0f;
     normal[3 * x] = n0;
     normal[3 * x + 1] = n1;
     normal[3 * x + 2] = n2;
     if (kLambert) {
       const double lambert = -(n0 * u0 + n1 * u1 + n2 * u2);
       const float lit = static_cast<float>(0.12 + 0.88 * (0.0 < lambert ? lambert : 0.0));
-      shade[x] = h ? lit : 0.0f;
+      shade[x] = h != 0 ? lit : 0.0f;
     } else {
-      shade[x] = h ? 1.0f : 0.0f;
+      shade[x] = static_cast<float>(h);  // the hit mask: 1 or 0
     }
   }
+}
+
+template <bool kNormals, bool kLambert>
+void gather_first_hit(const RayPayload& p, const std::int32_t* slot, std::size_t width,
+                      std::size_t sentinel, const Vec3& u, ScreenImage& s, std::size_t row) {
+  gather_row<kNormals, kLambert>(
+      width, slot, static_cast<std::int32_t>(sentinel), p.hit.data(), p.depth.data(),
+      p.value.data(), p.nx.data(), p.ny.data(), p.nz.data(), u[0], u[1], u[2], s.hit.data() + row,
+      s.depth.data() + row, s.value.data() + row, s.shade.data() + row, s.normal.data() + 3 * row);
 }
 
 // First hit: depth, value, the ray's normal (if the normals ran) and the hit mask or the Lambert
@@ -448,8 +470,7 @@ struct FirstHitPayload {
   Vec3 u;
   ScreenImage& s;
 
-  void nearest_row(std::size_t row, std::size_t width, const std::int64_t* slot,
-                   const std::int64_t*, const std::int64_t*) const {
+  void nearest_row(std::size_t row, std::size_t width, const std::int32_t* slot) const {
     const std::size_t sentinel = img.depth.size();
     if (normals && lambert)
       return gather_first_hit<true, true>(ray, slot, width, sentinel, u, s, row);
@@ -509,11 +530,10 @@ struct ProjectionPayload {
         s.rgb[3 * i + a] = static_cast<float>(std::clamp(rgb[a], 0.0, 1.0));
     }
   }
-  void nearest_row(std::size_t row, std::size_t width, const std::int64_t* slot,
-                   const std::int64_t* k1, const std::int64_t* k2) const {
-    for (std::size_t x = 0; x < width; ++x) nearest(row + x, slot[x], k1[x], k2[x]);
+  void nearest_row(std::size_t row, std::size_t width, const std::int32_t* slot) const {
+    for (std::size_t x = 0; x < width; ++x) nearest(row + x, slot[x]);
   }
-  void nearest(std::size_t i, std::int64_t slot, std::int64_t, std::int64_t) const {
+  void nearest(std::size_t i, std::int64_t slot) const {
     double rgb[3] = {0, 0, 0};
     if (slot < 0) {
       write(i, 0.0, rgb);
@@ -556,15 +576,13 @@ void warp(const View& view, const Screen& screen, const RayImage& img, Warp mode
   tbb::parallel_for(tbb::blocked_range<int>(0, screen.height, kRowGrain), [&](const auto& range) {
     ThreadRows& t = b.rows.local();
     const auto w = static_cast<std::size_t>(width);
-    t.k1.resize(w);
-    t.k2.resize(w);
     t.slot.resize(w);
     for (int y = range.begin(); y < range.end(); ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * w;
       if (mode == Warp::nearest) {
-        const int redone = map.nearest_row(y, img, t.k1.data(), t.k2.data(), t.slot.data());
+        const int redone = map.nearest_slots(y, img, t.slot.data());
         if (redone > 0) b.fallbacks += static_cast<std::uint64_t>(redone);
-        payload.nearest_row(row, w, t.slot.data(), t.k1.data(), t.k2.data());
+        payload.nearest_row(row, w, t.slot.data());
         continue;
       }
       for (int x = 0; x < width; ++x) {
