@@ -605,7 +605,7 @@ def report(R, files):
     L.append("")
     L.append("VolPack is single-threaded: its 2-thread cases measure the same single thread (the harness "
              "hands it the whole screen as one tile).")
-    # The frame is the parallel cast plus the image stages, which run on one thread: split them.
+    # The frame is the cast plus the image stages, both parallel (the stages over screen rows): split them.
     def part(k, s, t, stages):
         cs = R.select(kernel=k, scene=s, edge=512, threads=t)
         if not cs:
@@ -617,20 +617,24 @@ def report(R, files):
         if k == "volpack":
             continue
         for s in scenes:
-            c1, c2, w1 = part(k, s, 1, False), part(k, s, 2, False), part(k, s, 1, True)
-            if c1 == c1 and c2 == c2 and c2 > 0:
-                rows.append(f"| {k} | {s} | {fmt_t(c1)} | {fmt_t(c2)} | {c1 / c2:.2f}x | {fmt_t(w1)} |")
+            c1, c2 = part(k, s, 1, False), part(k, s, 2, False)
+            w1, w2 = part(k, s, 1, True), part(k, s, 2, True)
+            if c1 == c1 and c2 == c2 and c2 > 0 and w2 == w2 and w2 > 0:
+                rows.append(f"| {k} | {s} | {fmt_t(c1)} | {fmt_t(c2)} | {c1 / c2:.2f}x | {fmt_t(w1)} | "
+                            f"{fmt_t(w2)} | {w1 / w2:.2f}x |")
     if rows:
         L.append("")
         L.append("The frame is the cast, which runs on oneTBB over the ray tiles, plus the image stages (here the "
-                 "warp onto the screen), which run on one thread. Split from the same records:")
+                 "warp onto the screen), which run on oneTBB over screen rows. Split from the same records "
+                 "(`stages_s`):")
         L.append("")
-        L.append("| kernel | scene | cast, 1 thread | cast, 2 threads | cast speedup | serial stages |")
-        L.append("|---|---|---|---|---|---|")
+        L.append("| kernel | scene | cast, 1 thread | cast, 2 threads | cast speedup | stages, 1 thread | "
+                 "stages, 2 threads | stages speedup |")
+        L.append("|---|---|---|---|---|---|---|---|")
         L.extend(rows)
         L.append("")
-        L.append("Where the cast is short (fr_slice with skipping), the serial warp is a large part of the frame and "
-                 "bounds the frame's speedup (Amdahl); full_scan's long cast scales.")
+        L.append("Where the cast is short (fr_slice with skipping), the warp is a large part of the frame, so the "
+                 "frame scales as the warp does; full_scan's long cast scales as the cast does.")
     if R.machine:
         L.append(f"Machine load: the load average was {R.machine.get('loadavg_before', '?')} before and "
                  f"{R.machine.get('loadavg_after', '?')} after the run on {ctx.get('cores')} cores "
