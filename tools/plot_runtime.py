@@ -14,6 +14,7 @@ Needs Debian's python3-matplotlib (run with /usr/bin/python3).
 import os
 import statistics
 import sys
+import textwrap
 
 import matplotlib
 
@@ -69,7 +70,7 @@ def main():
     print(f"wrote {prefix}_vs_dims.png")
 
     if len(threads) > 1 and 1 in threads:
-        fig, ax = plt.subplots(figsize=(6.5, 4.8))
+        fig, ax = plt.subplots(figsize=(7.5, 5.4))
         impossible = []
         for k in kernels:
             for th in threads:
@@ -103,16 +104,19 @@ def main():
         ax.set_ylabel("speedup over 1 thread")
         ax.set_title(f"{doc['experiment']}: thread scaling (red: the thread count)")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
+        ax.set_ylim(top=max(threads) + 0.25)
+        ax.legend(fontsize=8, loc="lower right", title="hollow: noisy case", title_fontsize=7)
+        bottom = 0.04
         if impossible:
             note = "not plotted, impossible (speedup > threads): " + ", ".join(
-                f"{k} {th}t {n}^3 {s:.1f}x" for k, th, n, s in impossible)
-            ax.text(0.01, 0.99, note, transform=ax.transAxes, fontsize=6, va="top", color="red",
-                    wrap=True)
+                f"{k} {th}t {n}^3 {s:.2f}x" for k, th, n, s in impossible)
+            lines = textwrap.wrap(note, 110)
+            bottom = 0.05 + 0.03 * len(lines)
+            fig.text(0.01, bottom - 0.015, "\n".join(lines), fontsize=7, va="top", color="red")
             for k, th, n, s in impossible:
                 print(f"plot_runtime: impossible speedup {s:.2f}x of {k} with {th} threads at "
                       f"{n}^3 (not plotted)", file=sys.stderr)
-        fig.tight_layout(rect=(0, 0.04, 1, 1))
+        fig.tight_layout(rect=(0, bottom, 1, 1))
         drc_results.footer(fig, doc)
         fig.savefig(prefix + "_threads.png", dpi=110)
         print(f"wrote {prefix}_threads.png")

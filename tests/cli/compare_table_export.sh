@@ -120,4 +120,26 @@ for r, rec in zip(rows, doc["cases"]):
     assert r["noisy"] in ("true", "false")
 print(f"csv: {len(rows)} rows, {len(rows[0])} columns")
 PYEOF
-echo "compare, table, export: verdicts, gate, --by, filters, csv and refusals"
+# tools/plot_runtime.py on known speedups: 3x with 2 threads is impossible (named on stderr, not
+# plotted); 1.5x is a result (no such line).
+for factor in 3.0 1.5; do
+  $PY - "$dir/a.json" "$dir/speed.json" "$factor" <<'PYEOF'
+import json, sys
+doc = json.load(open(sys.argv[1]))
+for rec in doc["cases"]:
+    t = 1e-3 / (float(sys.argv[3]) if rec["threads_used"] == 2 else 1.0)
+    rec["time"].update(median_s=t, min_s=t, max_s=t, all_s=[t] * 6)
+json.dump(doc, open(sys.argv[2], "w"))
+PYEOF
+  $PY "$(dirname "$0")/../../tools/plot_runtime.py" "$dir/speed.json" "$dir/plot" 2> "$dir/plot.err" >/dev/null
+  test -s "$dir/plot_threads.png"
+  n=$(grep -c "impossible speedup" "$dir/plot.err" || true)
+  if [ "$factor" = 3.0 ]; then
+    [ "$n" = 2 ] || { echo "plot_runtime: expected 2 impossible speedups (fr_ray, full_scan), got $n" >&2; cat "$dir/plot.err" >&2; exit 1; }
+    grep -q "impossible speedup 3.00x of fr_ray with 2 threads at 16^3" "$dir/plot.err"
+  else
+    [ "$n" = 0 ] || { echo "plot_runtime: a 1.5x speedup with 2 threads was called impossible" >&2; exit 1; }
+  fi
+  rm -f "$dir/plot_threads.png"
+done
+echo "compare, table, export: verdicts, gate, --by, filters, csv and refusals; plot_runtime flags impossible speedups"
