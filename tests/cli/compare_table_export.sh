@@ -74,6 +74,10 @@ grep -q "0 faster, 8 slower" "$dir/n20s.txt" || { cat "$dir/n20s.txt"; exit 1; }
   --filter-b threads=2 >"$dir/by.txt"
 grep -q "4 cases compared.*matched by kernel,scene,dims,view" "$dir/by.txt" || { cat "$dir/by.txt"; exit 1; }
 grep -q "^| fr_ray | c60 | 16^3 | dir(3,5,7) |" "$dir/by.txt" || { cat "$dir/by.txt"; exit 1; }
+# Pairs matched by --by differ on purpose (threads=1 against 2): eight verdicts one way are no drift.
+"$DRC" compare "$dir/syn.json" "$dir/slow.json" --by kernel,scene,dims,view,threads >"$dir/by_slow.txt"
+grep -q "0 faster, 8 slower" "$dir/by_slow.txt" || { cat "$dir/by_slow.txt"; exit 1; }
+grep -q "Note:" "$dir/by_slow.txt" && { echo "a drift note for --by pairs"; cat "$dir/by_slow.txt"; exit 1; }
 
 refuse() {  # refuse EXPECTED_TEXT COMMAND...: non-zero exit, one 'drc: error:' line naming it
   local want=$1; shift

@@ -409,9 +409,10 @@ void compare(const CompareCommand& c) {
     summary += fmt::format(" Unmatched: {} of A, {} of B.", ka.size() - common.size(),
                            kb.size() - common.size());
   // Most verdicts one way: the machine may have drifted between the runs (a co-tenant on a shared
-  // host slows every case alike and load averages inside the VM do not see it). Said, not hidden.
+  // host slows every case alike and load averages inside the VM do not see it). Said, not hidden;
+  // only for cases matched by id (the same cases): pairs matched by --by differ on purpose.
   const std::size_t verdicts = faster + slower;
-  if (n >= 4 && 4 * verdicts >= n && 10 * std::max(faster, slower) >= 9 * verdicts) {
+  if (by.empty() && n >= 4 && 4 * verdicts >= n && 10 * std::max(faster, slower) >= 9 * verdicts) {
     summary += fmt::format(
         " Note: {} of the {} verdicts say {} (geometric mean {:.3f}): when A and B run the same "
         "code, that is the machine drifting between the runs, not the cases; rerun both side by "
