@@ -202,7 +202,7 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) 
   const std::int64_t k1_min = rays.k1_min, k2_min = rays.k2_min;
   const auto rows = static_cast<std::uint64_t>(rays.rows),
              cols = static_cast<std::uint64_t>(rays.cols);
-  auto slot_of = [&](std::int64_t k1, std::int64_t k2) -> std::int64_t {
+  auto slot_of = [&](std::int64_t k1, std::int64_t k2) -> std::int32_t {
     const auto r = static_cast<std::uint64_t>(k1 - k1_min),
                c = static_cast<std::uint64_t>(k2 - k2_min);
     return (r < rows) & (c < cols) ? static_cast<std::int32_t>(r * cols + c) : -1;
