@@ -188,6 +188,76 @@ TEST(HarnessRun, AdaptiveRepetitions) {
                            "/timing/max_repetitions");
 }
 
+// Interleaved rounds: every case takes one batch per round, in config order (round 1 measures
+// both cases before round 2 measures either), and one record per case holds the samples of every
+// round; the last round adapts on all of them. Other rounds re-measure on resume; the bounds are
+// refused.
+TEST(HarnessRun, RoundsInterleaveCasesAndMergeSamples) {
+  const std::string dir = temp_dir("rounds");
+  json j = json::parse(R"({
+    "experiment": "rounds",
+    "setup": {"scenes": ["c60"]},
+    "sweep": {"kernels": ["fr_ray", "fr_slice"], "dims": 12, "views": [[1, 2, 3]]},
+    "timing": {"repetitions": 2, "rounds": 3, "ci_fraction": 1.0},
+    "verify": false
+  })");
+  j["output"] = dir + "/rounds.json";
+  RunOptions opt;
+  testing::internal::CaptureStderr();
+  RunSummary s = run_experiment(parse_config(j), opt);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(s.ran, 2u);
+  std::vector<std::string> order;  // "round r/3 [i/2]" in the order the progress lines came
+  std::size_t at = 0;
+  while ((at = err.find("round ", at)) != std::string::npos) {
+    order.push_back(err.substr(at, err.find(']', at) + 1 - at));
+    ++at;
+  }
+  const std::vector<std::string> want = {"round 1/3 [1/2]", "round 1/3 [2/2]", "round 2/3 [1/2]",
+                                         "round 2/3 [2/2]", "round 3/3 [1/2]", "round 3/3 [2/2]"};
+  EXPECT_EQ(order, want) << err;
+  json doc = read_json(cfg_output(j));
+  ASSERT_EQ(doc["cases"].size(), 2u);
+  for (const json& rec : doc["cases"]) {
+    EXPECT_EQ(rec["time"]["all_s"].size(), 6u);  // 3 rounds x 2 (max_repetitions defaults to 6)
+    EXPECT_EQ(rec["time"]["rounds"], 3);
+    EXPECT_EQ(rec["noise"]["load_by_round"].size(), 3u);
+    EXPECT_EQ(rec["case"]["timing"]["rounds"], 3);
+  }
+  // The last round adapts on every round's samples: up to max_repetitions, then noisy.
+  j["timing"]["ci_fraction"] = 1e-12;
+  j["timing"]["max_repetitions"] = 9;
+  opt.quiet = true;
+  s = run_experiment(parse_config(j), opt);
+  EXPECT_EQ(s.ran, 2u);
+  EXPECT_EQ(s.noisy, 2u);
+  doc = read_json(cfg_output(j));
+  for (const json& rec : doc["cases"]) EXPECT_EQ(rec["time"]["all_s"].size(), 9u);  // 6 + 2 + 1
+  // One round again: measured anew, and the reason names the rounds.
+  j["timing"].erase("rounds");
+  j["timing"].erase("max_repetitions");
+  s = run_experiment(parse_config(j), opt);
+  EXPECT_EQ(s.ran, 2u);
+  EXPECT_NE(s.reuse_summary.find("timing.rounds"), std::string::npos) << s.reuse_summary;
+  doc = read_json(cfg_output(j));
+  for (const json& rec : doc["cases"]) {
+    EXPECT_EQ(rec["time"]["all_s"].size(), 2u);
+    EXPECT_FALSE(rec["time"].contains("rounds"));
+    EXPECT_FALSE(rec["case"]["timing"].contains("rounds"));
+  }
+  s = run_experiment(parse_config(j), opt);
+  EXPECT_EQ(s.ran, 0u);  // one round resumes as before rounds existed
+  const std::string head = R"({"experiment": "x", "setup": {"scenes": ["c60"]},
+    "sweep": {"kernels": ["fr_ray"], "dims": 8, "views": [[1, 2, 3]]}, )";
+  expect_config_error_text(head + R"("timing": {"rounds": 0}})", "/timing/rounds");
+  expect_config_error_text(head + R"("timing": {"rounds": 101}})", "/timing/rounds");
+  expect_config_error_text(head + R"("timing": {"repetitions": 2, "rounds": 3,
+    "max_repetitions": 5}})",
+                           "/timing/max_repetitions");
+  expect_config_error_text(head + R"("timing": {"repetitions": 20, "rounds": 60}})",
+                           "/timing/rounds");
+}
+
 TEST(HarnessRun, StopLeavesValidFileAndResumes) {
   const std::string dir = temp_dir("stop");
   json j = json::parse(R"({

@@ -549,11 +549,15 @@ const std::vector<KeyDoc>& tail_keys() {
        "the warm-up"},
       {"/timing/min_time_s", "number > 0", "instead of iterations: Google Benchmark picks them"},
       {"/timing/warmup_s", "number >= 0, 0", "Google Benchmark MinWarmUpTime (with min_time_s)"},
-      {"/timing/max_repetitions", "int >= repetitions,\n= repetitions",
+      {"/timing/max_repetitions", "int >= rounds x\nrepetitions, = that",
        "adaptive repetitions: more batches of\n`repetitions` until the 95 % interval of "
        "the\nmedian "
        "is within ci_fraction of it, at most this\nmany samples; a case that never settles is "
        "noisy"},
+      {"/timing/rounds", "int >= 1, 1",
+       "passes over the cases to measure, each taking\none batch of `repetitions` per case in "
+       "config\norder; a case's samples from every pass make\none record, so its interval sees "
+       "the host\ndrift over the whole run; adaptation follows\nthe last pass"},
       {"/timing/ci_fraction", "number in (0, 1],\n0.05",
        "half-width of the median's interval, as a\nfraction of the median, that counts as settled"},
       {"/verify", "bool, true", "shared verifier after each trial (untimed)"},
@@ -643,15 +647,24 @@ void read_timing(Config& cfg, Node& root) {
     if (s.repetitions < 1 || s.repetitions > 1000)
       throw ConfigError("/timing/repetitions", "must be in [1, 1000]");
   }
-  s.max_repetitions = s.repetitions;
+  if (t.has("rounds")) {
+    s.rounds = static_cast<int>(get_int(t.at("rounds"), "/timing/rounds"));
+    if (s.rounds < 1 || s.rounds > 100) throw ConfigError("/timing/rounds", "must be in [1, 100]");
+  }
+  // Every round takes one batch of `repetitions`: at least rounds x repetitions samples.
+  const int least = s.rounds * s.repetitions;
+  s.max_repetitions = least;
   if (t.has("max_repetitions")) {
     s.max_repetitions =
         static_cast<int>(get_int(t.at("max_repetitions"), "/timing/max_repetitions"));
-    if (s.max_repetitions < s.repetitions || s.max_repetitions > 1000) {
+    if (s.max_repetitions < least || s.max_repetitions > 1000) {
       throw ConfigError("/timing/max_repetitions",
-                        fmt::format("must be in [repetitions = {}, 1000]", s.repetitions));
+                        s.rounds > 1
+                            ? fmt::format("must be in [rounds x repetitions = {}, 1000]", least)
+                            : fmt::format("must be in [repetitions = {}, 1000]", least));
     }
   }
+  if (least > 1000) throw ConfigError("/timing/rounds", "rounds x repetitions must be <= 1000");
   if (t.has("ci_fraction")) {
     s.ci_fraction = get_number(t.at("ci_fraction"), "/timing/ci_fraction");
     if (!(s.ci_fraction > 0 && s.ci_fraction <= 1))

@@ -44,6 +44,7 @@ struct TimingSpec {
   double min_time_s = 0.0;      // > 0: Google Benchmark picks the iterations to reach this time
   double warmup_s = 0.0;        // Google Benchmark MinWarmUpTime (only with min_time_s)
   int max_repetitions = 5;      // adaptive: batches of `repetitions` up to this many samples
+  int rounds = 1;               // passes over the cases, interleaved; samples merged per case
   double ci_fraction = 0.05;    // settled: 95 % interval of the median within this fraction
 };
 

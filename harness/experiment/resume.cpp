@@ -51,30 +51,34 @@ json resolved_case(const Config& config, const Case& c) {
   StageTimes all;
   all.normals_ran = all.warp_ran = all.shade_ran = true;
   const TimingSpec& t = config.timing;
-  return {{"id", c.id},
-          {"source", src.describe()},
-          {"dims", c.dims},
-          {"kernel", c.kernel},
-          {"direction", c.direction()},
-          {"precision", c.view.quantize ? c.precision : 0},
-          {"threads", c.threads},
-          {"grain", c.grain},
-          {"partitioner", partitioner_name(c.partitioner)},
-          {"params", params},
-          {"effects", effects_json(p, c.effects, all)},
-          {"size", c.size},
-          {"supersample", c.supersample},
-          {"timing",
-           {{"repetitions", t.repetitions},
-            {"max_repetitions", t.max_repetitions},
-            {"ci_fraction", t.ci_fraction},
-            {"iterations", t.min_time_s > 0 ? 0 : t.iterations},
-            {"min_time_s", t.min_time_s},
-            {"warmup_s", t.warmup_s}}},
-          {"verify", config.verify},
-          {"verify_max_voxels", config.verify_max_voxels},
-          {"accuracy", config.accuracy},
-          {"images", !config.images_dir.empty()}};
+  json resolved = {{"id", c.id},
+                   {"source", src.describe()},
+                   {"dims", c.dims},
+                   {"kernel", c.kernel},
+                   {"direction", c.direction()},
+                   {"precision", c.view.quantize ? c.precision : 0},
+                   {"threads", c.threads},
+                   {"grain", c.grain},
+                   {"partitioner", partitioner_name(c.partitioner)},
+                   {"params", params},
+                   {"effects", effects_json(p, c.effects, all)},
+                   {"size", c.size},
+                   {"supersample", c.supersample},
+                   {"timing",
+                    {{"repetitions", t.repetitions},
+                     {"max_repetitions", t.max_repetitions},
+                     {"ci_fraction", t.ci_fraction},
+                     {"iterations", t.min_time_s > 0 ? 0 : t.iterations},
+                     {"min_time_s", t.min_time_s},
+                     {"warmup_s", t.warmup_s}}},
+                   {"verify", config.verify},
+                   {"verify_max_voxels", config.verify_max_voxels},
+                   {"accuracy", config.accuracy},
+                   {"images", !config.images_dir.empty()}};
+  // Named only when it is not the default, so that records stored before rounds existed (one
+  // pass, the same measurement) still resume.
+  if (t.rounds > 1) resolved["timing"]["rounds"] = t.rounds;
+  return resolved;
 }
 
 std::string ResumePlan::summary() const {

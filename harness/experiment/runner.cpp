@@ -80,6 +80,8 @@ json load_previous(const std::string& path) {
 
 // The timed trial of one case: batches of `repetitions` Google Benchmark repetitions until the
 // 95 % interval of the median is within ci_fraction of it or max_repetitions samples are taken.
+// With timing.rounds > 1 the run measures each case once per round (one batch, in config order),
+// and the last round's trial adapts on the samples of every round.
 struct TimedTrial {
   std::vector<double> seconds;
   std::int64_t iterations = 0;
@@ -87,9 +89,13 @@ struct TimedTrial {
   bool settled = false;
 };
 
+// `carried`: the samples of the case's earlier rounds, counted with this trial's; `adapt` false
+// takes exactly one batch (a round before the last).
 template <class Frame>
-TimedTrial timed_trial(const Case& c, const TimingSpec& timing, Frame&& one_frame) {
+TimedTrial timed_trial(const Case& c, const TimingSpec& timing, std::vector<double> carried,
+                       bool adapt, Frame&& one_frame) {
   TimedTrial trial;
+  trial.seconds = std::move(carried);
   int batch = timing.repetitions;
   while (batch > 0) {
     CollectingReporter reporter;
@@ -115,7 +121,8 @@ TimedTrial timed_trial(const Case& c, const TimingSpec& timing, Frame&& one_fram
     const double half = std::max(m - trial.median_interval.lo, trial.median_interval.hi - m);
     trial.settled = m > 0 && half <= timing.ci_fraction * m;
     const int taken = static_cast<int>(trial.seconds.size());
-    batch = trial.settled ? 0 : std::min(timing.repetitions, timing.max_repetitions - taken);
+    batch =
+        trial.settled || !adapt ? 0 : std::min(timing.repetitions, timing.max_repetitions - taken);
   }
   return trial;
 }
@@ -250,8 +257,19 @@ FrameFacts case_facts(const Case& c, const SceneSetup& scene, const Volume& volu
   return facts;
 }
 
+// What a case's earlier rounds leave for its next: their samples, the first round's preparation,
+// first frame and machine state, and the 1-minute load before each round's trial.
+struct CaseRounds {
+  std::vector<double> seconds, cast_seconds;
+  std::optional<NoiseProbe> before;
+  double prepare_s = 0, first_frame_s = 0;
+  bool prepared_reused = false, busy = false;
+  std::string prepared_by;
+  std::vector<double> loads;
+};
+
 // One measured case: its record (all but the context index) and what the progress line and the
-// summary need.
+// summary need; in a round before the last only the times and the load.
 struct MeasuredCase {
   json record;
   bool noisy = false, busy = false, verify_failed = false;
@@ -261,10 +279,12 @@ struct MeasuredCase {
 };
 
 // Prepares, renders a first frame, times the trial (Google Benchmark owns the loop; the machine's
-// state around it is recorded), then accuracy, verification and images, untimed.
+// state around it is recorded), then accuracy, verification and images, untimed. A round before
+// the last (`last` false) stops after the trial and leaves its samples in `rounds`.
 MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup& scene,
                           const LoadedVolume& loaded, double load_s, bool quiet, bool& warned_busy,
-                          PreparedCache& cache, std::string& prepared_by) {
+                          PreparedCache& cache, std::string& prepared_by, CaseRounds& rounds,
+                          bool last) {
   MeasuredCase out;
   const Volume& volume = loaded.volume;
   const KernelInfo& kernel = find_kernel(c.kernel);
@@ -308,7 +328,8 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
   t0 = Clock::now();
   one_frame();
   const double first_frame_s = seconds_since(t0);
-  cast_seconds.clear();
+  cast_seconds = std::move(rounds.cast_seconds);  // earlier rounds' casts, then this round's
+  const bool first_round = !rounds.before.has_value();
 
   // The timed trial: Google Benchmark owns the loop; the machine's state around it is recorded.
   const NoiseProbe before = NoiseProbe::now();
@@ -319,18 +340,32 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
                  before.load[0], std::thread::hardware_concurrency());
     warned_busy = true;
   }
-  const TimedTrial trial = timed_trial(c, config.timing, [&] {
+  const TimedTrial trial = timed_trial(c, config.timing, std::move(rounds.seconds), last, [&] {
     one_frame();
     benchmark::DoNotOptimize(frame.counters);
   });
   const NoiseProbe after = NoiseProbe::now();
+  if (first_round) {
+    rounds.before = before;
+    rounds.prepare_s = prepare_s;
+    rounds.first_frame_s = first_frame_s;
+    rounds.prepared_reused = cache.reused();
+    rounds.prepared_by = prepared_by;
+  }
+  rounds.busy = rounds.busy || before.busy() || after.busy();
+  rounds.loads.push_back(before.load[0]);
   TimeSummary times{trial.seconds};
   out.noisy = !trial.settled;
-  out.busy = before.busy() || after.busy();
+  out.busy = rounds.busy;
   out.load = after.load[0];
   out.median_s = times.median();
   out.interval = {trial.median_interval.lo, trial.median_interval.hi};
   out.samples = trial.seconds.size();
+  if (!last) {
+    rounds.seconds = trial.seconds;
+    rounds.cast_seconds = std::move(cast_seconds);
+    return out;
+  }
 
   FrameFacts facts = case_facts(c, scene, volume, view, base_screen);
   facts.load_s = load_s;
@@ -339,8 +374,8 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
   facts.times = times;
   facts.iterations = trial.iterations;
   facts.stages = stages;
-  facts.prepare_s = prepare_s;
-  facts.first_frame_s = first_frame_s;
+  facts.prepare_s = rounds.prepare_s;
+  facts.first_frame_s = rounds.first_frame_s;
   // The cast alone (median over the timed frames); time - cast_s is the image stages' share.
   facts.cast_s = TimeSummary{cast_seconds}.median();
   facts.counters = frame.counters;
@@ -351,9 +386,14 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
   rec["time"]["median_ci_s"] = {trial.median_interval.lo, trial.median_interval.hi};
   rec["time"]["ci_coverage"] = trial.median_interval.coverage;
   rec["noisy"] = !trial.settled;
-  rec["noise"] = noise_json(before, after);
+  rec["noise"] = noise_json(*rounds.before, after);
+  if (config.timing.rounds > 1) {
+    rec["time"]["rounds"] = config.timing.rounds;
+    rec["noise"]["busy"] = rounds.busy;
+    rec["noise"]["load_by_round"] = rounds.loads;
+  }
   if (kernel.prepare != nullptr) {
-    rec["prepared"] = {{"reused", cache.reused()}, {"by_case", prepared_by}};
+    rec["prepared"] = {{"reused", rounds.prepared_reused}, {"by_case", rounds.prepared_by}};
   }
   rec["case"] = resolved_case(config, c);
   const ScreenImage& final_image = c.supersample > 1 ? shown : frame.screen;
@@ -417,54 +457,70 @@ RunSummary run_experiment(const Config& config, const RunOptions& options) {
   double load_s = 0;
   const auto t_start = Clock::now();
   const std::size_t to_run = plan.to_measure;
-  std::size_t ran = 0;
   bool warned_busy = false;
   PreparedCache cache;      // the kernel's preparation, kept while it serves the next case
   std::string prepared_by;  // the case whose preparation the cache holds
 
-  for (std::size_t ci = 0; ci < config.cases.size(); ++ci) {
-    const Case& c = config.cases[ci];
-    if (!plan.reuse[ci].is_null()) {
-      json rec = plan.reuse[ci];
-      rec["context"] = context_index(results["contexts"], plan.reuse_context[ci]);
-      records.push_back(std::move(rec));
-      ++summary.skipped;
-      continue;
-    }
-    if (options.stop != nullptr && options.stop->load()) {
-      summary.interrupted = true;  // keep going only to carry over finished cases
-      continue;
-    }
-    const SceneSetup& scene = config.scenes[c.scene];
-    if (!loaded_key || loaded_key->first != c.scene || loaded_key->second != c.dims) {
-      VolumeSource src = scene.source;
-      if (!scene.has_fixed_dims) src.dims = c.dims;
-      const auto t0 = Clock::now();
-      cache.clear();  // before the volume it was made for goes
-      loaded = load_volume(src);
-      load_s = seconds_since(t0);
-      loaded_key = {c.scene, c.dims};
-    }
-    const MeasuredCase m = measure_case(config, c, scene, loaded, load_s, options.quiet,
-                                        warned_busy, cache, prepared_by);
-    json rec = m.record;
-    rec["context"] = context_index(results["contexts"], context);
-    if (m.noisy) ++summary.noisy;
-    if (m.busy) ++summary.busy;
-    if (m.verify_failed) ++summary.verify_failures;
-    records.push_back(rec);
-    ++summary.ran;
-    ++ran;
-    write_results(records);
-    if (!options.quiet) {
-      const double el = seconds_since(t_start);
-      std::fprintf(stderr,
-                   "[%zu/%zu] %s  median %.3f ms [%.3f, %.3f] n=%zu%s  load %.1f  (%.0f s elapsed, "
-                   "~%.0f s left)\n",
-                   ci + 1, config.cases.size(), c.id.c_str(), 1e3 * m.median_s,
-                   1e3 * m.interval.first, 1e3 * m.interval.second, m.samples,
-                   m.noisy ? " noisy" : "", m.load, el,
-                   el / static_cast<double>(ran) * static_cast<double>(to_run - ran));
+  // timing.rounds > 1: every case to measure takes one batch per round, in config order, and its
+  // record is made in the last round from the samples of all of them (CaseRounds), so that each
+  // case's interval spans the whole run's drift instead of one stretch of it. Records are written
+  // in the last round only: a run stopped before it keeps only the reused records.
+  const int round_count = config.timing.rounds;
+  std::vector<CaseRounds> carried(config.cases.size());
+  const std::size_t units = to_run * static_cast<std::size_t>(round_count);
+  std::size_t done = 0;
+  for (int round = 1; round <= round_count; ++round) {
+    const bool last = round == round_count;
+    for (std::size_t ci = 0; ci < config.cases.size(); ++ci) {
+      const Case& c = config.cases[ci];
+      if (!plan.reuse[ci].is_null()) {
+        if (!last) continue;
+        json rec = plan.reuse[ci];
+        rec["context"] = context_index(results["contexts"], plan.reuse_context[ci]);
+        records.push_back(std::move(rec));
+        ++summary.skipped;
+        continue;
+      }
+      if (options.stop != nullptr && options.stop->load()) {
+        summary.interrupted = true;  // keep going only to carry over finished cases
+        continue;
+      }
+      const SceneSetup& scene = config.scenes[c.scene];
+      if (!loaded_key || loaded_key->first != c.scene || loaded_key->second != c.dims) {
+        VolumeSource src = scene.source;
+        if (!scene.has_fixed_dims) src.dims = c.dims;
+        const auto t0 = Clock::now();
+        cache.clear();  // before the volume it was made for goes
+        loaded = load_volume(src);
+        load_s = seconds_since(t0);
+        loaded_key = {c.scene, c.dims};
+      }
+      const MeasuredCase m = measure_case(config, c, scene, loaded, load_s, options.quiet,
+                                          warned_busy, cache, prepared_by, carried[ci], last);
+      ++done;
+      if (last) {
+        json rec = m.record;
+        rec["context"] = context_index(results["contexts"], context);
+        if (m.noisy) ++summary.noisy;
+        if (m.busy) ++summary.busy;
+        if (m.verify_failed) ++summary.verify_failures;
+        records.push_back(rec);
+        ++summary.ran;
+        write_results(records);
+        carried[ci] = CaseRounds{};
+      }
+      if (!options.quiet) {
+        const double el = seconds_since(t_start);
+        const std::string pass =
+            round_count > 1 ? fmt::format("round {}/{} ", round, round_count) : std::string();
+        std::fprintf(stderr,
+                     "%s[%zu/%zu] %s  median %.3f ms [%.3f, %.3f] n=%zu%s  load %.1f  (%.0f s "
+                     "elapsed, ~%.0f s left)\n",
+                     pass.c_str(), ci + 1, config.cases.size(), c.id.c_str(), 1e3 * m.median_s,
+                     1e3 * m.interval.first, 1e3 * m.interval.second, m.samples,
+                     last && m.noisy ? " noisy" : "", m.load, el,
+                     el / static_cast<double>(done) * static_cast<double>(units - done));
+      }
     }
   }
   write_results(records);
