@@ -56,5 +56,9 @@ def footer(fig, doc_or_docs, records=None):
         line = machine_line(d, records if len(docs) == 1 else None)
         if line not in lines:
             lines.append(line)
-    fig.text(0.01, 0.005, "measured: " + " | ".join(lines), fontsize=6, ha="left", va="bottom",
-             color="#444444", wrap=True)
+    import textwrap
+    text = textwrap.fill("measured: " + " | ".join(lines), 135)
+    # Room under the axes for the footer's lines, so that it never covers the x label.
+    n = text.count("\n") + 1
+    fig.subplots_adjust(bottom=fig.subplotpars.bottom + 0.025 * n)
+    fig.text(0.01, 0.005, text, fontsize=6, ha="left", va="bottom", color="#444444")

@@ -28,6 +28,7 @@ import math
 import os
 import statistics
 import sys
+import textwrap
 
 import matplotlib
 
@@ -248,10 +249,19 @@ def median_ratio_by_dims(R, k, ratio, **sel):
 def plot_threads(R, out):
     """Speedup of 2 threads over 1 per kernel and dims (median over scenes)."""
     fig, ax = plt.subplots(figsize=(7, 4.5))
+    dropped = []
     for k in plot_kernels(R):
         ns, ys = median_ratio_by_dims(R, k, lambda s, n: R.cell(k, s, n, 1) / R.cell(k, s, n, 2))
-        if ns:
-            ax.plot(ns, ys, marker="o", label=k)
+        # A speedup above the 2 threads is impossible on this hardware: not plotted, named below.
+        keep = [(n, y) for n, y in zip(ns, ys) if y <= 2]
+        dropped += [f"{k} {n}^3 {y:.2f}x" for n, y in zip(ns, ys) if y > 2]
+        if keep:
+            ax.plot([n for n, _ in keep], [y for _, y in keep], marker="o", label=k)
+    if dropped:
+        print("performance: impossible 2-thread speedups (> 2x), not plotted: " + ", ".join(dropped),
+              file=sys.stderr)
+        ax.set_title(textwrap.fill("not plotted, above the 2 threads (impossible): " + ", ".join(dropped),
+                                   110), fontsize=7, loc="left")
     ax.axhline(1.8, color="red", lw=0.8, ls="--", label="target 1.8x")
     ax.axhline(1.0, color="grey", lw=0.8)
     log_axes(ax, ylog=False)
@@ -285,6 +295,11 @@ def plots(R, out):
 
 def verdict(ok):
     return "**met**" if ok else "**missed**"
+
+
+def speedup_verdict(x, threads, target):
+    """A speedup above the threads used is no result (the hardware cannot give it): flagged."""
+    return "**impossible** (above the threads used)" if x > threads else verdict(x >= target)
 
 
 def report_skip(R, L):
@@ -601,8 +616,17 @@ def report(R, files):
             a, b = R.cell(k, s, 512, 1), R.cell(k, s, 512, 2)
             if a == a and b == b:
                 sp.append((k, a / b))
-                L.append(f"| {k} | {s} | {fmt_t(a)} | {fmt_t(b)} | {a / b:.2f}x | {verdict(a / b >= 1.8)} |")
+                L.append(f"| {k} | {s} | {fmt_t(a)} | {fmt_t(b)} | {a / b:.2f}x | "
+                         f"{speedup_verdict(a / b, 2, 1.8)} |")
     L.append("")
+    over = [x for _, x in sp if x > 2]
+    if over:
+        L.append(f"{len(over)} of {len(sp)} speedups ({min(over):.2f}x-{max(over):.2f}x) exceed the 2 threads "
+                 "used: impossible on two vCPUs, so they are flagged, not counted as met, and not plotted. "
+                 "They say that the 1-thread case was slow, not that 2 threads were fast: the two vCPUs are "
+                 "unequal (../shared/design/bit-slice.md), and a 1-thread case runs on whichever the scheduler "
+                 "gives it, minutes apart from its 2-thread case.")
+        L.append("")
     L.append("VolPack is single-threaded: its 2-thread cases measure the same single thread (the harness "
              "hands it the whole screen as one tile).")
     # The frame is the cast plus the image stages, both parallel (the stages over screen rows): split them.
@@ -620,8 +644,9 @@ def report(R, files):
             c1, c2 = part(k, s, 1, False), part(k, s, 2, False)
             w1, w2 = part(k, s, 1, True), part(k, s, 2, True)
             if c1 == c1 and c2 == c2 and c2 > 0 and w2 == w2 and w2 > 0:
-                rows.append(f"| {k} | {s} | {fmt_t(c1)} | {fmt_t(c2)} | {c1 / c2:.2f}x | {fmt_t(w1)} | "
-                            f"{fmt_t(w2)} | {w1 / w2:.2f}x |")
+                flag = lambda x: f"{x:.2f}x" + (" (impossible)" if x > 2 else "")
+                rows.append(f"| {k} | {s} | {fmt_t(c1)} | {fmt_t(c2)} | {flag(c1 / c2)} | {fmt_t(w1)} | "
+                            f"{fmt_t(w2)} | {flag(w1 / w2)} |")
     if rows:
         L.append("")
         L.append("The frame is the cast, which runs on oneTBB over the ray tiles, plus the image stages (here the "
