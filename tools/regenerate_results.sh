@@ -80,7 +80,7 @@ datasets_md() {  # results/datasets.md from results/datasets.json: what ran, whe
     echo "128^3); all threads; 3 timed repetitions each; every case passed the shared verifier."
     echo "Compare kernels within a row; the machine is shared, so absolute times move between runs."
     echo
-    echo "## Median frame time (ms) by scene, median over the views (IQR over them)"
+    echo "## Median frame time (ms) by scene, median over the views and both sizes (IQR over them)"
     echo
     "$B/drc" table results/datasets.json --rows scene --cols kernel
     echo
