@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <stdexcept>
 
 #include "harness/io/json_reader.hpp"
@@ -96,6 +98,26 @@ std::vector<double> record_samples(const json& rec) {
   if (all == nullptr || !all->is_array()) return out;
   for (const json& x : *all)
     if (x.is_number()) out.push_back(x.get<double>());
+  return out;
+}
+
+std::vector<std::vector<double>> record_rounds(const json& rec) {
+  std::vector<double> all = record_samples(rec);
+  const json* rounds = record_field(rec, "time.rounds");
+  const json* reps = record_field(rec, "case.timing.repetitions");
+  const std::int64_t r =
+      rounds != nullptr && rounds->is_number_integer() ? rounds->get<std::int64_t>() : 1;
+  if (r <= 1) return {std::move(all)};
+  const std::int64_t per =
+      reps != nullptr && reps->is_number_integer() ? reps->get<std::int64_t>() : 0;
+  if (per < 1 || static_cast<std::int64_t>(all.size()) < r * per) {
+    throw std::invalid_argument(
+        fmt::format("case {}: {} samples cannot be {} rounds of case.timing.repetitions {}",
+                    rec.value("id", std::string("?")), all.size(), r, per));
+  }
+  std::vector<std::vector<double>> out(static_cast<std::size_t>(r));
+  for (std::size_t i = 0; i < all.size(); ++i)
+    out[std::min(i / static_cast<std::size_t>(per), out.size() - 1)].push_back(all[i]);
   return out;
 }
 

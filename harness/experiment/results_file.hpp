@@ -29,4 +29,11 @@ struct RecordFilter {
 /// The timing samples of a record (time.all_s), empty if it has none.
 std::vector<double> record_samples(const nlohmann::json& record);
 
+/// The samples of a record grouped by the round that measured them. A record of R > 1 rounds
+/// (time.rounds) with `repetitions` r (case.timing.repetitions) holds r samples of each round in
+/// order, the last round's adaptive batches after its own: rounds 1..R-1 get r samples each and
+/// round R the rest. A record without rounds is one group. Throws std::invalid_argument naming the
+/// case when the samples cannot be R such groups.
+std::vector<std::vector<double>> record_rounds(const nlohmann::json& record);
+
 }  // namespace drc

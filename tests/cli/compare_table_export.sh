@@ -34,6 +34,25 @@ for name, f in (("slow", 3.0), ("fast", 0.3), ("slow10", 1.1)):
         rec["time"]["all_s"] = [x * f for x in rec["time"]["all_s"]]
         rec["time"]["median_s"] *= f
     json.dump(b, open(f"{d}/{name}.json", "w"))
+# Records of 5 rounds x 3 repetitions whose rounds drift: B's rounds sit 0.05 above A's (round
+# medians 1.00..1.08 against 1.05..1.13, interleaved: U = 22 of 25, exact p 14/252), each
+# round's samples 0.1 % apart. Pooled, the 15 samples look significantly slower; per round (the
+# replicates) they are not. x3 is slower either way. A 3-round record cannot reach alpha per
+# round; a short one is not 5 rounds.
+def with_rounds(name, src, medians, rounds, reps=3, cut=0):
+    b = json.loads(json.dumps(src))
+    for rec in b["cases"]:
+        rec["time"]["rounds"] = rounds
+        rec["case"]["timing"]["repetitions"] = reps
+        s = [1e-3 * m * (1 + 0.001 * i) for m in medians for i in range(reps)]
+        rec["time"]["all_s"] = s[:len(s) - cut]
+    json.dump(b, open(f"{d}/{name}.json", "w"))
+for name, med, r, cut in (("ra", [1.00, 1.02, 1.04, 1.06, 1.08], 5, 0),
+                          ("rb", [1.05, 1.07, 1.09, 1.11, 1.13], 5, 0),
+                          ("rslow", [3.00, 3.06, 3.12, 3.18, 3.24], 5, 0),
+                          ("r3", [1.00, 1.02, 1.04], 3, 0),
+                          ("rshort", [1.00, 1.02, 1.04, 1.06, 1.08], 5, 6)):
+    with_rounds(name, a, med, r, cut=cut)
 old = json.loads(json.dumps(a)); old["schema_version"] = 1
 json.dump(old, open(f"{d}/old.json", "w"))
 other = json.loads(json.dumps(a))
@@ -69,6 +88,21 @@ grep -q "within the 20% noise threshold" "$dir/n20.txt" || { cat "$dir/n20.txt";
 grep -q "8 significant changes within it" "$dir/n20.txt" || { cat "$dir/n20.txt"; exit 1; }
 "$DRC" compare "$dir/syn.json" "$dir/slow.json" --noise-threshold 20 >"$dir/n20s.txt"
 grep -q "0 faster, 8 slower" "$dir/n20s.txt" || { cat "$dir/n20s.txt"; exit 1; }
+# Rounds are the replicates: drifting rounds are no verdict per round, a pooled false alarm per
+# sample; x3 is slower with the smallest p of 5 against 5 (2/252); too few rounds fall back or
+# are refused with --unit rounds.
+"$DRC" compare "$dir/ra.json" "$dir/rb.json" >"$dir/rab.txt"
+grep -q "0 faster, 0 slower, 8 no significant difference" "$dir/rab.txt" || { cat "$dir/rab.txt"; exit 1; }
+grep -q "per-round medians for 8 of the 8 pairs" "$dir/rab.txt" || { cat "$dir/rab.txt"; exit 1; }
+grep -q "(n=5 rounds) | 1.0[0-9]* (n=5 rounds) | 1.0" "$dir/rab.txt" || { cat "$dir/rab.txt"; exit 1; }
+"$DRC" compare "$dir/ra.json" "$dir/rb.json" --unit samples >"$dir/rabs.txt"
+grep -q "0 faster, 8 slower" "$dir/rabs.txt" || { cat "$dir/rabs.txt"; exit 1; }
+grep -q "per-round" "$dir/rabs.txt" && { echo "--unit samples used rounds"; exit 1; }
+"$DRC" compare "$dir/ra.json" "$dir/rslow.json" --unit rounds >"$dir/rslow.txt"
+grep -q "0 faster, 8 slower" "$dir/rslow.txt" || { cat "$dir/rslow.txt"; exit 1; }
+grep -q "| 3.000 | \[2.8[0-9]*, 3.1[0-9]*\] | 0.00794 | slower" "$dir/rslow.txt" || { cat "$dir/rslow.txt"; exit 1; }
+"$DRC" compare "$dir/r3.json" "$dir/r3.json" >"$dir/r3.txt"
+grep -q "per-round" "$dir/r3.txt" && { echo "3 rounds used as replicates"; cat "$dir/r3.txt"; exit 1; }
 # Matching by fields: threads=1 against threads=2 of the same file.
 "$DRC" compare "$dir/a.json" "$dir/a.json" --by kernel,scene,dims,view --filter-a threads=1 \
   --filter-b threads=2 >"$dir/by.txt"
@@ -97,6 +131,11 @@ refuse "not valid JSON" "$DRC" compare "$dir/a.json" "$0"
 refuse "cannot open" "$DRC" compare "$dir/a.json" "$dir/missing.json"
 refuse "noise-threshold" "$DRC" compare "$dir/a.json" "$dir/a.json" --noise-threshold 100
 refuse "two records match" "$DRC" compare "$dir/a.json" "$dir/a.json" --by kernel
+refuse "3 rounds in A and 3 in B: the U test of per-round medians cannot reach alpha" \
+  "$DRC" compare "$dir/r3.json" "$dir/r3.json" --unit rounds
+refuse "9 samples cannot be 5 rounds of case.timing.repetitions 3" \
+  "$DRC" compare "$dir/rshort.json" "$dir/ra.json"
+refuse "unit" "$DRC" compare "$dir/ra.json" "$dir/ra.json" --unit trials
 refuse "expected FIELD=VALUE" "$DRC" table "$dir/a.json" --filter threads
 refuse "no record passes" "$DRC" table "$dir/a.json" --filter threads=7
 refuse "not a drc results file" "$DRC" export "$dir/cfg.json" --csv
@@ -146,4 +185,4 @@ PYEOF
   fi
   rm -f "$dir/plot_threads.png"
 done
-echo "compare, table, export: verdicts, gate, --by, filters, csv and refusals; plot_runtime flags impossible speedups"
+echo "compare, table, export: verdicts, gate, rounds as replicates, --by, filters, csv and refusals; plot_runtime flags impossible speedups"

@@ -287,7 +287,55 @@ struct CompareCommand {
   double fail_if_slower_pct = 0;
   bool gate_given = false;
   bool quiet = false;
+  std::string unit = "auto";  // --unit: auto, rounds or samples (the replicates of the tests)
 };
+
+// The smallest two-sided p-value the exact U test can give for samples of na and nb values: two
+// over the number of ways to split them. Per-round medians of a few rounds may never reach alpha.
+double smallest_p(std::size_t na, std::size_t nb) {
+  double ways = 1;  // C(na + nb, na), grown term by term
+  for (std::size_t i = 1; i <= na; ++i)
+    ways = ways * static_cast<double>(nb + i) / static_cast<double>(i);
+  return std::min(1.0, 2 / ways);
+}
+
+// The replicates of one record for the tests. Samples of one round share the host's state (a
+// co-tenant slows a whole batch), so with rounds the round, not the sample, is the independent
+// unit: each round contributes the median of its samples. `rounds` asks for that and refuses a
+// pair whose rounds cannot reach alpha; `auto` uses rounds when both records have enough.
+struct Replicates {
+  std::vector<double> a, b;
+  bool rounds = false;
+};
+
+Replicates replicates(const json& ra, const json& rb, const std::string& unit, double alpha,
+                      const std::string& key) {
+  Replicates out;
+  if (unit == "samples") {
+    out.a = record_samples(ra);
+    out.b = record_samples(rb);
+    return out;
+  }
+  const auto ga = record_rounds(ra), gb = record_rounds(rb);
+  const bool enough = ga.size() > 1 && gb.size() > 1 && smallest_p(ga.size(), gb.size()) < alpha;
+  if (!enough) {
+    if (unit == "rounds") {
+      throw std::invalid_argument(fmt::format(
+          "case {}: {} rounds in A and {} in B: the U test of per-round medians cannot reach "
+          "alpha {} (measure with timing.rounds >= 4, or --unit samples)",
+          key, ga.size(), gb.size(), alpha));
+    }
+    out.a = record_samples(ra);
+    out.b = record_samples(rb);
+    return out;
+  }
+  for (const auto& g : ga)
+    if (!g.empty()) out.a.push_back(stats::median(g));
+  for (const auto& g : gb)
+    if (!g.empty()) out.b.push_back(stats::median(g));
+  out.rounds = true;
+  return out;
+}
 
 // The records of one file by their matching key; a key that two records share is refused.
 std::map<std::string, const json*> keyed(const json& doc, const std::string& name,
@@ -355,9 +403,16 @@ void compare(const CompareCommand& c) {
       "| case | A median ms | B median ms | B/A | 95 % interval | p | verdict |\n"
       "|---|---:|---:|---:|---|---:|---|\n");
   const double limit = gate ? 1 + *gate / 100 : 0;
+  if (c.unit != "auto" && c.unit != "rounds" && c.unit != "samples")
+    throw std::invalid_argument("--unit must be auto, rounds or samples");
+  std::size_t by_rounds = 0;
   for (const std::string& key : order) {
-    const std::vector<double> sa = record_samples(*ka.at(key)), sb = record_samples(*kb.at(key));
+    const Replicates rep = replicates(*ka.at(key), *kb.at(key), c.unit, c.alpha, key);
+    const std::vector<double>& sa = rep.a;
+    const std::vector<double>& sb = rep.b;
     if (sa.empty() || sb.empty()) continue;
+    if (rep.rounds) ++by_rounds;
+    const char* n_unit = rep.rounds ? " rounds" : "";
     const double ma = stats::median(sa), mb = stats::median(sb);
     const double ratio = ma > 0 ? mb / ma : 0;
     const stats::MannWhitney u = stats::mann_whitney_u(sa, sb);
@@ -391,8 +446,9 @@ void compare(const CompareCommand& c) {
     if (noisy) verdict += ", noisy";
     if (ratio > 0) ratios.push_back(ratio);
     out += fmt::format(
-        "| {} | {:.4g} (n={}) | {:.4g} (n={}) | {:.3f} | [{:.3f}, {:.3f}] | {:.3g} | {} |\n", key,
-        1e3 * ma, sa.size(), 1e3 * mb, sb.size(), ratio, ci.lo, ci.hi, u.p, verdict);
+        "| {} | {:.4g} (n={}{}) | {:.4g} (n={}{}) | {:.3f} | [{:.3f}, {:.3f}] | {:.3g} | {} |\n",
+        key, 1e3 * ma, sa.size(), n_unit, 1e3 * mb, sb.size(), n_unit, ratio, ci.lo, ci.hi, u.p,
+        verdict);
   }
   const std::size_t n = faster + slower + same;
   const double gm = stats::geometric_mean(ratios);
@@ -405,6 +461,11 @@ void compare(const CompareCommand& c) {
       band > 0 ? fmt::format(" and the interval outside +-{}% ({} significant changes within it)",
                              c.noise_threshold_pct, within_noise)
                : "");
+  if (by_rounds > 0)
+    summary += fmt::format(
+        " Replicates: the per-round medians for {} of the {} pairs (measured in rounds: samples "
+        "of one round share the host's state), the samples for the others.",
+        by_rounds, n);
   if (ka.size() > common.size() || kb.size() > common.size())
     summary += fmt::format(" Unmatched: {} of A, {} of B.", ka.size() - common.size(),
                            kb.size() - common.size());
@@ -498,6 +559,12 @@ void add_results(CLI::App& app) {
                       "P: exit 1 when a case is significantly slower by more than P percent or the "
                       "geometric mean of B/A exceeds 1 + P/100")
           ->check(number_in(0, 1e6));
+  cmp->add_option("--unit", c->unit,
+                  "Replicates of the U test and the bootstrap: rounds (the median of each "
+                  "timing.rounds pass; refused if a pair's rounds cannot reach alpha), samples, or "
+                  "auto (rounds when both records have enough, else samples)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "rounds", "samples"}));
   cmp->add_flag("--quiet", c->quiet, "Only the summary line");
   cmp->callback([c, gate_opt] {
     c->gate_given = gate_opt->count() > 0;
