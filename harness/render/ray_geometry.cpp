@@ -1,6 +1,7 @@
 #include "harness/render/ray_geometry.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -197,7 +198,6 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) 
   }
   const double b1 = k0_[0] + y * dy_[0], b2 = k0_[1] + y * dy_[1];
   const double dx1 = dx_[0], dx2 = dx_[1];
-  const double lo = eps_, hi = 1.0 - eps_;
   const int width = screen_.width;
   const std::int64_t k1_min = rays.k1_min, k2_min = rays.k2_min;
   const auto rows = static_cast<std::uint64_t>(rays.rows),
@@ -207,21 +207,25 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) 
                c = static_cast<std::uint64_t>(k2 - k2_min);
     return (r < rows) & (c < cols) ? static_cast<std::int32_t>(r * cols + c) : -1;
   };
-  // floor as an integer: truncate, then step down where truncation rounded up. std::floor is the
-  // same value but keeps the loop scalar (GCC does not vectorize it under -ftrapping-math).
-  auto floor_i64 = [](double h) {
-    const auto t = static_cast<std::int64_t>(h);
-    return t - static_cast<std::int64_t>(static_cast<double>(t) > h);
-  };
-  // Round half up on the stepped coordinate; a pixel within eps of a half is marked with slot -2
-  // and redone by nearest_ray below (llround rounds half away from zero). Branch-free (bitwise
-  // tests, selects), so that the compiler vectorizes the row.
+  // The nearest integer by the 1.5 * 2^52 shift: k + M rounds k to an integer in the low bits of
+  // the sum's mantissa (|k| < 2^51), (k + M) - M is that integer as a double and the sum's bits
+  // less M's bits are it as an integer. One add and two subtractions instead of a conversion to
+  // int64 and back (std::llround, std::floor and the conversions keep GCC's loop scalar or slow).
+  // Ties round to even here where the reference rounds half up: a tie is within eps of a half, so
+  // it is among the pixels redone below. A pixel within eps of a half is marked with slot -2 and
+  // redone by nearest_ray (llround rounds half away from zero). Branch-free (bitwise tests,
+  // selects), so that the compiler vectorizes the row.
+  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52
+  const std::int64_t shift_bits = std::bit_cast<std::int64_t>(kShift);
+  const double near_half = 0.5 - eps_;
   int close_count = 0;
   for (int x = 0; x < width; ++x) {
-    const double h1 = (b1 + x * dx1) + 0.5, h2 = (b2 + x * dx2) + 0.5;
-    const std::int64_t i1 = floor_i64(h1), i2 = floor_i64(h2);
-    const double r1 = h1 - static_cast<double>(i1), r2 = h2 - static_cast<double>(i2);
-    const bool close = (r1 < lo) | (r1 > hi) | (r2 < lo) | (r2 > hi);
+    const double c1 = b1 + x * dx1, c2 = b2 + x * dx2;
+    const double s1 = c1 + kShift, s2 = c2 + kShift;
+    const double r1 = c1 - (s1 - kShift), r2 = c2 - (s2 - kShift);  // in [-1/2, 1/2]
+    const std::int64_t i1 = std::bit_cast<std::int64_t>(s1) - shift_bits,
+                       i2 = std::bit_cast<std::int64_t>(s2) - shift_bits;
+    const bool close = (r1 > near_half) | (r1 < -near_half) | (r2 > near_half) | (r2 < -near_half);
     close_count += close;
     slot[x] = close ? -2 : slot_of(i1, i2);
   }
