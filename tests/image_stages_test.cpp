@@ -314,6 +314,41 @@ TEST(ImageStages, FrameReusedAcrossProjectionsAndStages) {
   }
 }
 
+// The nearest warp without normals writes no normals over a screen whose normals it left at zero
+// in the frame before: a frame that a pixel-space kernel (which writes its own normals) or a pass
+// with normals shared in between must come out as a fresh frame's, every bit.
+TEST(ImageStages, ZeroNormalsAreRewrittenAfterAnyPassThatSetNormals) {
+  const Volume volume = test_volume();
+  const View view(volume.dims(), {3, -5, 2});
+  const Screen screen = make_screen(view);
+  const KernelInput in{volume, view, screen, RenderParams{}};
+  ImageEffects plain;  // nearest, no normals, no shading
+  plain.normals = NormalMode::none;
+  plain.shading = Shading::none;
+  ImageEffects lit = plain;
+  lit.normals = NormalMode::zbuffer_central;
+  lit.shading = Shading::lambert;
+  ImageEffects gradient = plain;
+  gradient.normals = NormalMode::gradient;
+  const KernelInfo& fr = find_kernel("fr_ray");
+  const KernelInfo& dda = find_kernel("dda");
+  const Frame want = render_frame(fr, in, {}, nullptr, plain);
+  std::size_t nonzero = 0;
+  for (float n : render_frame(fr, in, {}, nullptr, lit).screen.normal) nonzero += n != 0.0f;
+  ASSERT_GT(nonzero, 0u);  // the passes in between leave normals that the plain frame must clear
+  struct Step {
+    const KernelInfo* kernel;
+    ImageEffects effects;
+  };
+  Frame frame;
+  for (const Step& step : {Step{&fr, plain}, Step{&fr, plain}, Step{&fr, lit}, Step{&fr, plain},
+                           Step{&dda, gradient}, Step{&fr, plain}, Step{&fr, plain}}) {
+    render_frame(*step.kernel, in, {}, frame, nullptr, step.effects);
+    if (step.kernel != &fr || step.effects.normals != NormalMode::none) continue;
+    ASSERT_EQ(screen_difference(frame.screen, want.screen), "");
+  }
+}
+
 TEST(ImageStages, SteadyFrameAllocatesNothing) {
   const Volume volume = test_volume();
   const ThreadLimit limit(1);  // a worker's per-thread rows are made on its first frame

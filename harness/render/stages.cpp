@@ -55,6 +55,12 @@ struct StageBuffers::Impl {
   RayPayload ray;
   tbb::enumerable_thread_specific<ThreadRows> rows;
   std::atomic<std::uint64_t> fallbacks{0};
+  // The screen normals the last pass left at zero (its buffer's address and size; none: null): a
+  // nearest first-hit warp without normals then writes no normals, a quarter of a 25-byte pixel's
+  // stores, where it would write zeros over zeros. Every pass that may leave a normal non-zero
+  // (or a screen written by anyone else: another buffer) forgets it.
+  const float* zero_normals = nullptr;
+  std::size_t zero_normals_size = 0;
 };
 
 StageBuffers::StageBuffers() = default;
@@ -417,9 +423,10 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
 
 // One screen row of the nearest warp of a first-hit image: a gather of each pixel's ray payload
 // (the sentinel for pixels outside the rectangle), with the Lambert shade of the gathered normal.
-// The row loop takes every buffer as a restrict-qualified parameter (each is its own vector), so
-// that it vectorizes into gathers.
-template <bool kNormals, bool kLambert>
+// Without normals it writes zero normals, or none where the row holds zeros already
+// (kWriteNormals false). The row loop takes every buffer as a restrict-qualified parameter (each
+// is its own vector), so that it vectorizes into gathers.
+template <bool kNormals, bool kLambert, bool kWriteNormals = true>
 void gather_row(std::size_t width, const std::int32_t* __restrict slot, std::int32_t sentinel,
                 const std::int32_t* __restrict p_hit, const float* __restrict p_depth,
                 const float* __restrict p_value, const float* __restrict p_nx,
@@ -435,9 +442,11 @@ void gather_row(std::size_t width, const std::int32_t* __restrict slot, std::int
     value[x] = p_value[si];
     const float n0 = kNormals ? p_nx[si] : 0.0f, n1 = kNormals ? p_ny[si] : 0.0f,
                 n2 = kNormals ? p_nz[si] : 0.0f;
-    normal[3 * x] = n0;
-    normal[3 * x + 1] = n1;
-    normal[3 * x + 2] = n2;
+    if (kNormals || kWriteNormals) {
+      normal[3 * x] = n0;
+      normal[3 * x + 1] = n1;
+      normal[3 * x + 2] = n2;
+    }
     if (kLambert) {
       const double lambert = -(n0 * u0 + n1 * u1 + n2 * u2);
       const float lit = static_cast<float>(0.12 + 0.88 * (0.0 < lambert ? lambert : 0.0));
@@ -448,10 +457,10 @@ void gather_row(std::size_t width, const std::int32_t* __restrict slot, std::int
   }
 }
 
-template <bool kNormals, bool kLambert>
+template <bool kNormals, bool kLambert, bool kWriteNormals = true>
 void gather_first_hit(const RayPayload& p, const std::int32_t* slot, std::size_t width,
                       std::size_t sentinel, const Vec3& u, ScreenImage& s, std::size_t row) {
-  gather_row<kNormals, kLambert>(
+  gather_row<kNormals, kLambert, kWriteNormals>(
       width, slot, static_cast<std::int32_t>(sentinel), p.hit.data(), p.depth.data(),
       p.value.data(), p.nx.data(), p.ny.data(), p.nz.data(), u[0], u[1], u[2], s.hit.data() + row,
       s.depth.data() + row, s.value.data() + row, s.shade.data() + row, s.normal.data() + 3 * row);
@@ -466,7 +475,8 @@ struct FirstHitPayload {
   const RayPayload& ray;
   bool normals;  // the normals ran
   bool lambert;
-  bool entry;  // ImageEffects::fr_depth == entry
+  bool entry;         // ImageEffects::fr_depth == entry
+  bool zero_normals;  // the screen's normals are all zero already (and stay so: normals off)
   Vec3 u;
   ScreenImage& s;
 
@@ -475,7 +485,11 @@ struct FirstHitPayload {
     if (normals && lambert)
       return gather_first_hit<true, true>(ray, slot, width, sentinel, u, s, row);
     if (normals) return gather_first_hit<true, false>(ray, slot, width, sentinel, u, s, row);
+    if (lambert && zero_normals)
+      return gather_first_hit<false, true, false>(ray, slot, width, sentinel, u, s, row);
     if (lambert) return gather_first_hit<false, true>(ray, slot, width, sentinel, u, s, row);
+    if (zero_normals)
+      return gather_first_hit<false, false, false>(ray, slot, width, sentinel, u, s, row);
     gather_first_hit<false, false>(ray, slot, width, sentinel, u, s, row);
   }
   void bilinear(std::size_t i, const std::int64_t slot[4], const std::int64_t k1[4],
@@ -665,6 +679,9 @@ void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const Ray
   const Vec3 u = in.view.world_direction();  // normals and shading are world quantities
   times = {};
   bool shaded = false;  // shading already ran, fused into the pass before it
+  const bool zero_normals = b.zero_normals == s.normal.data() && b.zero_normals != nullptr &&
+                            b.zero_normals_size == s.normal.size();
+  b.zero_normals = nullptr;  // set again below by a pass that leaves every normal zero
   if (kernel.space == IndexSpace::rays) {
     const bool first_hit = in.params.projection == Projection::first_hit;
     if (first_hit && effects.normals != NormalMode::none) {
@@ -681,8 +698,14 @@ void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const Ray
       s.rgb.clear();
       const bool entry = effects.fr_depth == FrDepth::entry;
       fill_ray_payload(img, b, entry);
-      const FirstHitPayload payload{img, b.points, b.ray, times.normals_ran, shaded, entry, u, s};
+      const bool nearest = effects.warp == Warp::nearest;
+      const FirstHitPayload payload{
+          img, b.points, b.ray, times.normals_ran, shaded, entry, zero_normals && nearest, u, s};
       warp(in.view, in.screen, img, effects.warp, payload, b);
+      if (!times.normals_ran && nearest) {  // every pixel's normal is 0 now
+        b.zero_normals = s.normal.data();
+        b.zero_normals_size = s.normal.size();
+      }
     } else {
       // No surface: no normals stage; the warp carries the projection value (and colour).
       if (in.params.projection == Projection::composite) {
