@@ -14,10 +14,12 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <new>
 #include <string>
 #include <vector>
@@ -161,6 +163,42 @@ TEST(ImageStages, NearestEqualsReferenceBitForBit) {
   // Axis-aligned views put pixel centres on exact rounding ties: the stepped map must have handed
   // those to nearest_ray (otherwise this test would not cover that path).
   EXPECT_GT(fallbacks, 0u);
+}
+
+// The warp tells a hit from a miss by the payload depth (-1: a miss). A hit's depth is at least 0
+// less rounding (its point lies in the volume's bounding box, inside the depth origin's sphere);
+// entry depths, half a voxel or more in front of the centres, are the smallest, and a full
+// volume's front voxels the closest to 0: every pixel must hit as in centre mode.
+TEST(ImageStages, EntryDepthsHitAsCentreDepths) {
+  for (const Dims& dims : {Dims{5, 5, 5}, Dims{4, 7, 3}}) {
+    Volume volume(dims, DType::u8);
+    std::fill_n(volume.data<std::uint8_t>(), volume.voxel_count(), std::uint8_t{255});
+    for (const IVec3& d : {IVec3{1, 1, 1}, IVec3{-3, 5, 7}, IVec3{0, 0, -1}, IVec3{2, -1, 9}}) {
+      const View view(dims, d);
+      const Screen screen = make_screen(view);
+      const KernelInput in{volume, view, screen, RenderParams{}};
+      ImageEffects centre;
+      centre.normals = NormalMode::none;
+      centre.shading = Shading::none;
+      ImageEffects entry = centre;
+      entry.fr_depth = FrDepth::entry;
+      const Frame fc = render_frame(find_kernel("fr_ray"), in, {}, nullptr, centre);
+      const Frame fe = render_frame(find_kernel("fr_ray"), in, {}, nullptr, entry);
+      const std::string where =
+          fmt::format("dims {}x{}x{} dir {},{},{}", dims[0], dims[1], dims[2], d[0], d[1], d[2]);
+      ASSERT_EQ(fc.screen.hit, fe.screen.hit) << where;
+      ASSERT_EQ(fc.screen.shade, fe.screen.shade) << where;
+      float lowest = std::numeric_limits<float>::max();
+      std::size_t hits = 0;
+      for (std::size_t i = 0; i < fe.screen.hit.size(); ++i) {
+        if (!fe.screen.hit[i]) continue;
+        ++hits;
+        lowest = std::min(lowest, fe.screen.depth[i]);
+      }
+      ASSERT_GT(hits, 0u) << where;
+      EXPECT_GE(lowest, 0.0f) << where;
+    }
+  }
 }
 
 TEST(ImageStages, NonCubicRandomVolumeAndScreenSizes) {

@@ -41,12 +41,14 @@ struct ThreadRows {
 // holds a miss, so the nearest warp gathers without a test: slots outside the rectangle read it.
 struct RayPayload {
   std::vector<float> nx, ny, nz;  // unit normal (0 where the ray misses or normals did not run)
-  std::vector<float> depth;       // continuous depth of the hit voxel, -1: miss
-  std::vector<float> value;       // value of the hit voxel, 0: miss
-  std::vector<std::int32_t> hit;  // int32 rather than bytes: the warp gathers it
+  // Continuous depth of the hit voxel, -1: a miss. It is also the hit: a hit's point lies in the
+  // volume's bounding box, whose sphere is the depth's origin, so its depth is at least 0 less
+  // rounding; `hits(d)` tells them apart without a gather of its own.
+  std::vector<float> depth;
+  std::vector<float> value;  // value of the hit voxel, 0: miss
+  static bool hits(float d) { return d > -0.5f; }
   void size(std::size_t rays) {
     for (auto* v : {&nx, &ny, &nz, &depth, &value}) v->resize(rays + 1);
-    hit.resize(rays + 1);
   }
 };
 
@@ -395,7 +397,6 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
           const std::int32_t* __restrict hit_x = img.hit_x.data() + base;
           const std::int32_t* __restrict ray_depth = img.depth.data() + base;
           const float* __restrict value = img.value.data() + base;
-          std::int32_t* __restrict hit = out.hit.data() + base;
           float* __restrict depth = out.depth.data() + base;
           float* __restrict out_value = out.value.data() + base;
           if (entry) {
@@ -409,13 +410,11 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
           }
           for (std::size_t c = 0; c < cols; ++c) {  // a hit is a ray with a discrete depth
             const bool h = ray_depth[c] >= 0;
-            hit[c] = h ? 1 : 0;
             depth[c] = h ? depth[c] : -1.0f;
             out_value[c] = h ? value[c] : 0.0f;
           }
         }
       });
-  out.hit[n] = 0;
   out.depth[n] = -1.0f;
   out.value[n] = 0.0f;
   out.nx[n] = out.ny[n] = out.nz[n] = 0.0f;
@@ -428,17 +427,18 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
 // is its own vector), so that it vectorizes into gathers.
 template <bool kNormals, bool kLambert, bool kWriteNormals = true>
 void gather_row(std::size_t width, const std::int32_t* __restrict slot, std::int32_t sentinel,
-                const std::int32_t* __restrict p_hit, const float* __restrict p_depth,
-                const float* __restrict p_value, const float* __restrict p_nx,
-                const float* __restrict p_ny, const float* __restrict p_nz, double u0, double u1,
-                double u2, std::uint8_t* __restrict hit, float* __restrict depth,
-                float* __restrict value, float* __restrict shade, float* __restrict normal) {
+                const float* __restrict p_depth, const float* __restrict p_value,
+                const float* __restrict p_nx, const float* __restrict p_ny,
+                const float* __restrict p_nz, double u0, double u1, double u2,
+                std::uint8_t* __restrict hit, float* __restrict depth, float* __restrict value,
+                float* __restrict shade, float* __restrict normal) {
   for (std::size_t x = 0; x < width; ++x) {
     const std::int32_t sx = slot[x];
     const std::int32_t si = sx < 0 ? sentinel : sx;
-    const std::int32_t h = p_hit[si];
-    hit[x] = static_cast<std::uint8_t>(h);
-    depth[x] = p_depth[si];
+    const float d = p_depth[si];
+    const bool h = RayPayload::hits(d);
+    hit[x] = h ? 1 : 0;
+    depth[x] = d;
     value[x] = p_value[si];
     const float n0 = kNormals ? p_nx[si] : 0.0f, n1 = kNormals ? p_ny[si] : 0.0f,
                 n2 = kNormals ? p_nz[si] : 0.0f;
@@ -450,9 +450,9 @@ void gather_row(std::size_t width, const std::int32_t* __restrict slot, std::int
     if (kLambert) {
       const double lambert = -(n0 * u0 + n1 * u1 + n2 * u2);
       const float lit = static_cast<float>(0.12 + 0.88 * (0.0 < lambert ? lambert : 0.0));
-      shade[x] = h != 0 ? lit : 0.0f;
+      shade[x] = h ? lit : 0.0f;
     } else {
-      shade[x] = static_cast<float>(h);  // the hit mask: 1 or 0
+      shade[x] = h ? 1.0f : 0.0f;  // the hit mask
     }
   }
 }
@@ -461,9 +461,9 @@ template <bool kNormals, bool kLambert, bool kWriteNormals = true>
 void gather_first_hit(const RayPayload& p, const std::int32_t* slot, std::size_t width,
                       std::size_t sentinel, const Vec3& u, ScreenImage& s, std::size_t row) {
   gather_row<kNormals, kLambert, kWriteNormals>(
-      width, slot, static_cast<std::int32_t>(sentinel), p.hit.data(), p.depth.data(),
-      p.value.data(), p.nx.data(), p.ny.data(), p.nz.data(), u[0], u[1], u[2], s.hit.data() + row,
-      s.depth.data() + row, s.value.data() + row, s.shade.data() + row, s.normal.data() + 3 * row);
+      width, slot, static_cast<std::int32_t>(sentinel), p.depth.data(), p.value.data(), p.nx.data(),
+      p.ny.data(), p.nz.data(), u[0], u[1], u[2], s.hit.data() + row, s.depth.data() + row,
+      s.value.data() + row, s.shade.data() + row, s.normal.data() + 3 * row);
 }
 
 // First hit: depth, value, the ray's normal (if the normals ran) and the hit mask or the Lambert
