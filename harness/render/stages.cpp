@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <vector>
@@ -33,6 +34,7 @@ struct ThreadRows {
   std::vector<double> tangent[6];  // the two tangents of one row's cells, for facing_normals
   std::vector<float> normal[3];    // one row's normals (pixel grids)
   std::vector<std::int32_t> slot;  // one screen row's nearest rays
+  std::vector<float> depth;        // one ray row's depths (the payload packs them)
 };
 
 }  // namespace
@@ -41,14 +43,26 @@ struct ThreadRows {
 // holds a miss, so the nearest warp gathers without a test: slots outside the rectangle read it.
 struct RayPayload {
   std::vector<float> nx, ny, nz;  // unit normal (0 where the ray misses or normals did not run)
-  // Continuous depth of the hit voxel, -1: a miss. It is also the hit: a hit's point lies in the
-  // volume's bounding box, whose sphere is the depth's origin, so its depth is at least 0 less
-  // rounding; `hits(d)` tells them apart without a gather of its own.
-  std::vector<float> depth;
-  std::vector<float> value;  // value of the hit voxel, 0: miss
+  // Per ray the continuous depth of the hit voxel (-1: a miss) in the low 32 bits and the hit
+  // voxel's value (0: a miss) in the high 32 bits, as float bits: the warp gathers both with one
+  // 64-bit load. The depth is also the hit: a hit's point lies in the volume's bounding box,
+  // whose sphere is the depth's origin, so its depth is at least 0 less rounding; `hits(d)` tells
+  // them apart without a gather of its own.
+  std::vector<std::uint64_t> depth_value;
+  static std::uint64_t pack(float depth, float value) {
+    return std::uint64_t{std::bit_cast<std::uint32_t>(depth)} |
+           std::uint64_t{std::bit_cast<std::uint32_t>(value)} << 32;
+  }
+  static float depth_of(std::uint64_t dv) {
+    return std::bit_cast<float>(static_cast<std::uint32_t>(dv));
+  }
+  static float value_of(std::uint64_t dv) {
+    return std::bit_cast<float>(static_cast<std::uint32_t>(dv >> 32));
+  }
   static bool hits(float d) { return d > -0.5f; }
   void size(std::size_t rays) {
-    for (auto* v : {&nx, &ny, &nz, &depth, &value}) v->resize(rays + 1);
+    for (auto* v : {&nx, &ny, &nz}) v->resize(rays + 1);
+    depth_value.resize(rays + 1);
   }
 };
 
@@ -397,8 +411,10 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
           const std::int32_t* __restrict hit_x = img.hit_x.data() + base;
           const std::int32_t* __restrict ray_depth = img.depth.data() + base;
           const float* __restrict value = img.value.data() + base;
-          float* __restrict depth = out.depth.data() + base;
-          float* __restrict out_value = out.value.data() + base;
+          ThreadRows& t = b.rows.local();
+          t.depth.resize(cols);
+          float* __restrict depth = t.depth.data();
+          std::uint64_t* __restrict out_dv = out.depth_value.data() + base;
           if (entry) {
             for (std::size_t c = 0; c < cols; ++c) {
               const auto k2 = static_cast<std::int64_t>(c) + img.k2_min;
@@ -410,13 +426,11 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
           }
           for (std::size_t c = 0; c < cols; ++c) {  // a hit is a ray with a discrete depth
             const bool h = ray_depth[c] >= 0;
-            depth[c] = h ? depth[c] : -1.0f;
-            out_value[c] = h ? value[c] : 0.0f;
+            out_dv[c] = RayPayload::pack(h ? depth[c] : -1.0f, h ? value[c] : 0.0f);
           }
         }
       });
-  out.depth[n] = -1.0f;
-  out.value[n] = 0.0f;
+  out.depth_value[n] = RayPayload::pack(-1.0f, 0.0f);
   out.nx[n] = out.ny[n] = out.nz[n] = 0.0f;
 }
 
@@ -427,19 +441,19 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
 // is its own vector), so that it vectorizes into gathers.
 template <bool kNormals, bool kLambert, bool kWriteNormals = true>
 void gather_row(std::size_t width, const std::int32_t* __restrict slot, std::int32_t sentinel,
-                const float* __restrict p_depth, const float* __restrict p_value,
-                const float* __restrict p_nx, const float* __restrict p_ny,
-                const float* __restrict p_nz, double u0, double u1, double u2,
-                std::uint8_t* __restrict hit, float* __restrict depth, float* __restrict value,
-                float* __restrict shade, float* __restrict normal) {
+                const std::uint64_t* __restrict p_dv, const float* __restrict p_nx,
+                const float* __restrict p_ny, const float* __restrict p_nz, double u0, double u1,
+                double u2, std::uint8_t* __restrict hit, float* __restrict depth,
+                float* __restrict value, float* __restrict shade, float* __restrict normal) {
   for (std::size_t x = 0; x < width; ++x) {
     const std::int32_t sx = slot[x];
     const std::int32_t si = sx < 0 ? sentinel : sx;
-    const float d = p_depth[si];
+    const std::uint64_t dv = p_dv[si];
+    const float d = RayPayload::depth_of(dv);
     const bool h = RayPayload::hits(d);
     hit[x] = h ? 1 : 0;
     depth[x] = d;
-    value[x] = p_value[si];
+    value[x] = RayPayload::value_of(dv);
     const float n0 = kNormals ? p_nx[si] : 0.0f, n1 = kNormals ? p_ny[si] : 0.0f,
                 n2 = kNormals ? p_nz[si] : 0.0f;
     if (kNormals || kWriteNormals) {
@@ -461,7 +475,7 @@ template <bool kNormals, bool kLambert, bool kWriteNormals = true>
 void gather_first_hit(const RayPayload& p, const std::int32_t* slot, std::size_t width,
                       std::size_t sentinel, const Vec3& u, ScreenImage& s, std::size_t row) {
   gather_row<kNormals, kLambert, kWriteNormals>(
-      width, slot, static_cast<std::int32_t>(sentinel), p.depth.data(), p.value.data(), p.nx.data(),
+      width, slot, static_cast<std::int32_t>(sentinel), p.depth_value.data(), p.nx.data(),
       p.ny.data(), p.nz.data(), u[0], u[1], u[2], s.hit.data() + row, s.depth.data() + row,
       s.value.data() + row, s.shade.data() + row, s.normal.data() + 3 * row);
 }
