@@ -1,6 +1,6 @@
 """Reading drc results files in the Python tools: each record's own context, a
-one-line description of the contexts a set of records was measured in, and the footer every plot
-carries (commit and machine).
+one-line description of the contexts a set of records was measured in, the footer every plot
+carries (commit and machine), and the one rule for speedups the hardware cannot give.
 
 Schema 2 files list their contexts under "contexts" and each record names one by index;
 schema 1 files have a single "context" block claimed for every record.
@@ -62,3 +62,9 @@ def footer(fig, doc_or_docs, records=None):
     n = text.count("\n") + 1
     fig.subplots_adjust(bottom=fig.subplotpars.bottom + 0.025 * n)
     fig.text(0.01, 0.005, text, fontsize=6, ha="left", va="bottom", color="#444444")
+
+
+def impossible_speedup(speedup, threads):
+    """A speedup above the number of threads used is no result: the hardware cannot give it (on
+    these machines, a 1-thread case slowed by a co-tenant). Tools flag it and never plot it."""
+    return speedup > threads

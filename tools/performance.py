@@ -253,8 +253,9 @@ def plot_threads(R, out):
     for k in plot_kernels(R):
         ns, ys = median_ratio_by_dims(R, k, lambda s, n: R.cell(k, s, n, 1) / R.cell(k, s, n, 2))
         # A speedup above the 2 threads is impossible on this hardware: not plotted, named below.
-        keep = [(n, y) for n, y in zip(ns, ys) if y <= 2]
-        dropped += [f"{k} {n}^3 {y:.2f}x" for n, y in zip(ns, ys) if y > 2]
+        keep = [(n, y) for n, y in zip(ns, ys) if not drc_results.impossible_speedup(y, 2)]
+        dropped += [f"{k} {n}^3 {y:.2f}x" for n, y in zip(ns, ys)
+                    if drc_results.impossible_speedup(y, 2)]
         if keep:
             ax.plot([n for n, _ in keep], [y for _, y in keep], marker="o", label=k)
     if dropped:
@@ -299,7 +300,9 @@ def verdict(ok):
 
 def speedup_verdict(x, threads, target):
     """A speedup above the threads used is no result (the hardware cannot give it): flagged."""
-    return "**impossible** (above the threads used)" if x > threads else verdict(x >= target)
+    if drc_results.impossible_speedup(x, threads):
+        return "**impossible** (above the threads used)"
+    return verdict(x >= target)
 
 
 def report_skip(R, L):
@@ -619,7 +622,7 @@ def report(R, files):
                 L.append(f"| {k} | {s} | {fmt_t(a)} | {fmt_t(b)} | {a / b:.2f}x | "
                          f"{speedup_verdict(a / b, 2, 1.8)} |")
     L.append("")
-    over = [x for _, x in sp if x > 2]
+    over = [x for _, x in sp if drc_results.impossible_speedup(x, 2)]
     if over:
         L.append(f"{len(over)} of {len(sp)} speedups ({min(over):.2f}x-{max(over):.2f}x) exceed the 2 threads "
                  "used: impossible on two vCPUs, so they are flagged, not counted as met, and not plotted. "
@@ -644,7 +647,8 @@ def report(R, files):
             c1, c2 = part(k, s, 1, False), part(k, s, 2, False)
             w1, w2 = part(k, s, 1, True), part(k, s, 2, True)
             if c1 == c1 and c2 == c2 and c2 > 0 and w2 == w2 and w2 > 0:
-                flag = lambda x: f"{x:.2f}x" + (" (impossible)" if x > 2 else "")
+                flag = lambda x: f"{x:.2f}x" + (
+                    " (impossible)" if drc_results.impossible_speedup(x, 2) else "")
                 rows.append(f"| {k} | {s} | {fmt_t(c1)} | {fmt_t(c2)} | {flag(c1 / c2)} | {fmt_t(w1)} | "
                             f"{fmt_t(w2)} | {flag(w1 / w2)} |")
     if rows:

@@ -83,7 +83,7 @@ def main():
                     t1 = statistics.median(r["time"]["median_s"] for r in groups[(k, 1, n)])
                     tn = statistics.median(r["time"]["median_s"] for r in recs)
                     speedup = t1 / tn
-                    if speedup > th:  # more than the threads used: noise, not a result
+                    if drc_results.impossible_speedup(speedup, th):
                         impossible.append((k, th, round(n ** (1 / 3)), speedup))
                         continue
                     xs.append(n ** (1 / 3))
