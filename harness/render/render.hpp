@@ -16,8 +16,9 @@
 namespace drc {
 
 // The frame's screen is the image stages' output, and they rely on what they left in it: a nearest
-// warp without normals writes no normals over the zeros it wrote in the frame before (a quarter of
-// its stores). Code that writes into `screen` itself between frames calls screen.reset first.
+// warp without normals writes no normals over the zeros it wrote in the frame before (12 of the 25
+// bytes it stores per pixel). Code that writes into `screen` itself between frames calls
+// screen.reset first.
 struct Frame {
   RayImage rays;       // ray-space kernels only
   ScreenImage screen;  // every kernel

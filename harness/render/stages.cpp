@@ -72,7 +72,7 @@ struct StageBuffers::Impl {
   tbb::enumerable_thread_specific<ThreadRows> rows;
   std::atomic<std::uint64_t> fallbacks{0};
   // The screen normals the last pass left at zero (its buffer's address and size; none: null): a
-  // nearest first-hit warp without normals then writes no normals, a quarter of a 25-byte pixel's
+  // nearest first-hit warp without normals then writes no normals, 12 of a pixel's 25 bytes of
   // stores, where it would write zeros over zeros. Every pass that may leave a normal non-zero
   // (or a screen written by anyone else: another buffer) forgets it.
   const float* zero_normals = nullptr;
