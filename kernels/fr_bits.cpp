@@ -14,7 +14,8 @@
 //   at the threshold (BitSlices: a vectorized compare pass). The result serves every view of the
 //   same class (dims, major axis, signs) and the same binarized threshold: a camera moving within
 //   the class prepares nothing; a threshold change re-binarizes the copy, a class change rebuilds
-//   both. Every dtype (uint8, uint16, float32 with NaN) changes only the binarization.
+//   both (PreparedCache: prepare_from keeps the copy across a threshold change). Every dtype
+//   (uint8, uint16, float32 with NaN) changes only the binarization.
 //   Without a prepared object (a bare cast()) each call prepares its own: correct, slow.
 // Source: shared/design/bit-slice.md; fr-lines.md §2-4, §6; Salam-Nehlig-Andres 1999.
 // Guarantees: integer arithmetic only; bit-identical ray image to fr_ray (depth, hit_x, value)
@@ -518,6 +519,15 @@ bool serves(const void* prepared, const Volume& volume, const View& view,
   return static_cast<const BitSlices*>(prepared)->serves(view, volume.dtype(), params.threshold);
 }
 
+// A threshold change within the view class: the kept slice copy, binarized at the new threshold
+// (one compare pass; the copy, the larger part of a class change, is shared, not rebuilt).
+std::shared_ptr<const void> prepare_from(const void* kept, const Volume& volume, const View& view,
+                                         const RenderParams& params) {
+  const auto& bits = *static_cast<const BitSlices*>(kept);
+  if (!bits.layout().layout_matches(view, volume.dtype())) return nullptr;
+  return std::make_shared<const BitSlices>(bits.shared_layout(), params.threshold);
+}
+
 KernelInfo make_info(const char* name, const char* summary, KernelFn fn) {
   KernelInfo k{name,
                summary,
@@ -529,6 +539,8 @@ KernelInfo make_info(const char* name, const char* summary, KernelFn fn) {
                fn,
                &prepare};
   k.serves = &serves;
+  k.whole_rows = true;  // a column split would re-walk each slice's pieces per column tile
+  k.prepare_from = &prepare_from;
   k.projections = projection_bit(Projection::first_hit);  // the bits answer "first >= threshold"
   k.reference = "full_scan";  // the verifiers' independent traversal of the same FR rays
   return k;

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <mutex>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -132,7 +133,12 @@ int compare_case(const Volume& volume, const IVec3& d, double threshold,
   const View view(volume.dims(), d);
   const Dims& n = volume.dims();
   int failures = 0;
-  const KernelInfo kernels[] = {find_kernel("fr_bits"), fr_bits_portable_kernel()};
+  // cast() hands fr_bits whole rows (KernelInfo::whole_rows); the copies without it get tiles
+  // cut anywhere in a row as well, as any caller of the kernel may hand it.
+  KernelInfo columns = find_kernel("fr_bits"), portable_columns = fr_bits_portable_kernel();
+  columns.whole_rows = portable_columns.whole_rows = false;
+  const KernelInfo kernels[] = {find_kernel("fr_bits"), fr_bits_portable_kernel(), columns,
+                                portable_columns};
   for (bool early : {true, false}) {
     RenderParams params;
     params.threshold = threshold;
@@ -327,6 +333,51 @@ TEST(FrBits, TilingsAndThreads) {
   }
 }
 
+// cast() splits a whole-rows kernel's rectangle by rows only (each tile spans every column and
+// has more than grain / 2 rows: the halves of a range larger than the grain), and another
+// kernel's both ways.
+std::mutex tiles_mutex;
+std::vector<Tile> tiles_seen;
+void record_tile(const KernelInput&, const Tile& tile, FrameBuffers&, Counters&) {
+  const std::lock_guard<std::mutex> lock(tiles_mutex);
+  tiles_seen.push_back(tile);
+}
+
+TEST(Cast, WholeRowsKernelsGetFullWidthTiles) {
+  const Volume volume = random_volume({40, 30, 35}, DType::u8, 0.02, 5);
+  const View view(volume.dims(), {9, 4, -2});
+  const Screen screen = make_screen(view, 4);
+  const KernelInput in{volume, view, screen, RenderParams{}, nullptr};
+  for (bool whole_rows : {true, false}) {
+    KernelInfo k = find_kernel("fr_bits");
+    k.run = &record_tile;
+    k.whole_rows = whole_rows;
+    for (int threads : {1, 2}) {
+      const ThreadLimit limit(threads);
+      ParallelOptions parallel;
+      parallel.grain = 4;
+      tiles_seen.clear();
+      Frame frame;
+      prepare_frame(k, view, screen, frame);
+      FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
+      cast(k, in, parallel, buffers, frame.counters);
+      std::int64_t rays = 0;
+      bool full_width = true;
+      for (const Tile& t : tiles_seen) {
+        rays += (t.r1 - t.r0) * (t.c1 - t.c0);
+        full_width = full_width && t.c0 == view.k2_min() &&
+                     t.c1 == view.k2_max() + 1;
+        if (whole_rows) {
+          EXPECT_GE(t.r1 - t.r0, 2);  // halves of a range larger than 4
+        }
+      }
+      EXPECT_EQ(rays, view.ray_count()) << "tiles cover the rectangle once";
+      EXPECT_GT(tiles_seen.size(), 1u);
+      EXPECT_EQ(full_width, whole_rows) << threads << " threads";
+    }
+  }
+}
+
 // A prepared object serves every view of its class (dims, major axis, signs) and binarized
 // threshold; it is refused for another class or threshold with a message.
 TEST(FrBits, PreparedPerViewClass) {
@@ -406,6 +457,49 @@ TEST(PreparedCache, ReusesWhatServesAndNothingElse) {
   cache.clear();
   cache.get(slice, volume, first, params);
   EXPECT_FALSE(cache.reused());
+}
+
+// A threshold change within the class: fr_bits builds its new bits from the kept ones (the slice
+// copy is shared, not rebuilt) and casts fr_ray's image bit for bit; another class, another
+// volume or a cleared cache prepare from scratch.
+TEST(PreparedCache, ThresholdChangeKeepsTheSliceCopy) {
+  const ThreadLimit one(1);
+  const KernelInfo& bits = find_kernel("fr_bits");
+  const Volume volume = random_volume({20, 17, 15}, DType::u8, 0.3, 11);
+  const Volume other = random_volume({20, 17, 15}, DType::u8, 0.3, 12);
+  ParallelOptions parallel;
+  PreparedCache cache;
+  const View view(volume.dims(), {9, 4, -2});
+  RenderParams params;
+  params.threshold = 200;
+  const auto first = cache.get(bits, volume, view, params);
+  EXPECT_FALSE(cache.reused());
+  EXPECT_FALSE(cache.derived());
+  const SliceLayout* copy = &static_cast<const BitSlices*>(first.get())->layout();
+  for (double t : {40.0, 128.0, 255.0, 256.0, 0.0}) {
+    RenderParams changed = params;
+    changed.threshold = t;
+    const auto p = cache.get(bits, volume, View(volume.dims(), {5, 5, -1}), changed);
+    EXPECT_FALSE(cache.reused()) << t;
+    EXPECT_TRUE(cache.derived()) << t;
+    const auto* b = static_cast<const BitSlices*>(p.get());
+    EXPECT_EQ(&b->layout(), copy) << t;
+    EXPECT_TRUE(b->serves(view, DType::u8, t)) << t;
+    for (const IVec3& d : {IVec3{9, 4, -2}, IVec3{5, 5, -1}}) {
+      const View v(volume.dims(), d);
+      const Result ref = cast_with(fr_ray(), volume, v, changed, parallel, nullptr);
+      const Result got = cast_with(bits, volume, v, changed, parallel, p.get());
+      EXPECT_TRUE(got.rays == ref.rays && same_counters(got.counters, ref.counters))
+          << "threshold " << t << ": " << first_difference(got.rays, ref.rays);
+    }
+  }
+  cache.get(bits, volume, View(volume.dims(), {9, -4, -2}), params);  // another class
+  EXPECT_FALSE(cache.derived());
+  cache.get(bits, other, View(volume.dims(), {9, -4, -2}), params);  // another volume
+  EXPECT_FALSE(cache.derived());
+  cache.clear();
+  cache.get(bits, other, View(volume.dims(), {9, -4, -2}), params);
+  EXPECT_FALSE(cache.reused() || cache.derived());
 }
 
 // The capability check of the registry: fr_bits serves first_hit only.

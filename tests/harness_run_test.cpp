@@ -108,6 +108,58 @@ TEST(HarnessRun, TinyConfigEndToEnd) {
   EXPECT_EQ(read_json(cfg.output)["cases"].size(), 4u);
 }
 
+// timing.threshold_change: every case of a kernel with a preparation records the first image
+// after a change from threshold + change to its own: fr_slice's layout serves it as it is, fr_bits
+// derives its bits from the kept slice copy; a kernel without preparation records nothing; the
+// next view of the class still reuses what the cache holds (the case's own threshold).
+TEST(HarnessRun, ThresholdChangeRecord) {
+  const std::string dir = temp_dir("threshold_change");
+  json j = json::parse(R"({
+    "experiment": "threshold_change",
+    "setup": {"scenes": ["c60"], "seed": 3},
+    "sweep": {"kernels": ["fr_slice", "fr_bits", "fr_ray"], "dims": 24,
+              "views": [[3, 5, 7], [2, 5, 6]], "normals": "none", "shading": "none"},
+    "timing": {"repetitions": 1, "threshold_change": 40},
+    "verify": false
+  })");
+  j["output"] = dir + "/tc.json";
+  const Config cfg = parse_config(j);
+  RunOptions opt;
+  opt.quiet = true;
+  opt.command_line = "test";
+  ASSERT_EQ(run_experiment(cfg, opt).ran, 6u);
+  const json r = read_json(cfg.output);
+  std::set<std::string> seen;
+  for (const json& rec : r["cases"]) {
+    const std::string kernel = rec["kernel"].get<std::string>();
+    EXPECT_EQ(rec["case"]["timing"]["threshold_change"], 40.0);
+    if (kernel == "fr_ray") {
+      EXPECT_FALSE(rec.contains("threshold_change"));
+      continue;
+    }
+    ASSERT_TRUE(rec.contains("threshold_change")) << kernel;
+    const json& tc = rec["threshold_change"];
+    EXPECT_EQ(tc["from"].get<double>(), rec["threshold"].get<double>() + 40);
+    EXPECT_EQ(tc["prepare"], kernel == "fr_bits" ? "derived" : "served");
+    if (kernel == "fr_slice") {
+      EXPECT_EQ(tc["prepare_s"].get<double>(), 0.0);
+    }
+    EXPECT_GT(tc["first_frame_s"].get<double>(), 0.0);
+    // The second view of the class is served by what the first case's change left.
+    const bool second = !seen.insert(kernel).second;
+    EXPECT_EQ(rec["prepared"]["reused"].get<bool>(), second) << kernel;
+  }
+  // Without the key, no record has the block.
+  j.erase("timing");
+  j["output"] = dir + "/plain.json";
+  const Config plain = parse_config(j);
+  ASSERT_EQ(run_experiment(plain, opt).ran, 6u);
+  for (const json& rec : read_json(plain.output)["cases"]) {
+    EXPECT_FALSE(rec.contains("threshold_change"));
+    EXPECT_FALSE(rec["case"]["timing"].contains("threshold_change"));
+  }
+}
+
 // Resume reuses a record only when its resolved case and its context are this run's.
 TEST(HarnessRun, ResumeOnlyWhatIsTheSame) {
   const std::string dir = temp_dir("resume");

@@ -178,6 +178,12 @@ def tests_per_s(c):
 
 
 def first_image_s(c):
+    """The first image after a threshold change (timing.threshold_change: what the kept
+    preparation allows + one frame); without that block, the preparation from nothing + the first
+    frame, which overstates it for kernels whose preparation serves every threshold."""
+    t = c.get("threshold_change")
+    if t is not None:
+        return t["prepare_s"] + t["first_frame_s"]
     return c["prepare_s"] + c["first_frame_s"]
 
 
@@ -504,9 +510,18 @@ def report(R, files):
     # T2: time to first image.
     L.append("### 2. Time to first image after a threshold change <= 0.05x VolPack's")
     L.append("")
-    L.append("Time to first image = `prepare_s` + `first_frame_s` (fr_slice: its slice layout and first "
-             "frame; fr_ray: no preparation; VolPack: classification + first render), median over views, "
-             "1 thread.")
+    measured = all("threshold_change" in c for c in R.select(kernel="volpack") + R.select(kernel="fr_slice"))
+    if measured:
+        L.append("Time to first image = `threshold_change.prepare_s` + `threshold_change.first_frame_s` "
+                 "(`timing.threshold_change`: the kernel's preparation at another threshold is kept, then "
+                 "the case's threshold takes what the kernel can keep of it and renders one frame; fr_slice: "
+                 "its layout serves every threshold, so one frame; VolPack: a new classification + one "
+                 "frame); fr_ray, which prepares nothing: `first_frame_s`. Median over views, 1 thread.")
+    else:
+        L.append("Time to first image = `prepare_s` + `first_frame_s` (fr_slice: its slice layout and first "
+                 "frame; fr_ray: no preparation; VolPack: classification + first render), median over views, "
+                 "1 thread. These records have no `threshold_change` block (`timing.threshold_change`), so "
+                 "fr_slice's figure includes a layout that a threshold change would not rebuild.")
     L.append("")
     L.append("| scene | dims | fr_ray | fr_slice | VolPack | best FR / VolPack | verdict |")
     L.append("|---|---|---|---|---|---|---|")

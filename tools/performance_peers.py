@@ -3,8 +3,9 @@
 
   tools/performance_peers.py [RESULTS_DIR]   (default results)
 
-Reads RESULTS_DIR/performance_peers.json and, if present, performance_peers_1024.json (from
-tools/performance_peers.sh: configs/performance_peers*.json) and writes
+Reads RESULTS_DIR/performance_peers.json and, if present, performance_peers_1024.json and
+performance_peers_threads.json (from tools/performance_peers.sh: configs/performance_peers*.json;
+the last, fr_bits on 1 and 2 threads, makes its own section) and writes
 RESULTS_DIR/performance_peers.md. Every cell is the median over the config's views of each case's
 median time; ratios are taken per (scene, dims) between kernels measured in the same run, one
 after the other on the same machine. A target is reported met or missed with its number.
@@ -28,6 +29,7 @@ def load(name):
 
 
 docs = [d for d in (load("performance_peers.json"), load("performance_peers_1024.json")) if d]
+threads_doc = load("performance_peers_threads.json")
 if not docs:
     sys.exit("performance_peers: results/performance_peers.json is missing: run tools/performance_peers.sh")
 
@@ -73,11 +75,20 @@ def cast(recs):
     return med(r["cast_s"] for r in recs if r.get("cast_s") is not None)
 
 
-def first_image(recs):  # preparation (classification, grid, slice layout) + the first frame
+def cold_image(recs):  # preparation from nothing (classification, grid, slice copy) + first frame
     # A case whose preparation drc run reused from an earlier view of its class prepared nothing:
     # it is not a first image after a change, so it is left out.
     fresh = [r for r in recs if not r.get("prepared", {}).get("reused")]
     return med((r.get("prepare_s") or 0.0) + r["first_frame_s"] for r in fresh)
+
+
+def changed_image(recs):  # timing.threshold_change: what the kept preparation allowed + 1st frame
+    return med(r["threshold_change"]["prepare_s"] + r["threshold_change"]["first_frame_s"]
+               for r in recs if "threshold_change" in r)
+
+
+def change_prepares(recs):  # what each kernel did on a threshold change (served, derived, prepared)
+    return sorted({r["threshold_change"]["prepare"] for r in recs if "threshold_change" in r})
 
 
 def noisy(recs):
@@ -190,28 +201,113 @@ L.append("")
 
 L.append("## Time to the first image after a threshold change")
 L.append("")
-L.append("A new threshold means a new classification (VolPack), a new grid (OpenVDB) or new "
-         "prepared slices (fr_slice's layout, fr_bits' bit planes): `prepare_s` + the first "
-         "frame. Target: fastest exact FR <= 0.05x VolPack's.")
+L.append("Measured by `timing.threshold_change` (drc run): each kernel's preparation for the "
+         "case's view at threshold + the config's change is kept, then the case's threshold takes "
+         "what the kernel can keep of it and renders one frame: `threshold_change.prepare_s` + "
+         "`threshold_change.first_frame_s`, the median over the views. Target: fastest exact FR "
+         "<= 0.05x VolPack's.")
+L.append("")
+how = {}
+for g in groups.values():
+    for k, recs in g.items():
+        how.setdefault(k, set()).update(change_prepares(recs))
+words = {"served": "the kept preparation serves the new threshold as it is",
+         "derived": "the new preparation is built from the kept one",
+         "prepared": "everything is prepared anew"}
+for k in FR + PEERS:
+    if how.get(k):
+        L.append(f"- {k}: " + "; ".join(f"{words[h]} ({h})" for h in sorted(how[k])) + ".")
 L.append("")
 L.append("| scene | dims | fr_slice | fr_bits | volpack | openvdb | best FR / volpack |")
 L.append("|---|---|---:|---:|---:|---:|---:|")
 first_ratios = []
 for key in order:
     g = groups[key]
-    cells = [ms(first_image(g[k])) if k in g else "-" for k in FR + PEERS]
-    fr_first = [first_image(g[k]) for k in FR if k in g]
+    cells = [ms(changed_image(g[k])) if k in g else "-" for k in FR + PEERS]
+    fr_first = [t for t in (changed_image(g[k]) for k in FR if k in g) if t is not None]
+    peer = changed_image(g["volpack"]) if "volpack" in g else None
     ratio = "-"
-    if fr_first and "volpack" in g:
-        r = min(fr_first) / first_image(g["volpack"])
+    if fr_first and peer:
+        r = min(fr_first) / peer
         first_ratios.append(r)
         ratio = verdict(r, 0.05)
     L.append(f"| {key[0]} | {key[1]} | " + " | ".join(cells) + f" | {ratio} |")
 L.append("")
 if first_ratios:
-    L.append(f"- best FR / volpack: {min(first_ratios):.3g}-{max(first_ratios):.3g}; target <= 0.05 "
-             f"met in {sum(r <= 0.05 for r in first_ratios)} of {len(first_ratios)} cells.")
+    L.append(f"- best FR / volpack: {min(first_ratios):.3g}-{max(first_ratios):.3g} (median "
+             f"{med(first_ratios):.3g}); target <= 0.05 met in "
+             f"{sum(r <= 0.05 for r in first_ratios)} of {len(first_ratios)} cells.")
+else:
+    L.append("- no record has a `threshold_change` block: the configs need "
+             "`timing.threshold_change`.")
+L.append("")
+
+L.append("## Time to the first image from nothing (a new volume, or a new view class)")
+L.append("")
+L.append("`prepare_s` + `first_frame_s` of the cases whose preparation was not reused: the "
+         "preparation from nothing and a first frame into new buffers. For fr_slice and fr_bits "
+         "this is also what a change of view class costs (their slice copy is laid out per "
+         "class). VolPack's classification and OpenVDB's grid do not depend on the view: for "
+         "them a new view costs one frame, and this is what a new volume costs. No target.")
+L.append("")
+L.append("| scene | dims | fr_slice | fr_bits | volpack | openvdb |")
+L.append("|---|---|---:|---:|---:|---:|")
+for key in order:
+    g = groups[key]
+    cells = [ms(cold_image(g[k])) if k in g else "-" for k in FR + PEERS]
+    L.append(f"| {key[0]} | {key[1]} | " + " | ".join(cells) + " |")
+L.append("")
+
+if threads_doc:
+    ctx = threads_doc["contexts"][0]
+    loads = [r["noise"]["load_before"][0] for r in threads_doc["cases"] if r.get("noise")]
+    L.append("## Two threads (fr_bits)")
     L.append("")
+    L.append(f"`{threads_doc['experiment']}`: {len(threads_doc['cases'])} cases, commit "
+             f"`{str(ctx.get('git_commit'))[:10]}`{' (dirty)' if ctx.get('git_dirty') else ''}, "
+             f"{ctx.get('date')}" + (f", 1-minute load {min(loads):.2f}-{max(loads):.2f}" if loads else "")
+             + ". The whole frame (cast and warp) on 1 and 2 threads at grains 4096 (one tile on 1 "
+             "thread) and 256 (tiles of whole rows: fr_bits' tiles span every column), every case "
+             "measured in interleaved rounds. Speedup = the faster 1-thread frame (either grain) / "
+             "the faster 2-thread frame, per view, then the median over the views; `same grain` "
+             "divides at grain 256 alone. A speedup above 2 is impossible on 2 vCPUs and is flagged. "
+             "Target: >= 1.8x at 256^3 and larger.")
+    L.append("")
+    L.append("| scene | dims | 1 thread | 2 threads | speedup | same grain (256) |")
+    L.append("|---|---|---:|---:|---:|---:|")
+    tg = {}
+    for rec in threads_doc["cases"]:
+        key = (rec["scene"], dims_label(rec))
+        view = rec["view"]["label"]
+        tg.setdefault(key, {}).setdefault(view, {})[(rec["threads_used"], rec["grain"])] = rec
+    speedups = []
+    for key in sorted(tg, key=lambda k: (k[1], k[0])):
+        ones, twos, ups, same = [], [], [], []
+        noisy_cell = False
+        for view, cells in tg[key].items():
+            t1 = [r["time"]["median_s"] for (n, g), r in cells.items() if n == 1]
+            t2 = [r["time"]["median_s"] for (n, g), r in cells.items() if n == 2]
+            noisy_cell = noisy_cell or any(r.get("noisy") for r in cells.values())
+            if not t1 or not t2:
+                continue
+            ones.append(min(t1))
+            twos.append(min(t2))
+            ups.append(min(t1) / min(t2))
+            if (1, 256) in cells and (2, 256) in cells:
+                same.append(cells[(1, 256)]["time"]["median_s"] / cells[(2, 256)]["time"]["median_s"])
+        if not ups:
+            continue
+        up = med(ups)
+        speedups.append(up)
+        flag = " (impossible)" if up > 2 else ""
+        same_cell = f"{med(same):.3g}x" if same else "-"
+        L.append(f"| {key[0]} | {key[1]} | {ms(med(ones))}{' ~' if noisy_cell else ''} | "
+                 f"{ms(med(twos))} | {verdict(up, 1.8, below=False)}{flag} | {same_cell} |")
+    L.append("")
+    if speedups:
+        L.append(f"- 2 threads / 1 thread: {min(speedups):.3g}-{max(speedups):.3g}x; target >= 1.8 met "
+                 f"in {sum(1.8 <= u <= 2 for u in speedups)} of {len(speedups)} cells.")
+        L.append("")
 
 out = os.path.join(DIR, "performance_peers.md")
 with open(out + ".tmp", "w") as f:

@@ -2,8 +2,9 @@
 # The exact FR kernels (fr_slice, fr_bits) against the peers VolPack and OpenVDB, 1 thread
 # (issue 17's targets): configs/performance_peers.json (c60, molecule, spheres, cloud 0.2 at
 # 128^3-512^3 and the MRI head, 4 views) and configs/performance_peers_1024.json (spheres 1024^3,
-# 2 views; 1 thread, grain 4096), then tools/performance_peers.py -> results/performance_peers.md. About 3-5 minutes on a
-# 2-core machine. Needs a Release build with VolPack and OpenVDB found (setup.sh installs them).
+# 2 views; 1 thread, grain 4096) and configs/performance_peers_threads.json (fr_bits on 1 and 2
+# threads at 256^3 and 512^3, grains 4096 and 256, 3 rounds), then tools/performance_peers.py ->
+# results/performance_peers.md. About 3-5 minutes on a 2-core machine. Needs a Release build with VolPack and OpenVDB found (setup.sh installs them).
 # Usage: tools/performance_peers.sh [BUILD_DIR]   (default build; FORCE=1 reruns every case)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -13,7 +14,7 @@ for k in volpack openvdb; do
   "$B/drc" list | grep -qw "$k" || { echo "performance_peers: $B/drc has no $k kernel (install its library, reconfigure)" >&2; exit 2; }
 done
 force=(); [ "${FORCE:-0}" = 1 ] && force=(--force)
-for c in performance_peers performance_peers_1024; do
+for c in performance_peers performance_peers_1024 performance_peers_threads; do
   "$B/drc" run "configs/$c.json" "${force[@]}"
 done
 /usr/bin/python3 tools/performance_peers.py results

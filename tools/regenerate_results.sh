@@ -29,7 +29,7 @@ describe() {
     effects) echo "drc run configs/effects.json + effects_montage.py: effects.json, effects/, effects_montage.png" ;;
     effects_bench) echo "tools/effects_bench.sh: effects_bench.{json,md}" ;;
     performance) echo "FORCE=1 tools/performance.sh: performance*.{json,md}, performance_*.png" ;;
-    peers) echo "FORCE=1 tools/performance_peers.sh: performance_peers{,_1024}.json, performance_peers.md" ;;
+    peers) echo "FORCE=1 tools/performance_peers.sh: performance_peers{,_1024,_threads}.json, performance_peers.md" ;;
     pictures) echo "pdb_montage.sh, gallery.sh, python_example.py: pdb_1pgp_montage.png, gallery.png, python_example.png" ;;
     *) return 1 ;;
   esac

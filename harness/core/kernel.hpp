@@ -155,6 +155,12 @@ using PrepareFn = std::shared_ptr<const void> (*)(const Volume&, const View&, co
 /// view and params) serves a frame of `view` with `params` as it is, so that a camera moving
 /// within the kernel's view class prepares nothing (PreparedCache, harness/render/cast.hpp).
 using ServesFn = bool (*)(const void* prepared, const Volume&, const View&, const RenderParams&);
+/// Optional, with PrepareFn: builds the object for `view` and `params` from one `prepare` built
+/// for this volume that does not serve them, keeping what still holds (fr_bits after a threshold
+/// change: the slice copy of the view class, binarized anew). Null when nothing can be kept; the
+/// caller then prepares from scratch (PreparedCache).
+using PrepareFromFn = std::shared_ptr<const void> (*)(const void* kept, const Volume&, const View&,
+                                                      const RenderParams&);
 
 /// Parameters beyond the threshold and early termination that a kernel reads (KernelInfo::reads):
 /// records list them only for such kernels, configs refuse an axis no selected kernel reads.
@@ -171,6 +177,7 @@ struct KernelInfo {
   KernelFn run;
   PrepareFn prepare = nullptr;
   ServesFn serves = nullptr;  // null: a prepared object serves only the frame it was made for
+  PrepareFromFn prepare_from = nullptr;  // null: nothing of a kept object is reused
   TraceFn trace = nullptr;    // per-pixel kernels: step-by-step replay of one ray (pixel_verify)
   /// False for kernels that visit every voxel whatever params.early_termination says
   /// (full_scan): the FR verifier then holds them to the visit-all contract in both modes.
@@ -180,6 +187,10 @@ struct KernelInfo {
   /// True for a kernel that renders its whole index space in one call (an external renderer such
   /// as volpack): cast() hands it one tile, the whole space, on the calling thread.
   bool whole_frame = false;
+  /// True for a kernel whose tiles should span every column of its index space (fr_bits: a tile
+  /// walks every slice's pieces of its rows, so splitting columns re-walks them per column tile):
+  /// cast() splits only the rows (a range larger than `grain` rows is halved).
+  bool whole_rows = false;
   /// The dimensions the kernel accepts (max_dim 0: no upper limit); prepare refuses others with
   /// std::invalid_argument. The hard cases hold a kernel only to volumes inside its limits.
   std::int64_t min_dim = 1, max_dim = 0;

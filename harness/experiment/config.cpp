@@ -560,6 +560,10 @@ const std::vector<KeyDoc>& tail_keys() {
        "the host\ndrift over the whole run; adaptation follows\nthe last pass"},
       {"/timing/ci_fraction", "number in (0, 1],\n0.05",
        "half-width of the median's interval, as a\nfraction of the median, that counts as settled"},
+      {"/timing/threshold_change", "number, 0 (off)",
+       "also time the first image after a threshold\nchange: the kernel's preparation made at "
+       "the\ncase's threshold + this is kept, then the\npreparation and one frame at the case's "
+       "own\n(record threshold_change; kernels with a\npreparation only)"},
       {"/verify", "bool, true", "shared verifier after each trial (untimed)"},
       {"/verify_max_voxels", "int, 33554432", "no verification for larger volumes"},
   };
@@ -669,6 +673,11 @@ void read_timing(Config& cfg, Node& root) {
     s.ci_fraction = get_number(t.at("ci_fraction"), "/timing/ci_fraction");
     if (!(s.ci_fraction > 0 && s.ci_fraction <= 1))
       throw ConfigError("/timing/ci_fraction", "must be in (0, 1]");
+  }
+  if (t.has("threshold_change")) {
+    s.threshold_change = get_number(t.at("threshold_change"), "/timing/threshold_change");
+    if (!std::isfinite(s.threshold_change))
+      throw ConfigError("/timing/threshold_change", "must be a finite number");
   }
   if (t.has("warmup_s")) {
     s.warmup_s = get_number(t.at("warmup_s"), "/timing/warmup_s");

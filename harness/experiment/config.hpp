@@ -46,6 +46,9 @@ struct TimingSpec {
   int max_repetitions = 5;      // adaptive: batches of `repetitions` up to this many samples
   int rounds = 1;               // passes over the cases, interleaved; samples merged per case
   double ci_fraction = 0.05;    // settled: 95 % interval of the median within this fraction
+  // != 0: each case of a kernel with a preparation also measures the first image after a
+  // threshold change, from the case's threshold + this to its own (record "threshold_change").
+  double threshold_change = 0.0;
 };
 
 struct Case {

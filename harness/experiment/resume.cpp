@@ -75,9 +75,10 @@ json resolved_case(const Config& config, const Case& c) {
                    {"verify_max_voxels", config.verify_max_voxels},
                    {"accuracy", config.accuracy},
                    {"images", !config.images_dir.empty()}};
-  // Named only when it is not the default, so that records stored before rounds existed (one
-  // pass, the same measurement) still resume.
+  // Named only when they are not the default, so that records stored before rounds and
+  // threshold changes existed (one pass, the same measurement) still resume.
   if (t.rounds > 1) resolved["timing"]["rounds"] = t.rounds;
+  if (t.threshold_change != 0) resolved["timing"]["threshold_change"] = t.threshold_change;
   return resolved;
 }
 

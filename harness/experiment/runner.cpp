@@ -306,7 +306,7 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
   // the same class; PreparedCache): a reused one costs nothing and the record names the case that
   // made it.
   auto t0 = Clock::now();
-  const std::shared_ptr<const void> prepared = cache.get(kernel, volume, view, params);
+  std::shared_ptr<const void> prepared = cache.get(kernel, volume, view, params);
   const double prepare_s = cache.reused() ? 0.0 : seconds_since(t0);
   if (!cache.reused()) prepared_by = c.id;
   const KernelInput in{volume, view, screen, params, prepared.get()};
@@ -316,15 +316,16 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
   ScreenImage shown;
   StageTimes stages;
   std::vector<double> cast_seconds;  // the cast of every frame, apart from the image stages
-  auto one_frame = [&]() {
-    prepare_frame(kernel, in, frame);  // the buffers of the case's projection
+  auto frame_of = [&](const KernelInput& input) {
+    prepare_frame(kernel, input, frame);  // the buffers of the case's projection
     FrameBuffers buffers{&frame.rays, &frame.screen, nullptr};
     const auto t_cast = Clock::now();
-    cast(kernel, in, parallel, buffers, frame.counters);
+    cast(kernel, input, parallel, buffers, frame.counters);
     cast_seconds.push_back(seconds_since(t_cast));
-    finish_screen(kernel, in, frame, c.effects, &stages);
+    finish_screen(kernel, input, frame, c.effects, &stages);
     if (c.supersample > 1) shown = box_downsample(frame.screen, c.supersample);
   };
+  auto one_frame = [&]() { frame_of(in); };
   t0 = Clock::now();
   one_frame();
   const double first_frame_s = seconds_since(t0);
@@ -411,6 +412,29 @@ MeasuredCase measure_case(const Config& config, const Case& c, const SceneSetup&
         (std::filesystem::path(config.images_dir) / (safe_file_name(c.id) + ".png")).string();
     write_png(png, projection_image(final_image));
     rec["images"]["shade"] = png;
+  }
+  if (config.timing.threshold_change != 0 && kernel.prepare != nullptr) {
+    // The first image after a threshold change, as a viewer sees it: the kernel's preparation
+    // for the case's view at threshold + change is kept (untimed), then the case's threshold
+    // takes what the kernel can keep of it (PreparedCache: served as it is, built from it, or
+    // prepared anew) and renders one frame into the kept buffers. The case's own object goes
+    // first, so that no more than the kernel's own two copies are alive at once.
+    prepared.reset();
+    cache.clear();
+    RenderParams from = params;
+    from.threshold = params.threshold + config.timing.threshold_change;
+    (void)cache.get(kernel, volume, view, from);
+    auto t_change = Clock::now();
+    const std::shared_ptr<const void> changed = cache.get(kernel, volume, view, params);
+    const double change_prepare_s = cache.reused() ? 0.0 : seconds_since(t_change);
+    const char* how = cache.reused() ? "served" : cache.derived() ? "derived" : "prepared";
+    t_change = Clock::now();
+    frame_of(KernelInput{volume, view, screen, params, changed.get()});
+    rec["threshold_change"] = {{"from", from.threshold},
+                               {"prepare", how},
+                               {"prepare_s", change_prepare_s},
+                               {"first_frame_s", seconds_since(t_change)}};
+    prepared_by = c.id;  // the cache now holds the case's threshold, made here
   }
   return out;
 }

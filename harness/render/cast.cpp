@@ -7,6 +7,7 @@
 #include <oneapi/tbb/parallel_for.h>
 #include <oneapi/tbb/partitioner.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "harness/core/projection.hpp"
@@ -91,8 +92,10 @@ void cast(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions
     return;
   }
   using Range = tbb::blocked_range2d<std::int64_t>;
-  const Range range(r0, r1, static_cast<std::size_t>(parallel.grain), c0, c1,
-                    static_cast<std::size_t>(parallel.grain));
+  // A range is split while it is larger than its grain: a kernel of whole rows gets the width.
+  const auto col_grain = kernel.whole_rows ? static_cast<std::size_t>(std::max<std::int64_t>(1, c1 - c0))
+                                           : static_cast<std::size_t>(parallel.grain);
+  const Range range(r0, r1, static_cast<std::size_t>(parallel.grain), c0, c1, col_grain);
   tbb::enumerable_thread_specific<Counters> per_thread;
   auto body = [&](const Range& r) {
     const Tile tile{r.rows().begin(), r.rows().end(), r.cols().begin(), r.cols().end()};
@@ -120,12 +123,18 @@ std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volum
 
 std::shared_ptr<const void> PreparedCache::get(const KernelInfo& kernel, const Volume& volume,
                                                const View& view, const RenderParams& params) {
-  reused_ = prepared_ != nullptr && kernel_ == &kernel && volume_ == &volume &&
-            voxels_ == volume.raw_bytes() && kernel.serves != nullptr &&
-            kernel.serves(prepared_.get(), volume, view, params);
+  const bool same = prepared_ != nullptr && kernel_ == &kernel && volume_ == &volume &&
+                    voxels_ == volume.raw_bytes();
+  reused_ = same && kernel.serves != nullptr && kernel.serves(prepared_.get(), volume, view, params);
+  derived_ = false;
   if (reused_) return prepared_;
+  std::shared_ptr<const void> next;
+  if (same && kernel.prepare_from != nullptr) {
+    next = kernel.prepare_from(prepared_.get(), volume, view, params);
+    derived_ = next != nullptr;
+  }
   prepared_.reset();  // before preparing: never two copies of a large layout at once
-  prepared_ = prepare_kernel(kernel, volume, view, params);
+  prepared_ = derived_ ? std::move(next) : prepare_kernel(kernel, volume, view, params);
   kernel_ = &kernel;
   volume_ = &volume;
   voxels_ = volume.raw_bytes();
@@ -138,6 +147,7 @@ void PreparedCache::clear() {
   volume_ = nullptr;
   voxels_ = nullptr;
   reused_ = false;
+  derived_ = false;
 }
 
 }  // namespace drc

@@ -47,14 +47,18 @@ std::shared_ptr<const void> prepare_kernel(const KernelInfo& kernel, const Volum
 /// A kernel's prepared object kept across the frames (and `drc run`'s cases) of one volume: get()
 /// hands back the kept object when the same kernel made it for the same volume and the kernel's
 /// `serves` accepts the new view and params (fr_slice's layout: every view of its class and every
-/// threshold; fr_bits' bit slices: its class and binarized threshold), else drops it and prepares
-/// anew. The caller clears it when the volume changes.
+/// threshold; fr_bits' bit slices: its class and binarized threshold), else builds the new object
+/// from the kept one where the kernel can (`prepare_from`: fr_bits keeps its slice copy across a
+/// threshold change), else drops it and prepares anew. The caller clears it when the volume
+/// changes.
 class PreparedCache {
  public:
   std::shared_ptr<const void> get(const KernelInfo& kernel, const Volume& volume, const View& view,
                                   const RenderParams& params);
   /// Whether the last get() reused the kept object (nothing was prepared).
   bool reused() const { return reused_; }
+  /// Whether the last get() built its object from the kept one (KernelInfo::prepare_from).
+  bool derived() const { return derived_; }
   void clear();
 
  private:
@@ -62,7 +66,7 @@ class PreparedCache {
   const Volume* volume_ = nullptr;
   const void* voxels_ = nullptr;  // the volume's buffer: a new volume at the same address differs
   std::shared_ptr<const void> prepared_;
-  bool reused_ = false;
+  bool reused_ = false, derived_ = false;
 };
 
 }  // namespace drc

@@ -98,6 +98,9 @@ std::uint64_t StageBuffers::nearest_fallbacks() const {
 namespace {
 
 constexpr std::size_t kRowGrain = 8;  // screen or ray-grid rows per task
+// Rays per chunk of a payload row whose voxel depths are skipped when none of them hits.
+constexpr std::size_t kMissChunk = 64;
+const std::uint64_t kMiss = RayPayload::pack(-1.0f, 0.0f);
 
 Vec3 sub(const Vec3& a, const Vec3& b) {
   return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
@@ -395,6 +398,16 @@ void clear_pixel(ScreenImage& s, std::size_t i) {
   for (int a = 0; a < 3; ++a) s.normal[3 * i + a] = 0.0f;
 }
 
+// Rays [c0, c1) of a payload row: a hit is a ray with a discrete depth.
+void pack_row(std::size_t c0, std::size_t c1, const std::int32_t* __restrict ray_depth,
+              const float* __restrict depth, const float* __restrict value,
+              std::uint64_t* __restrict out_dv) {
+  for (std::size_t c = c0; c < c1; ++c) {
+    const bool h = ray_depth[c] >= 0;
+    out_dv[c] = RayPayload::pack(h ? depth[c] : -1.0f, h ? value[c] : 0.0f);
+  }
+}
+
 // The per-ray part of a first-hit payload: depth, value and hit of every ray (normals:
 // ray_normals), and the sentinel slot, in parallel over ray rows.
 void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
@@ -421,12 +434,23 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
               depth[c] =
                   hit_x[c] < 0 ? -1.0f : static_cast<float>(points.entry_depth(k1, k2, hit_x[c]));
             }
-          } else {
-            points.voxel_depth_row(k1, img.k2_min, cols, hit_x, depth);
+            pack_row(0, cols, ray_depth, depth, value, out_dv);
+            continue;
           }
-          for (std::size_t c = 0; c < cols; ++c) {  // a hit is a ray with a discrete depth
-            const bool h = ray_depth[c] >= 0;
-            out_dv[c] = RayPayload::pack(h ? depth[c] : -1.0f, h ? value[c] : 0.0f);
+          // Voxel depths in chunks of kMissChunk rays: a chunk without a hit (most of a ray
+          // rectangle's corners: its rays miss the object or the volume) is written as misses
+          // without its depths.
+          for (std::size_t c0 = 0; c0 < cols; c0 += kMissChunk) {
+            const std::size_t c1 = std::min(cols, c0 + kMissChunk);
+            bool any = false;
+            for (std::size_t c = c0; c < c1; ++c) any |= ray_depth[c] >= 0;
+            if (!any) {
+              for (std::size_t c = c0; c < c1; ++c) out_dv[c] = kMiss;
+              continue;
+            }
+            points.voxel_depth_row(k1, img.k2_min + static_cast<std::int64_t>(c0), c1 - c0,
+                                   hit_x + c0, depth + c0);
+            pack_row(c0, c1, ray_depth, depth, value, out_dv);
           }
         }
       });
