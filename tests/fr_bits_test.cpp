@@ -365,8 +365,7 @@ TEST(Cast, WholeRowsKernelsGetFullWidthTiles) {
       bool full_width = true;
       for (const Tile& t : tiles_seen) {
         rays += (t.r1 - t.r0) * (t.c1 - t.c0);
-        full_width = full_width && t.c0 == view.k2_min() &&
-                     t.c1 == view.k2_max() + 1;
+        full_width = full_width && t.c0 == view.k2_min() && t.c1 == view.k2_max() + 1;
         if (whole_rows) {
           EXPECT_GE(t.r1 - t.r0, 2);  // halves of a range larger than 4
         }

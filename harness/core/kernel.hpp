@@ -178,7 +178,7 @@ struct KernelInfo {
   PrepareFn prepare = nullptr;
   ServesFn serves = nullptr;  // null: a prepared object serves only the frame it was made for
   PrepareFromFn prepare_from = nullptr;  // null: nothing of a kept object is reused
-  TraceFn trace = nullptr;    // per-pixel kernels: step-by-step replay of one ray (pixel_verify)
+  TraceFn trace = nullptr;  // per-pixel kernels: step-by-step replay of one ray (pixel_verify)
   /// False for kernels that visit every voxel whatever params.early_termination says
   /// (full_scan): the FR verifier then holds them to the visit-all contract in both modes.
   bool honours_early_termination = true;

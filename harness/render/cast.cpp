@@ -93,8 +93,9 @@ void cast(const KernelInfo& kernel, const KernelInput& in, const ParallelOptions
   }
   using Range = tbb::blocked_range2d<std::int64_t>;
   // A range is split while it is larger than its grain: a kernel of whole rows gets the width.
-  const auto col_grain = kernel.whole_rows ? static_cast<std::size_t>(std::max<std::int64_t>(1, c1 - c0))
-                                           : static_cast<std::size_t>(parallel.grain);
+  const auto col_grain = kernel.whole_rows
+                             ? static_cast<std::size_t>(std::max<std::int64_t>(1, c1 - c0))
+                             : static_cast<std::size_t>(parallel.grain);
   const Range range(r0, r1, static_cast<std::size_t>(parallel.grain), c0, c1, col_grain);
   tbb::enumerable_thread_specific<Counters> per_thread;
   auto body = [&](const Range& r) {
@@ -125,7 +126,8 @@ std::shared_ptr<const void> PreparedCache::get(const KernelInfo& kernel, const V
                                                const View& view, const RenderParams& params) {
   const bool same = prepared_ != nullptr && kernel_ == &kernel && volume_ == &volume &&
                     voxels_ == volume.raw_bytes();
-  reused_ = same && kernel.serves != nullptr && kernel.serves(prepared_.get(), volume, view, params);
+  reused_ =
+      same && kernel.serves != nullptr && kernel.serves(prepared_.get(), volume, view, params);
   derived_ = false;
   if (reused_) return prepared_;
   std::shared_ptr<const void> next;
