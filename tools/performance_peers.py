@@ -300,7 +300,9 @@ if threads_doc:
         up = med(ups)
         speedups.append(up)
         flag = " (impossible)" if up > 2 else ""
-        same_cell = f"{med(same):.3g}x" if same else "-"
+        same_cell = "-"
+        if same:
+            same_cell = f"{med(same):.3g}x" + (" (impossible)" if med(same) > 2 else "")
         L.append(f"| {key[0]} | {key[1]} | {ms(med(ones))}{' ~' if noisy_cell else ''} | "
                  f"{ms(med(twos))} | {verdict(up, 1.8, below=False)}{flag} | {same_cell} |")
     L.append("")
