@@ -154,7 +154,8 @@ TEST(HarnessRun, ThresholdChangeRecord) {
   j["output"] = dir + "/plain.json";
   const Config plain = parse_config(j);
   ASSERT_EQ(run_experiment(plain, opt).ran, 6u);
-  for (const json& rec : read_json(plain.output)["cases"]) {
+  const json plain_results = read_json(plain.output);  // kept: the loop walks into it
+  for (const json& rec : plain_results["cases"]) {
     EXPECT_FALSE(rec.contains("threshold_change"));
     EXPECT_FALSE(rec["case"]["timing"].contains("threshold_change"));
   }
