@@ -8,6 +8,8 @@
 set -euo pipefail
 DRC=$1
 SRC=$2
+"$SRC/tools/performance_peers.sh" --help | grep -q "^Usage: tools/performance_peers.sh" ||
+  { echo "performance_peers.sh --help prints no usage"; exit 1; }
 for k in volpack openvdb; do
   "$DRC" list | grep -qw "$k" || { echo "SKIP performance_peers: no $k kernel in this build"; exit 77; }
 done
