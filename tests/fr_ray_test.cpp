@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "harness/core/fr_walk.hpp"
@@ -36,6 +37,20 @@ std::string where(const Dims& n, const IVec3& d) {
 
 const KernelInfo& fr_ray() {
   return find_kernel("fr_ray");
+}
+
+// The walk tests' cases: a random direction of class `iter` (test::random_direction), then dims
+// of 1..max_dim per axis, drawn in that order.
+struct SmallCase {
+  Dims n;
+  IVec3 d;
+};
+SmallCase random_small_case(std::mt19937_64& rng, int iter, std::uint64_t max_dim) {
+  const IVec3 d = test::random_direction(rng, iter);
+  const Dims n{1 + static_cast<std::int64_t>(rng() % max_dim),
+               1 + static_cast<std::int64_t>(rng() % max_dim),
+               1 + static_cast<std::int64_t>(rng() % max_dim)};
+  return {n, d};
 }
 
 // What the kernel produced, with per-voxel visit counts (the verification path).
@@ -309,10 +324,7 @@ TEST(FrWalk, OneVoxelPerMajorStepAnd26Connected) {
   constexpr std::uint64_t kSeed = 31337;
   std::mt19937_64 rng(kSeed);
   for (int iter = 0; iter < 960; ++iter) {
-    const IVec3 d = test::random_direction(rng, iter);
-    const Dims n{1 + static_cast<std::int64_t>(rng() % 15),
-                 1 + static_cast<std::int64_t>(rng() % 15),
-                 1 + static_cast<std::int64_t>(rng() % 15)};
+    const auto [n, d] = random_small_case(rng, iter, 15);
     const View view(n, d);
     const std::string ctx = where(n, d) + fmt::format(" seed {} iter {}", kSeed, iter);
     for (std::int64_t k1 = view.k1_min(); k1 <= view.k1_max(); ++k1) {
@@ -367,6 +379,47 @@ TEST(FrWalk, OneVoxelPerMajorStepAnd26Connected) {
   }
 }
 
+// fr_ray's division-free set-up: WalkTables give every ray the span of View::ray_span (a row's
+// y interval with a column's z interval) and a walker equal, field by field, to the one the view
+// constructs; a table built for one view does not match another.
+TEST(FrWalk, TablesGiveTheViewsSpanAndWalker) {
+  constexpr std::uint64_t kSeed = 4242;
+  std::mt19937_64 rng(kSeed);
+  WalkTables tables;
+  for (int iter = 0; iter < 960; ++iter) {
+    const auto [n, d] = random_small_case(rng, iter, 15);
+    const View view(n, d);
+    const std::string ctx = where(n, d) + fmt::format(" seed {} iter {}", kSeed, iter);
+    if (!tables.matches(view)) tables.build(view);
+    ASSERT_TRUE(tables.matches(view)) << ctx;
+    for (std::int64_t k1 = view.k1_min() - 1; k1 <= view.k1_max() + 1; ++k1) {
+      const XInterval row = tables.row_interval(k1);
+      for (std::int64_t k2 = view.k2_min() - 1; k2 <= view.k2_max() + 1; ++k2) {
+        const std::string ray = fmt::format("{} ray ({},{})", ctx, k1, k2);
+        const XInterval col = tables.column_interval(k2);
+        const RaySpan span = view.ray_span(k1, k2);
+        const RaySpan from_tables{std::max(row.first, col.first), std::min(row.last, col.last)};
+        ASSERT_EQ(from_tables.empty(), span.empty()) << ray;
+        if (span.empty()) continue;
+        ASSERT_EQ(from_tables.entry, span.entry) << ray;
+        ASSERT_EQ(from_tables.exit, span.exit) << ray;
+        for (const std::int64_t x0 : {span.entry, (span.entry + span.exit) / 2, span.exit}) {
+          const FrWalker a(view, k1, k2, x0), b(tables, k1, k2, x0);
+          ASSERT_EQ(std::tie(a.x, a.y, a.z, a.r1, a.r2, a.a1, a.a2, a.w, a.index, a.dx, a.dy, a.dz),
+                    std::tie(b.x, b.y, b.z, b.r1, b.r2, b.a1, b.a2, b.w, b.index, b.dx, b.dy, b.dz))
+              << ray << " x0 " << x0;
+        }
+      }
+    }
+  }
+  // Same dims and line, mirrored: the addressing differs, so the tables must be rebuilt.
+  const View v(Dims{5, 6, 7}, IVec3{7, 3, 2}), mirrored(Dims{5, 6, 7}, IVec3{-7, 3, 2});
+  tables.build(v);
+  EXPECT_TRUE(tables.matches(v));
+  EXPECT_FALSE(tables.matches(mirrored));
+  EXPECT_FALSE(tables.matches(View(Dims{5, 6, 7}, IVec3{7, 3, 1})));
+}
+
 // Depth along any ray, also extended beyond the box: each step adds w + a1*dy + a2*dz in [w, 3w]
 // to the numerator, so the depth grows by 1, 2 or 3 (strictly increasing, fr-lines.md §3).
 TEST(FrWalk, DepthStrictlyIncreasesAlongEveryRay) {
@@ -374,10 +427,7 @@ TEST(FrWalk, DepthStrictlyIncreasesAlongEveryRay) {
   std::mt19937_64 rng(kSeed);
   std::array<std::uint64_t, 4> increments{};
   for (int iter = 0; iter < 960; ++iter) {
-    const IVec3 d = test::random_direction(rng, iter);
-    const Dims n{1 + static_cast<std::int64_t>(rng() % 12),
-                 1 + static_cast<std::int64_t>(rng() % 12),
-                 1 + static_cast<std::int64_t>(rng() % 12)};
+    const auto [n, d] = random_small_case(rng, iter, 12);
     const View view(n, d);
     const std::string ctx = where(n, d) + fmt::format(" seed {} iter {}", kSeed, iter);
     for (std::int64_t k1 = view.k1_min(); k1 <= view.k1_max(); ++k1) {

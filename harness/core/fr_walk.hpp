@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "harness/core/view.hpp"
 #include "harness/core/volume.hpp"
@@ -65,6 +66,8 @@ struct SliceWalker {
   }
 };
 
+struct WalkTables;
+
 struct FrWalker {
   std::int64_t x, y, z;  // normalized coordinates of the current voxel
   std::int64_t r1, r2;   // remainders in [0, w)
@@ -92,6 +95,9 @@ struct FrWalker {
     index = p[0] + n[0] * (p[1] + n[1] * p[2]);
   }
 
+  /// From a view's WalkTables: the same walker without a division.
+  FrWalker(const WalkTables& t, std::int64_t k1, std::int64_t k2, std::int64_t x0);
+
   void step() {
     ++x;
     index += dx;
@@ -108,5 +114,67 @@ struct FrWalker {
   /// Discrete depth of the current voxel (§3).
   std::int64_t depth(std::int64_t c) const { return floor_div(w * x + a1 * y + a2 * z + c, w); }
 };
+
+/// What a ray's set-up needs from its view, without a division: F1, F2 and their remainders at
+/// every x (from x = 0 by the FR recurrence, SliceWalker), the normalized frame's addressing of
+/// the original volume, and the x interval of each k2's z projection for a range of columns.
+/// A row's y interval is one fr_x_interval per row. Built in O(X + columns); kernels keep one
+/// per thread and rebuild it when the view's line changes (matches).
+struct WalkTables {
+  std::int64_t w = 0, a1 = -1, a2 = -1, c = 0, X = -1, Y = -1, Z = -1;
+  Addressing address{};
+  std::vector<std::int64_t> F1, r1, F2, r2;  // [x]
+
+  bool matches(const View& v) const {
+    const Addressing o = original_addressing(v);
+    return w == v.w() && a1 == v.a1() && a2 == v.a2() && c == v.c() && X == v.X() && Y == v.Y() &&
+           Z == v.Z() && address.origin == o.origin && address.sx == o.sx && address.sy == o.sy &&
+           address.sz == o.sz;
+  }
+  void build(const View& v) {
+    w = v.w();
+    a1 = v.a1();
+    a2 = v.a2();
+    c = v.c();
+    X = v.X();
+    Y = v.Y();
+    Z = v.Z();
+    address = original_addressing(v);
+    const auto n = static_cast<std::size_t>(X);
+    F1.resize(n);
+    r1.resize(n);
+    F2.resize(n);
+    r2.resize(n);
+    SliceWalker sw(v, 0);
+    for (std::size_t x = 0; x < n; ++x, sw.step(a1, a2, w)) {
+      F1[x] = sw.F1;
+      r1[x] = sw.r1;
+      F2[x] = sw.F2;
+      r2[x] = sw.r2;
+    }
+  }
+  /// The x interval of row k1's y projection (y = F1(x) - k1 in [0, Y - 1]).
+  XInterval row_interval(std::int64_t k1) const {
+    return fr_x_interval(a1, c, w, k1, k1 + Y - 1, X);
+  }
+  /// The x interval of column k2's z projection (z = F2(x) - k2 in [0, Z - 1]).
+  XInterval column_interval(std::int64_t k2) const {
+    return fr_x_interval(a2, c, w, k2, k2 + Z - 1, X);
+  }
+};
+
+inline FrWalker::FrWalker(const WalkTables& t, std::int64_t k1, std::int64_t k2, std::int64_t x0)
+    : x(x0),
+      y(t.F1[static_cast<std::size_t>(x0)] - k1),
+      z(t.F2[static_cast<std::size_t>(x0)] - k2),
+      r1(t.r1[static_cast<std::size_t>(x0)]),
+      r2(t.r2[static_cast<std::size_t>(x0)]),
+      a1(t.a1),
+      a2(t.a2),
+      w(t.w),
+      index(t.address.origin + x0 * t.address.sx + y * t.address.sy + z * t.address.sz),
+      dx(t.address.sx),
+      dy(t.address.sy),
+      dz(t.address.sz) {}
 
 }  // namespace drc
