@@ -7,10 +7,12 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
 
+#include "harness/core/frame.hpp"
 #include "harness/core/screen.hpp"
 #include "harness/render/render.hpp"
 #include "harness/scenes/scene.hpp"
@@ -140,6 +142,37 @@ TEST(ParallelInvariance, RandomVolume) {
   const Volume volume = random_volume(n, 0.02, 12345);
   for (const KernelInfo& kernel : kernel_table())
     check_invariance(kernel, volume, {-5, 11, 2}, 128.0, "random volume fill 0.02 seed 12345");
+}
+
+}  // namespace
+}  // namespace drc
+
+namespace drc {
+namespace {
+
+// A steady frame's ray image (same view, same size) is cleared in parallel chunks: every ray of
+// it, up to the last, is a miss again after reset, on 1 and 2 threads, and a size change still
+// gives a fully cleared image.
+TEST(ParallelInvariance, SteadyRayImageResetClearsEveryRay) {
+  const View big(Dims{256, 256, 256}, IVec3{3, 5, 7}), small(Dims{40, 30, 20}, IVec3{3, 5, 7});
+  ASSERT_GT(big.ray_count(), 4 * 32768);  // several chunks, the last one partial
+  for (int threads : {1, 2}) {
+    const ThreadLimit limit(threads);
+    RayImage img;
+    for (const View* v : {&big, &big, &small, &big}) {
+      img.reset(*v);
+      const auto n = static_cast<std::size_t>(v->ray_count());
+      ASSERT_EQ(img.depth.size(), n);
+      std::size_t dirty = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        dirty += img.depth[i] != -1 || img.hit_x[i] != -1 || img.value[i] != 0.0f ? 1 : 0;
+      }
+      EXPECT_EQ(dirty, 0u) << threads << " threads, " << v->describe();
+      std::fill(img.depth.begin(), img.depth.end(), 7);  // the next frame's hits
+      std::fill(img.hit_x.begin(), img.hit_x.end(), 3);
+      std::fill(img.value.begin(), img.value.end(), 9.0f);
+    }
+  }
 }
 
 }  // namespace

@@ -1,10 +1,17 @@
 #include "harness/core/frame.hpp"
 
 #include <fmt/format.h>
+#include <oneapi/tbb/blocked_range.h>
+#include <oneapi/tbb/parallel_for.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace drc {
+
+namespace {
+constexpr std::size_t kClearChunk = std::size_t{1} << 15;  // rays per parallel clear chunk
+}  // namespace
 
 void RayImage::reset(const View& view) {
   k1_min = view.k1_min();
@@ -18,9 +25,19 @@ void RayImage::reset(const View& view) {
   rows = view.k1_count();
   cols = view.k2_count();
   const auto n = static_cast<std::size_t>(rows * cols);
-  depth.assign(n, -1);
-  hit_x.assign(n, -1);
-  value.assign(n, 0.0f);
+  if (depth.size() != n || hit_x.size() != n || value.size() != n || n < 2 * kClearChunk) {
+    depth.assign(n, -1);
+    hit_x.assign(n, -1);
+    value.assign(n, 0.0f);
+  } else {
+    // A steady frame (same size): cleared in parallel chunks, since on more than one thread a
+    // serial clear of a 512^3 view's ~8 MB image would be the frame's serial part.
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, kClearChunk), [&](const auto& r) {
+      std::fill(depth.begin() + r.begin(), depth.begin() + r.end(), -1);
+      std::fill(hit_x.begin() + r.begin(), hit_x.begin() + r.end(), -1);
+      std::fill(value.begin() + r.begin(), value.begin() + r.end(), 0.0f);
+    });
+  }
   sum.clear();
   accum.clear();
   rgba.clear();
