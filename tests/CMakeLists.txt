@@ -26,6 +26,8 @@ add_test(NAME cli_compare_table_export COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/
 # The peers report (tools/performance_peers.py) on a tiny sweep of its four kernels.
 add_test(NAME cli_performance_peers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/performance_peers.sh $<TARGET_FILE:drc> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_performance_peers PROPERTIES SKIP_RETURN_CODE 77)
+# tools/performance.sh and tools/paper_table.sh: --help, and bad arguments refused before any work.
+add_test(NAME cli_tool_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tool_help.sh ${PROJECT_SOURCE_DIR})
 # tools/regenerate_results.sh refuses bad arguments and a dirty tree before it measures anything.
 add_test(NAME cli_regenerate_results COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regenerate_results.sh ${PROJECT_SOURCE_DIR})
 add_test(NAME results_schema COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/results_schema.sh $<TARGET_FILE:drc>)

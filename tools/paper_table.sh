@@ -8,7 +8,16 @@
 # drc_bench voxel_cost/, bench/memory_bench.cpp), which the table's notes quote.
 # A rerun resumes only cases measured here, at this commit, with this build (drc run says how many
 # it reuses and why it measures the others); pass --force to measure every case again.
+# Usage: tools/paper_table.sh [--force | --help]   (sweep ~3 min on 2 cores, plus setup, build)
 set -euo pipefail
+if [[ ${1:-} == -h || ${1:-} == --help ]]; then
+  sed -n '2,/^# Usage/p' "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
+if [[ $# -gt 1 || ( $# -eq 1 && $1 != --force ) ]]; then
+  echo "paper_table: unknown argument '${*}' (usage: tools/paper_table.sh [--force | --help])" >&2
+  exit 2
+fi
 cd "$(dirname "$0")/.."
 start=$SECONDS
 ./setup.sh

@@ -6,9 +6,17 @@
 #   fr_slice, full_scan and volpack at 512^3; fr_slice and volpack at 1024^3; fr_slice and
 #   full_scan at three tile sizes; fr_slice with and without empty-space skipping beside volpack),
 #   then tools/performance.py -> results/performance.md and plots.
-# Usage: tools/performance.sh [BUILD_DIR]   (default build; needs drc and drc_bench built, Release)
-# Reruns skip finished cases (drc run resumes); pass FORCE=1 to rerun everything.
+# Usage: tools/performance.sh [BUILD_DIR | --help]   (default build; needs drc and drc_bench
+#   built, Release). Reruns skip finished cases (drc run resumes); pass FORCE=1 to rerun everything.
 set -euo pipefail
+if [[ ${1:-} == -h || ${1:-} == --help ]]; then
+  sed -n '2,/^#   built, Release/p' "$0" | sed 's/^# \{0,1\}//'
+  exit 0
+fi
+if [[ $# -gt 1 || ${1:-} == -* ]]; then
+  echo "performance: unknown argument '${*}' (usage: tools/performance.sh [BUILD_DIR | --help])" >&2
+  exit 2
+fi
 cd "$(dirname "$0")/.."
 B=${1:-build}
 for exe in "$B/drc" "$B/bench/drc_bench"; do
