@@ -193,13 +193,15 @@ class BadInput(unittest.TestCase):
 
 
 class Interrupt(unittest.TestCase):
+    # The sweep must outlast the first case by far (the signal follows the first write): 400
+    # repetitions of 48^3 frames, so a faster kernel still leaves cases to interrupt.
     def test_ctrl_c_stops_a_sweep_cleanly(self):
         with tempfile.TemporaryDirectory() as d:
             out = os.path.join(d, "r.json")
             cfg = {"experiment": "ctrlc", "output": out, "setup": {"seed": 1, "scenes": ["c60"]},
                    "sweep": {"kernels": ["fr_ray"], "dims": [48], "views": "paper12",
                              "threads": [1], "threshold": 1},
-                   "timing": {"repetitions": 40, "iterations": 1}, "verify": False}
+                   "timing": {"repetitions": 400, "iterations": 1}, "verify": False}
             script = ("import drc, json, sys\n"
                       f"cfg = json.loads({json.dumps(json.dumps(cfg))})\n"
                       "try:\n    drc.run(cfg, quiet=True)\n    print('finished')\n"
