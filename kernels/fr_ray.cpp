@@ -46,11 +46,9 @@ struct RaySetup {
   RaySetup(const View& view, const Tile& tile)
       : tables(tables_for(view)), columns(columns_for(tables, tile)), c0(tile.c0) {}
 
-  /// ray_span(k1, k2) from row k1's y interval: the x range where both projections are inside.
+  /// ray_span(k1, k2) from row k1's y interval and the column's z interval.
   RaySpan span(const XInterval& row, std::int64_t k2) const {
-    const XInterval& col = columns[k2 - c0];
-    const RaySpan s{std::max(row.first, col.first), std::min(row.last, col.last)};
-    return s.empty() ? RaySpan{0, -1} : s;
+    return span_of(row, columns[k2 - c0]);
   }
 };
 

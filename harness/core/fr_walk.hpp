@@ -42,6 +42,12 @@ struct XInterval {
   std::int64_t first, last;
   bool empty() const { return first > last; }
 };
+/// A ray's span from the x intervals of its two projections (fr-lines.md §2 and its errata):
+/// entry = the later entry, exit = the earlier exit; {0, -1} when they do not overlap.
+inline RaySpan span_of(const XInterval& y, const XInterval& z) {
+  const RaySpan s{std::max(y.first, z.first), std::min(y.last, z.last)};
+  return s.empty() ? RaySpan{0, -1} : s;
+}
 inline XInterval fr_x_interval(std::int64_t a, std::int64_t c, std::int64_t w, std::int64_t lo,
                                std::int64_t hi, std::int64_t X) {
   return {fr_first_x(a, c, w, lo, X), fr_last_x(a, c, w, hi, X)};
@@ -116,10 +122,10 @@ struct FrWalker {
 };
 
 /// What a ray's set-up needs from its view, without a division: F1, F2 and their remainders at
-/// every x (from x = 0 by the FR recurrence, SliceWalker), the normalized frame's addressing of
-/// the original volume, and the x interval of each k2's z projection for a range of columns.
-/// A row's y interval is one fr_x_interval per row. Built in O(X + columns); kernels keep one
-/// per thread and rebuild it when the view's line changes (matches).
+/// every x (from x = 0 by the FR recurrence, SliceWalker) and the normalized frame's addressing
+/// of the original volume. A row's y interval and a column's z interval are one fr_x_interval
+/// each, computed once per row or column by the kernel (span_of combines them). Built in O(X);
+/// kernels keep one per thread and rebuild it when the view changes (matches).
 struct WalkTables {
   std::int64_t w = 0, a1 = -1, a2 = -1, c = 0, X = -1, Y = -1, Z = -1;
   Addressing address{};

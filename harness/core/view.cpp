@@ -85,8 +85,7 @@ RaySpan View::ray_span(std::int64_t k1, std::int64_t k2) const {
   // y = F1(x) - k1 in [0, Y - 1] and z = F2(x) - k2 in [0, Z - 1]: two x intervals (§2).
   const XInterval y = fr_x_interval(a1_, c_, w_, k1, k1 + ext_[1] - 1, ext_[0]);
   const XInterval z = fr_x_interval(a2_, c_, w_, k2, k2 + ext_[2] - 1, ext_[0]);
-  const RaySpan s{std::max(y.first, z.first), std::min(y.last, z.last)};
-  return s.empty() ? RaySpan{0, -1} : s;
+  return span_of(y, z);
 }
 
 IVec3 View::normalize(const IVec3& p) const {
