@@ -122,21 +122,24 @@ void prepare_benchmark(benchmark::State& state, const Case& c, const std::string
   const KernelInfo& kernel = find_kernel("fr_bits");
   std::shared_ptr<const void> kept = prepare_kernel(kernel, volume, view, params);
   const auto layout = static_cast<const BitSlices*>(kept.get())->shared_layout();
-  std::uint64_t words = 0;
+  std::uint64_t words = 0, pieces = 0;
   for (auto _ : state) {
     if (what == "class") {
       std::shared_ptr<const void> p = prepare_kernel(kernel, volume, view, params);
       words = static_cast<const BitSlices*>(p.get())->kept_words();
+      pieces = static_cast<const BitSlices*>(p.get())->pieces();
       benchmark::DoNotOptimize(p.get());
     } else {
       const BitSlices bits(layout, c.threshold);
       words = bits.kept_words();
+      pieces = bits.pieces();
       benchmark::DoNotOptimize(&bits);
     }
   }
   state.counters["Gvox/s"] = benchmark::Counter(static_cast<double>(volume.voxel_count()) * 1e-9,
                                                 benchmark::Counter::kIsIterationInvariantRate);
   state.counters["kept_words"] = static_cast<double>(words);
+  state.counters["pieces"] = static_cast<double>(pieces);
 }
 
 void add_statistics(benchmark::internal::Benchmark* b) {

@@ -126,7 +126,14 @@ struct Scratch {
   std::vector<std::int64_t> live;      // live rays per row
   std::vector<std::uint64_t> before;   // verify: the row's alive words before the slice
   std::vector<std::uint64_t> covered;  // verify: bits of the row covered by kept words
-  std::vector<PendingValue> pending;   // hits of the current slice whose value is on its way
+  // Hits of the current slice whose value is on its way, at most the tile's crossing rays. A
+  // raw buffer: a vector's growth path would be a call in the hit loop, after which the loop
+  // reloads every pointer it holds.
+  std::unique_ptr<PendingValue[]> pending;
+  // Vector path: the hit words of the current slice and their ids (row << 32 | word), at most
+  // one per live ray, plus the 8 lanes of the last compressed store.
+  std::unique_ptr<std::uint64_t[]> hit_words, hit_ids;
+  std::size_t pending_capacity = 0;
 };
 
 /// Prefetches what the cast of a slice reads (its row index, pieces and kept words: contiguous
@@ -164,6 +171,59 @@ std::int64_t first_x(const View& v, std::int64_t a, std::int64_t k) {
   return std::max<std::int64_t>(0, ceil_div(k * v.w() - v.c(), a));
 }
 
+#if defined(DRC_FR_BITS_AVX512)
+/// What every piece of a slice shares in the vector path: the shift, and the voxels a piece of
+/// n words covers once shifted (all bits, the row's last word cut at Z), for n = 0..7 and
+/// last or not, so that a piece's step does no mask arithmetic of its own.
+struct SliceShift {
+  __m512i vsr;
+  __m512i extent[16];  // [n | last << 3], lanes 0..n (lane n: the carry)
+
+  SliceShift() = default;  // the portable path's: unused
+  SliceShift(int sr, std::uint64_t tail) : vsr(_mm512_set1_epi64(sr)) {
+    const __m512i zero = _mm512_setzero_si512();
+    for (unsigned n = 0; n < 8; ++n) {
+      const auto kn = static_cast<__mmask8>((1u << n) - 1);
+      for (unsigned last = 0; last < 2; ++last) {
+        __m512i ev = _mm512_maskz_set1_epi64(kn, -1);
+        if (last != 0 && n > 0) {
+          ev = _mm512_mask_set1_epi64(ev, static_cast<__mmask8>(1u << (n - 1)),
+                                      static_cast<long long>(tail));
+        }
+        extent[n | last << 3] =
+            _mm512_shldv_epi64(ev, _mm512_maskz_alignr_epi64(0xFF, ev, zero, 7), vsr);
+      }
+    }
+  }
+};
+
+/// One piece of n <= 7 words (`d`) in the vector path, shifted onto the alive words at `at`
+/// (lanes 0..n): the tested voxels (live rays on the piece's extent) counted into `tested_v`,
+/// the hits cleared from alive. Returns the mask of hit words; `h` holds them. `last`: the
+/// piece ends at the row's last word. Verify: the extent is also or-ed into `covered`.
+template <bool Verify, bool Branchless = false>
+inline __mmask8 piece_simd(const std::uint64_t* d, std::uint32_t n, bool last, std::uint64_t* at,
+                           std::uint64_t* covered, const SliceShift& shift, __m512i& tested_v,
+                           __m512i& h) {
+  const auto kn = static_cast<__mmask8>((1u << n) - 1);
+  const __m512i dv = _mm512_maskz_loadu_epi64(kn, d);
+  // Lane k: (d[k] << sr) | (d[k-1] >> (64 - sr)); lane n is the carry word.
+  const __m512i sh = _mm512_shldv_epi64(
+      dv, _mm512_maskz_alignr_epi64(0xFF, dv, _mm512_setzero_si512(), 7), shift.vsr);
+  const __m512i es = shift.extent[n | (last ? 8u : 0u)];
+  const __m512i a = _mm512_loadu_si512(at);
+  tested_v = _mm512_add_epi64(tested_v, _mm512_popcnt_epi64(_mm512_and_si512(a, es)));
+  if constexpr (Verify)
+    _mm512_storeu_si512(covered, _mm512_or_si512(_mm512_loadu_si512(covered), es));
+  const __mmask8 kh = _mm512_test_epi64_mask(a, sh);
+  if (Branchless || kh != 0) {
+    h = _mm512_and_si512(a, sh);
+    _mm512_storeu_si512(at, _mm512_xor_si512(a, h));  // a & ~sh
+  }
+  return kh;
+}
+#endif
+
 /// One slice row of a tile, front to back: the pieces of row yr of slice x ANDed with the
 /// alive bits of tile row i. `s` is the tile bit of zr = 0 (may be negative).
 template <class T, bool Verify, bool Simd>
@@ -177,7 +237,7 @@ struct RowStep {
   std::int64_t row_exit;         // exit of the row's rays' y projection
   const std::int64_t* col_exit;  // [j]: exit of the z projection of tile column j
   std::int64_t& live;
-  std::vector<PendingValue>& pending;
+  PendingValue*& pending;  // next free entry of Scratch::pending
   std::uint64_t& tested;
   std::uint64_t& hits;
   std::uint64_t& behind;  // voxels behind the hits (in the volume): not decided in first-hit mode
@@ -189,6 +249,11 @@ struct RowStep {
     const auto row = static_cast<std::size_t>((x * c.bits.Y() + yr) * c.bits.Z());
     live -= std::popcount(h);
     hits += static_cast<std::uint64_t>(std::popcount(h));
+    // The values of a word's hits lie within 64 consecutive elements of the copy: its first and
+    // last hit's lines are fetched once, not one fetch per hit.
+    __builtin_prefetch(c.copy + row + static_cast<std::size_t>(64 * t + std::countr_zero(h) - s));
+    __builtin_prefetch(c.copy + row +
+                       static_cast<std::size_t>(64 * t + 63 - std::countl_zero(h) - s));
     for (; h != 0; h &= h - 1) {
       const std::int64_t j = 64 * t + std::countr_zero(h);
       const std::int64_t zr = j - s;
@@ -197,9 +262,7 @@ struct RowStep {
       behind += static_cast<std::uint64_t>(std::min(row_exit, col_exit[j]) - x);
       c.image.depth[slot] = static_cast<std::int32_t>(base + tb.qz[z] + (tb.rz[z] >= ty ? 1 : 0));
       c.image.hit_x[slot] = static_cast<std::int32_t>(x);
-      const std::size_t index = row + static_cast<std::size_t>(zr);
-      __builtin_prefetch(c.copy + index);
-      pending.push_back({slot, index});
+      *pending++ = {slot, row + static_cast<std::size_t>(zr)};
     }
   }
 
@@ -230,30 +293,12 @@ struct RowStep {
 
 #if defined(DRC_FR_BITS_AVX512)
   void piece_avx512(const std::uint64_t* d, std::uint32_t word, std::uint32_t n, std::int64_t q,
-                    int sr, __m512i& tested_v) {
-    const __m512i zero = _mm512_setzero_si512();
-    const __m512i vsr = _mm512_set1_epi64(sr);
-    const auto kn = static_cast<__mmask8>((1u << n) - 1);
-    const __m512i dv = _mm512_maskz_loadu_epi64(kn, d);
-    // Lane k: (d[k] << sr) | (d[k-1] >> (64 - sr)); lane n is the carry word.
-    const __m512i sh = _mm512_shldv_epi64(dv, _mm512_maskz_alignr_epi64(0xFF, dv, zero, 7), vsr);
-    __m512i ev = _mm512_maskz_set1_epi64(kn, -1);
-    if (static_cast<std::int64_t>(word) + n == Wz) {
-      ev = _mm512_mask_set1_epi64(ev, static_cast<__mmask8>(1u << (n - 1)),
-                                  static_cast<long long>(tail));
-    }
-    const __m512i es = _mm512_shldv_epi64(ev, _mm512_maskz_alignr_epi64(0xFF, ev, zero, 7), vsr);
-    std::uint64_t* at = arow + q;
-    const __m512i a = _mm512_loadu_si512(at);
-    tested_v = _mm512_add_epi64(tested_v, _mm512_popcnt_epi64(_mm512_and_si512(a, es)));
-    if constexpr (Verify) {
-      std::uint64_t* cv = covered + q;
-      _mm512_storeu_si512(cv, _mm512_or_si512(_mm512_loadu_si512(cv), es));
-    }
-    const __mmask8 kh = _mm512_test_epi64_mask(a, sh);
+                    const SliceShift& shift, __m512i& tested_v) {
+    __m512i h;
+    const __mmask8 kh =
+        piece_simd<Verify>(d, n, static_cast<std::int64_t>(word) + n == Wz, arow + q,
+                           Verify ? covered + q : nullptr, shift, tested_v, h);
     if (kh == 0) return;
-    const __m512i h = _mm512_and_si512(a, sh);
-    _mm512_storeu_si512(at, _mm512_xor_si512(a, h));  // a & ~sh
     alignas(64) std::uint64_t hw[8];
     _mm512_store_si512(hw, h);
     for (unsigned m = kh; m != 0; m &= m - 1) {
@@ -286,6 +331,7 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
   counters.rays_rectangle += static_cast<std::uint64_t>(R * C);
   // Alive: the rays of the tile that cross the volume (a ray landing in any slice crosses it).
   std::int64_t row_lo = R, row_hi = 0;  // rows [row_lo, row_hi) may still hold live rays
+  std::size_t crossing = 0;
   for (std::int64_t i = 0; i < R; ++i) {
     const K2Interval k2 = crossing_k2(v, r0 + i);
     const std::int64_t lo = std::max(k2.lo, c0) - c0, hi = std::min(k2.hi + 1, c1) - c0;
@@ -293,11 +339,20 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
     std::uint64_t* row = scratch.alive.data() + i * stride + kMargin;
     set_bits(row, lo, hi);
     scratch.live[static_cast<std::size_t>(i)] = hi - lo;
-    counters.rays_crossing += static_cast<std::uint64_t>(hi - lo);
+    crossing += static_cast<std::size_t>(hi - lo);
     row_lo = std::min(row_lo, i);
     row_hi = std::max(row_hi, i + 1);
   }
   std::uint64_t tested = 0, hits = 0, skipped = 0, behind = 0;
+  counters.rays_crossing += crossing;
+  if (scratch.pending_capacity < crossing) {
+    scratch.pending_capacity = crossing;
+    scratch.pending = std::make_unique_for_overwrite<PendingValue[]>(crossing);
+    scratch.hit_words = std::make_unique_for_overwrite<std::uint64_t[]>(crossing + 8);
+    scratch.hit_ids = std::make_unique_for_overwrite<std::uint64_t[]>(crossing + 8);
+  }
+  PendingValue* const pending0 = scratch.pending.get();
+  PendingValue* pending = pending0;
   const std::int64_t* tb_row_exit = c.tables.row_exit.data() + (r0 - v.k1_min());
   const std::int64_t* tb_col_exit = c.tables.col_exit.data() + (c0 - v.k2_min());
 #if defined(DRC_FR_BITS_AVX512)
@@ -321,46 +376,83 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
       const std::int64_t ya = std::max<std::int64_t>(0, r0 + row_lo - o1);
       const std::int64_t yb = std::min<std::int64_t>(Y, r0 + row_hi - o1);
       const std::uint32_t* row_begin = sl.row_begin.data();
+#if defined(DRC_FR_BITS_AVX512)
+      SliceShift shift;
+      if constexpr (Simd) shift = SliceShift(sr, tail);
+#endif
       if constexpr (!Verify) {
         // Timed: the pieces of rows [ya, yb) are one range; walking pieces rather than rows costs
         // nothing for empty rows and has no data-dependent branch per row (a dead row's pieces
         // find nothing: its alive words are zero).
-        const std::uint32_t p_end = row_begin[yb];
-        for (std::uint32_t p = row_begin[ya]; p < p_end; ++p) {
-          const BitPiece piece = sl.pieces[p];
-          const std::uint32_t n = piece.len(), word = piece.word();
-          const std::int64_t q = static_cast<std::int64_t>(word) + sq;  // first word it lands on
-          if (q + static_cast<std::int64_t>(n) < 0 || q >= W) continue;
-          const std::int64_t yr = piece.row, i = yr + o1 - r0;
-          RowStep<T, Verify, Simd> step{c,
-                                        x,
-                                        yr,
-                                        i,
-                                        s,
-                                        C,
-                                        W,
-                                        Wz,
-                                        tail,
-                                        scratch.alive.data() + i * stride + kMargin,
-                                        nullptr,
-                                        c.image.at(r0 + i, c0),
-                                        tb_row_exit[i],
-                                        tb_col_exit,
-                                        scratch.live[static_cast<std::size_t>(i)],
-                                        scratch.pending,
-                                        tested,
-                                        hits,
-                                        behind};
-          const std::uint64_t* d = sl.words.data() + piece.offset;
+        const BitPiece* pieces = sl.pieces.data();
+        const std::uint64_t* words = sl.words.data();
+        std::uint64_t* alive = scratch.alive.data();
+        const auto row_step = [&](std::int64_t yr, std::int64_t i) {
+          return RowStep<T, Verify, Simd>{c,
+                                          x,
+                                          yr,
+                                          i,
+                                          s,
+                                          C,
+                                          W,
+                                          Wz,
+                                          tail,
+                                          alive + (i * stride + kMargin),
+                                          nullptr,
+                                          c.image.at(r0 + i, c0),
+                                          tb_row_exit[i],
+                                          tb_col_exit,
+                                          scratch.live[static_cast<std::size_t>(i)],
+                                          pending,
+                                          tested,
+                                          hits,
+                                          behind};
+        };
+        const std::uint32_t p_begin = row_begin[ya], p_end = row_begin[yb];
 #if defined(DRC_FR_BITS_AVX512)
-          if constexpr (Simd) {
-            step.piece_avx512(d, word, n, q, sr, tested_v);
-          } else {
-            step.piece_portable(d, word, n, q, sr);
+        if constexpr (Simd) {
+          // No branch on the data per piece: every piece stores its alive words back and appends
+          // its hit words (compressed, with their row and word) to the slice's hit list, which
+          // is recorded after the last piece. Pieces that hit and pieces that do not alternate
+          // without a pattern; a branch per piece and a loop over its hit words measured 5 %
+          // slower (spheres 512^3, cast only).
+          std::uint64_t* const hit_words = scratch.hit_words.get();
+          std::uint64_t* const hit_ids = scratch.hit_ids.get();
+          std::size_t nh = 0;
+          const __m512i lanes = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+          const std::int64_t at0 = (o1 - r0) * stride + kMargin + sq;  // + yr * stride + word
+          for (std::uint32_t p = p_begin; p < p_end; ++p) {
+            const BitPiece piece = pieces[p];
+            const std::uint32_t n = piece.len(), word = piece.word();
+            const std::int64_t q = static_cast<std::int64_t>(word) + sq;  // first word it lands on
+            if (q + static_cast<std::int64_t>(n) < 0 || q >= W) continue;
+            const std::int64_t yr = piece.row;
+            __m512i h;
+            const __mmask8 kh = piece_simd<false, true>(
+                words + piece.offset, n, static_cast<std::int64_t>(word) + n == Wz,
+                alive + (at0 + yr * stride + word), nullptr, shift, tested_v, h);
+            // Id of a hit word: its slice row yr (high half) and its word in the tile row.
+            const __m512i ids = _mm512_add_epi64(_mm512_set1_epi64((yr << 32) + q), lanes);
+            _mm512_storeu_si512(hit_words + nh, _mm512_maskz_compress_epi64(kh, h));
+            _mm512_storeu_si512(hit_ids + nh, _mm512_maskz_compress_epi64(kh, ids));
+            nh += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(kh)));
           }
-#else
-          step.piece_portable(d, word, n, q, sr);
+          for (std::size_t e = 0; e < nh; ++e) {
+            const auto yr = static_cast<std::int64_t>(hit_ids[e] >> 32);
+            const auto t = static_cast<std::int64_t>(hit_ids[e] & 0xFFFFFFFFu);
+            row_step(yr, yr + o1 - r0).record(hit_words[e], t);
+          }
+        } else
 #endif
+        {
+          for (std::uint32_t p = p_begin; p < p_end; ++p) {
+            const BitPiece piece = pieces[p];
+            const std::uint32_t n = piece.len(), word = piece.word();
+            const std::int64_t q = static_cast<std::int64_t>(word) + sq;  // first word it lands on
+            if (q + static_cast<std::int64_t>(n) < 0 || q >= W) continue;
+            const std::int64_t yr = piece.row;
+            row_step(yr, yr + o1 - r0).piece_portable(words + piece.offset, word, n, q, sr);
+          }
         }
       }
       // Verify: row by row, to mark every voxel of each slice row.
@@ -390,7 +482,7 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
                                       tb_row_exit[i],
                                       tb_col_exit,
                                       live,
-                                      scratch.pending,
+                                      pending,
                                       tested,
                                       hits,
                                       behind};
@@ -404,7 +496,7 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
           const std::uint64_t* d = sl.words.data() + piece.offset;
 #if defined(DRC_FR_BITS_AVX512)
           if constexpr (Simd) {
-            step.piece_avx512(d, word, n, q, sr, tested_v);
+            step.piece_avx512(d, word, n, q, shift, tested_v);
           } else {
             step.piece_portable(d, word, n, q, sr);
           }
@@ -432,10 +524,10 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
           }
         }
       }
-      for (const PendingValue& p : scratch.pending) {
-        c.image.value[p.slot] = static_cast<float>(c.copy[p.index]);
+      for (const PendingValue* p = pending0; p != pending; ++p) {
+        c.image.value[p->slot] = static_cast<float>(c.copy[p->index]);
       }
-      scratch.pending.clear();
+      pending = pending0;
       if constexpr (kSkipDead) {
         while (row_lo < row_hi && scratch.live[static_cast<std::size_t>(row_lo)] == 0) ++row_lo;
         while (row_hi > row_lo && scratch.live[static_cast<std::size_t>(row_hi - 1)] == 0) --row_hi;

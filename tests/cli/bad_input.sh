@@ -542,8 +542,9 @@ cat >cfg/slow.json <<JSON
 {"experiment": "slow", "output": "$WORK/cfg/slow_out.json",
  "setup": {"scenes": ["c60"]},
  "sweep": {"kernels": ["fr_ray"], "dims": 48, "views": "paper12", "threads": 1, "grain": [1, 2, 4, 8]},
- "timing": {"repetitions": 5}}
+ "timing": {"repetitions": 400}}
 JSON
+# Long enough (minutes) to be still running when the second run starts; it is killed below.
 "$DRC" run cfg/slow.json --quiet 2>scratch/first.err &
 first=$!
 for _ in $(seq 1 100); do [[ -e cfg/slow_out.json ]] && break; sleep 0.02; done
