@@ -225,7 +225,8 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) 
     const double r1 = c1 - (s1 - kShift), r2 = c2 - (s2 - kShift);  // in [-1/2, 1/2]
     const std::int64_t i1 = std::bit_cast<std::int64_t>(s1) - shift_bits,
                        i2 = std::bit_cast<std::int64_t>(s2) - shift_bits;
-    const bool close = (r1 > near_half) | (r1 < -near_half) | (r2 > near_half) | (r2 < -near_half);
+    // One compare of the larger |r|: fewer mask operations than four compares of r1 and r2.
+    const bool close = std::max(std::fabs(r1), std::fabs(r2)) > near_half;
     close_count += close;
     slot[x] = close ? -2 : slot_of(i1, i2);
   }
