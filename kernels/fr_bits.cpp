@@ -408,25 +408,27 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
                                           hits,
                                           behind};
         };
-        const std::uint32_t p_begin = row_begin[ya], p_end = row_begin[yb];
+        // Vector path: no branch on the data per piece. Every piece stores its alive words back
+        // and appends its hit words (compressed, with their row and word) to the slice's hit
+        // list, which is recorded after the last piece. Pieces that hit and pieces that do not
+        // alternate without a pattern; a branch per piece and a loop over its hit words measured
+        // 5 % slower (spheres 512^3, cast only).
 #if defined(DRC_FR_BITS_AVX512)
-        if constexpr (Simd) {
-          // No branch on the data per piece: every piece stores its alive words back and appends
-          // its hit words (compressed, with their row and word) to the slice's hit list, which
-          // is recorded after the last piece. Pieces that hit and pieces that do not alternate
-          // without a pattern; a branch per piece and a loop over its hit words measured 5 %
-          // slower (spheres 512^3, cast only).
-          std::uint64_t* const hit_words = scratch.hit_words.get();
-          std::uint64_t* const hit_ids = scratch.hit_ids.get();
-          std::size_t nh = 0;
-          const __m512i lanes = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
-          const std::int64_t at0 = (o1 - r0) * stride + kMargin + sq;  // + yr * stride + word
-          for (std::uint32_t p = p_begin; p < p_end; ++p) {
-            const BitPiece piece = pieces[p];
-            const std::uint32_t n = piece.len(), word = piece.word();
-            const std::int64_t q = static_cast<std::int64_t>(word) + sq;  // first word it lands on
-            if (q + static_cast<std::int64_t>(n) < 0 || q >= W) continue;
-            const std::int64_t yr = piece.row;
+        std::uint64_t* const hit_words = scratch.hit_words.get();
+        std::uint64_t* const hit_ids = scratch.hit_ids.get();
+        std::size_t nh = 0;
+        const __m512i lanes = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+        const std::int64_t at0 = (o1 - r0) * stride + kMargin + sq;  // + yr * stride + word
+#endif
+        const std::uint32_t p_end = row_begin[yb];
+        for (std::uint32_t p = row_begin[ya]; p < p_end; ++p) {
+          const BitPiece piece = pieces[p];
+          const std::uint32_t n = piece.len(), word = piece.word();
+          const std::int64_t q = static_cast<std::int64_t>(word) + sq;  // first word it lands on
+          if (q + static_cast<std::int64_t>(n) < 0 || q >= W) continue;
+          const std::int64_t yr = piece.row;
+#if defined(DRC_FR_BITS_AVX512)
+          if constexpr (Simd) {
             __m512i h;
             const __mmask8 kh = piece_simd<false, true>(
                 words + piece.offset, n, static_cast<std::int64_t>(word) + n == Wz,
@@ -436,24 +438,18 @@ void cast_tile(const Cast<T>& c, const Tile& tile, Counters& counters) {
             _mm512_storeu_si512(hit_words + nh, _mm512_maskz_compress_epi64(kh, h));
             _mm512_storeu_si512(hit_ids + nh, _mm512_maskz_compress_epi64(kh, ids));
             nh += static_cast<std::size_t>(std::popcount(static_cast<unsigned>(kh)));
+            continue;
           }
-          for (std::size_t e = 0; e < nh; ++e) {
-            const auto yr = static_cast<std::int64_t>(hit_ids[e] >> 32);
-            const auto t = static_cast<std::int64_t>(hit_ids[e] & 0xFFFFFFFFu);
-            row_step(yr, yr + o1 - r0).record(hit_words[e], t);
-          }
-        } else
 #endif
-        {
-          for (std::uint32_t p = p_begin; p < p_end; ++p) {
-            const BitPiece piece = pieces[p];
-            const std::uint32_t n = piece.len(), word = piece.word();
-            const std::int64_t q = static_cast<std::int64_t>(word) + sq;  // first word it lands on
-            if (q + static_cast<std::int64_t>(n) < 0 || q >= W) continue;
-            const std::int64_t yr = piece.row;
-            row_step(yr, yr + o1 - r0).piece_portable(words + piece.offset, word, n, q, sr);
-          }
+          row_step(yr, yr + o1 - r0).piece_portable(words + piece.offset, word, n, q, sr);
         }
+#if defined(DRC_FR_BITS_AVX512)
+        for (std::size_t e = 0; Simd && e < nh; ++e) {
+          const auto yr = static_cast<std::int64_t>(hit_ids[e] >> 32);
+          const auto t = static_cast<std::int64_t>(hit_ids[e] & 0xFFFFFFFFu);
+          row_step(yr, yr + o1 - r0).record(hit_words[e], t);
+        }
+#endif
       }
       // Verify: row by row, to mark every voxel of each slice row.
       for (std::int64_t yr = ya; Verify && yr < yb; ++yr) {
