@@ -253,7 +253,7 @@ AxisValues read_axis(Context& ctx, const char* key, T def, Read&& read, Set&& se
     out.given = true;
     values = axis<T>(ctx.sweep.at(key), ctx.sweep.path(key), read);
   }
-  for (const T& v : values) out.values.push_back([v, set](Case& c) { set(c, v); });
+  for (const auto& v : values) out.values.push_back([v = T(v), set](Case& c) { set(c, v); });
   return out;
 }
 
@@ -707,7 +707,7 @@ std::vector<Case> outer_cases(const Config& cfg, Node& sw) {
   if (!sw.has("kernels")) throw ConfigError("/sweep/kernels", "required");
   const auto kernels = axis<std::string>(sw.at("kernels"), "/sweep/kernels",
                                          [](const json& v, const std::string& p) {
-                                           const std::string name = get_string(v, p);
+                                           std::string name = get_string(v, p);
                                            try {
                                              find_kernel(name);
                                            } catch (const std::invalid_argument& e) {
@@ -839,6 +839,7 @@ void expand_sweep(Config& cfg, Node& root) {
   Context ctx{cfg.scenes, sw};
   const std::vector<SweepAxis> axes = sweep_axes();
   std::vector<AxisValues> values;
+  values.reserve(axes.size());
   for (const SweepAxis& ax : axes) values.push_back(ax.read(ctx));
   sw.finish();
   const SweepAxis* unread = nullptr;  // the first axis given that no case reads

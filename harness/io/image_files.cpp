@@ -344,7 +344,7 @@ void draw_label(Image8& image, const std::string& text, int scale) {
     const std::size_t len = std::strlen(rows);
     for (int gy = 0; gy < 5; ++gy)
       for (int gx = 0; gx < 3; ++gx) {
-        const std::size_t bit = static_cast<std::size_t>(gy * 3 + gx);
+        const std::size_t bit = static_cast<std::size_t>(gy) * 3 + static_cast<std::size_t>(gx);
         if (bit >= len || rows[bit] != '#') continue;
         for (int sy = 0; sy < scale; ++sy)
           for (int sx = 0; sx < scale; ++sx)

@@ -129,7 +129,7 @@ LoadedVolume load_dicom_series(const std::string& directory, std::uint64_t max_b
       throw LoadError(
           fmt::format("{}: '{}' is a multi-frame image; give single-frame slices", what, name));
     }
-    const SampleType t = sample_type(img.GetPixelFormat(), what + " '" + name + "'");
+    const SampleType t = sample_type(img.GetPixelFormat(), fmt::format("{} '{}'", what, name));
     gdcm::Attribute<0x0020, 0x000e> uid;
     uid.SetFromDataSet(reader.GetFile().GetDataSet());
     const std::string this_series(uid.GetValue());
@@ -227,7 +227,7 @@ void write_dicom_series(const std::string& directory, const Volume& volume, cons
     sop.SetByteValue(ms, static_cast<std::uint32_t>(std::strlen(ms)));
     sop.SetVR(gdcm::Attribute<0x0008, 0x0016>::GetVR());
     ds.Insert(sop);
-    auto put_uid = [&](gdcm::Tag tag, const std::string& value) {
+    auto put_uid = [&](const gdcm::Tag& tag, const std::string& value) {
       gdcm::DataElement e(tag);
       std::string v = value;
       if (v.size() % 2) v.push_back('\0');

@@ -45,7 +45,7 @@ std::string element_from_name(const std::string& name4) {
   auto alpha = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; };
   if (!alpha(n[0])) return alpha(n[1]) ? symbol_case(std::string(1, n[1])) : "X";
   if (alpha(n[1])) {
-    const std::string two = symbol_case(n.substr(0, 2));
+    std::string two = symbol_case(n.substr(0, 2));
     if (find_element(two)) return two;
   }
   return symbol_case(std::string(1, n[0]));

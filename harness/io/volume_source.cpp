@@ -413,14 +413,13 @@ std::string detect_format(const std::string& path, const std::string& forced,
     return "dicom";
   }
   (void)InputFile(path);  // a regular file (a FIFO or device is refused, never waited on)
-  const std::string by_name =
-      format_from_extension(std::filesystem::path(path).filename().string());
+  std::string by_name = format_from_extension(std::filesystem::path(path).filename().string());
   if (!by_name.empty()) return by_name;
   Bytes head = read_head(path, 4096);
   if (head.empty() && !raw_hints_given)
     throw std::invalid_argument(fmt::format("'{}' is empty", path));
   if (is_gzip(head)) head = gunzip_prefix(read_head(path, 1 << 20), 4096);
-  const std::string by_content = format_from_content(head);
+  std::string by_content = format_from_content(head);
   if (!by_content.empty()) return by_content;
   if (raw_hints_given) return "raw";
   std::vector<std::string> names;

@@ -205,7 +205,7 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) 
   auto slot_of = [&](std::int64_t k1, std::int64_t k2) -> std::int32_t {
     const auto r = static_cast<std::uint64_t>(k1 - k1_min),
                c = static_cast<std::uint64_t>(k2 - k2_min);
-    return (r < rows) & (c < cols) ? static_cast<std::int32_t>(r * cols + c) : -1;
+    return ((r < rows) & (c < cols)) != 0 ? static_cast<std::int32_t>(r * cols + c) : -1;
   };
   // The nearest integer by the 1.5 * 2^52 shift: k + M rounds k to an integer in the low bits of
   // the sum's mantissa (|k| < 2^51), (k + M) - M is that integer as a double and the sum's bits

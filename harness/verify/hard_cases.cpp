@@ -127,7 +127,7 @@ void read_minor(const json& v, const std::string& path, HardSetupLimit& lim, int
     sign = -1;
     rest = s.substr(2);
     if (!rest.empty() && rest[0] != '+') throw ConfigError(path, "expected -w or -w+K");
-  } else if (s.rfind("w", 0) == 0) {
+  } else if (s.rfind('w', 0) == 0) {
     rest = s.substr(1);
     if (!rest.empty() && rest[0] != '-') throw ConfigError(path, "expected w or w-K");
   } else {
@@ -645,7 +645,7 @@ void run_pixel_view(ViewRun& run, const HardView& hv, int screen_width) {
     Recorder rec{run.result,
                  view_context(kernel, run.hc, hv) + (early ? " first-hit" : " visit-all")};
     const Frame f1 = threads1(kernel, in, nullptr, rec, run.mode, "1 thread");
-    const std::string bad = bad_screen(f1.screen);
+    std::string bad = bad_screen(f1.screen);
     rec.check(Invariant::finite, bad.empty(), [&] { return bad; });
     {
       FpScope fp(run.mode);
@@ -1081,7 +1081,7 @@ std::string figure(const TraversalMismatch& m) {
   return fmt::format("{} / {} ({}, {})", m.missed, m.extra, m.missed_interior, m.extra_untouched);
 }
 
-std::string escape(std::string s) {
+std::string escape(const std::string& s) {
   std::string out;
   for (char ch : s) {
     if (ch == '|')
