@@ -284,6 +284,73 @@ TEST(ImageStages, VoxelDepthTablesEqualContinuousDepth) {
   }
 }
 
+// The pixel-to-ray map's float pass (AVX-512) against its double map and against nearest_ray:
+// the same slot for every pixel and the same count of pixels handed to nearest_ray, on random
+// views and screens (coarse to 1200^2, volumes to 1024^3) and on screens moved off exact halves
+// by a few eps() to a few float ulps, where a float pass with too narrow a margin misrounds.
+TEST(ImageStages, FloatMapEqualsDoubleMapAndNearestRay) {
+  std::uint64_t pixels = 0, checked = 0, redone = 0;
+  auto check = [&](const View& view, const Screen& screen) {
+    RayImage rays;  // only the rectangle: nearest_slots reads no ray
+    rays.k1_min = view.k1_min();
+    rays.k2_min = view.k2_min();
+    rays.rows = view.k1_count();
+    rays.cols = view.k2_count();
+    const PixelRayMap map(view, screen);
+    const auto w = static_cast<std::size_t>(screen.width);
+    std::vector<std::int32_t> got(w), want(w);
+    for (int y = 0; y < screen.height; ++y) {
+      const int n = map.nearest_slots(y, rays, got.data());
+      ASSERT_EQ(n, map.nearest_slots_double(y, rays, want.data())) << view.describe() << " y " << y;
+      ASSERT_EQ(got, want) << view.describe() << " width " << screen.width << " y " << y;
+      pixels += w;
+      redone += static_cast<std::uint64_t>(n);
+      if (y % 5 != 0) continue;
+      for (int x = 0; x < screen.width; ++x, ++checked) {
+        const auto k = nearest_ray(view, screen.pixel_center(x, y));
+        const std::int64_t r = k[0] - rays.k1_min, c = k[1] - rays.k2_min;
+        const std::int32_t slot = r >= 0 && r < rays.rows && c >= 0 && c < rays.cols
+                                      ? static_cast<std::int32_t>(r * rays.cols + c)
+                                      : -1;
+        ASSERT_EQ(got[static_cast<std::size_t>(x)], slot)
+            << view.describe() << " " << x << "," << y;
+      }
+    }
+  };
+  std::uint64_t state = 2026;
+  auto next = [&](std::int64_t lo, std::int64_t hi) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + static_cast<std::int64_t>((state >> 33) % static_cast<std::uint64_t>(hi - lo + 1));
+  };
+  for (int trial = 0; trial < 40; ++trial) {
+    const Dims dims{next(1, 1024), next(1, 1024), next(1, 300)};
+    IVec3 d{next(-20, 20), next(-20, 20), next(-20, 20)};
+    if (trial % 4 == 0) d = {0, 0, next(0, 1) != 0 ? 1 : -1};
+    if (d == IVec3{0, 0, 0}) d = {1, 2, 3};
+    const View view(dims, d);
+    const int sizes[] = {0, 1, 3, 17, 100, 500, 1200};
+    check(view, make_screen(view, sizes[trial % 7]));
+  }
+  // Screens on exact halves (axis-aligned and (2,1,0)-like views of even and odd volumes), moved
+  // along e1 and e2 by offsets from a few eps() to past the float pass's error bound.
+  for (const IVec3& d : {IVec3{0, 0, 1}, IVec3{0, -1, 0}, IVec3{2, 1, 0}, IVec3{4, 0, 2}}) {
+    for (const Dims& dims : {Dims{64, 64, 64}, Dims{37, 90, 23}, Dims{512, 512, 512}}) {
+      const View view(dims, d);
+      const Screen base = make_screen(view);
+      const double eps = PixelRayMap(view, base).eps();
+      for (double off : {1.5 * eps, 4 * eps, 30 * eps, 3e-7, 1e-6, 3e-6, 1e-5, 1e-4}) {
+        for (double sign : {1.0, -1.0}) {
+          Screen s = base;
+          for (int a = 0; a < 3; ++a) s.origin[a] += sign * off * (s.e1[a] + 0.5 * s.e2[a]);
+          check(view, s);
+        }
+      }
+    }
+  }
+  EXPECT_GT(redone, 0u);  // the exact halves reach nearest_ray
+  EXPECT_GT(checked, 1000000u) << pixels;
+}
+
 TEST(ImageStages, BilinearWithinTheMapMargin) {
   const Volume volume = test_volume();
   std::uint64_t pixels = 0, hit_changed = 0;

@@ -6,6 +6,9 @@
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
 
 namespace drc {
 
@@ -190,36 +193,48 @@ PixelRayMap::PixelRayMap(const View& view, const Screen& screen) : view_(view), 
   top += (static_cast<double>(screen.width) + screen.height) * screen.pitch / min_spacing;
   top += std::fabs(k0_[0]) + std::fabs(k0_[1]);
   eps_ = std::ldexp(top + 1.0, -30);
+  // The float pass of nearest_slots: lane j of the block of 16 pixels from x0 is n + fl(f +
+  // fl(j fl(dx))), n the nearest integer to the block's start b + x0 dx (in double) and f =
+  // fl(b + x0 dx - n), |f| <= 1/2. Against the double map's value of the same pixel it errs by at
+  // most 2^-25 (f) + 15 |dx| 2^-24 (dx in float) + 2^-24 |j dx| (the product) + 2^-24 (1/2 +
+  // 15 |dx|) (the sum), plus four roundings of the two maps in double (2^-53 of their magnitude
+  // m each): below 2^-24 (1 + 46 |dx|) + 2^-50 m. A pixel outside that bound of 1/2 - eps_ rounds
+  // in float as in double; 2^-40 more covers the rounding of the double map's own 1/2 - eps_.
+  const double d = std::max(std::fabs(dx_[0]), std::fabs(dx_[1]));
+  if (d < 16) {
+    const double m = std::fabs(k0_[0]) + std::fabs(k0_[1]) + screen.width * d +
+                     screen.height * std::max(std::fabs(dy_[0]), std::fabs(dy_[1])) + 1.0;
+    const double limit =
+        0.5 - eps_ - std::ldexp(1.0 + 46.0 * d, -24) - std::ldexp(m, -50) - std::ldexp(1.0, -40);
+    float f = static_cast<float>(limit);
+    if (static_cast<double>(f) > limit) f = std::nextafter(f, 0.0f);
+    float_near_half_ = f;
+  }
 }
 
-int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const {
-  if (rays.rows * rays.cols >= std::numeric_limits<std::int32_t>::max()) {
-    throw std::length_error("nearest_slots: a ray image of 2^31 rays or more");
-  }
-  const double b1 = k0_[0] + y * dy_[0], b2 = k0_[1] + y * dy_[1];
-  const double dx1 = dx_[0], dx2 = dx_[1];
-  const int width = screen_.width;
-  const std::int64_t k1_min = rays.k1_min, k2_min = rays.k2_min;
-  const auto rows = static_cast<std::uint64_t>(rays.rows),
-             cols = static_cast<std::uint64_t>(rays.cols);
-  auto slot_of = [&](std::int64_t k1, std::int64_t k2) -> std::int32_t {
+namespace {
+
+// The stepped map of one row in double (PixelRayMap::nearest_slots_double), pixel by pixel.
+struct DoubleRow {
+  double b1, b2, dx1, dx2, near_half;
+  std::int64_t k1_min, k2_min;
+  std::uint64_t rows, cols;
+
+  std::int32_t slot_of(std::int64_t k1, std::int64_t k2) const {
     const auto r = static_cast<std::uint64_t>(k1 - k1_min),
                c = static_cast<std::uint64_t>(k2 - k2_min);
     return ((r < rows) & (c < cols)) != 0 ? static_cast<std::int32_t>(r * cols + c) : -1;
-  };
+  }
   // The nearest integer by the 1.5 * 2^52 shift: k + M rounds k to an integer in the low bits of
   // the sum's mantissa (|k| < 2^51), (k + M) - M is that integer as a double and the sum's bits
   // less M's bits are it as an integer. One add and two subtractions instead of a conversion to
   // int64 and back (std::llround, std::floor and the conversions keep GCC's loop scalar or slow).
   // Ties round to even here where the reference rounds half up: a tie is within eps of a half, so
-  // it is among the pixels redone below. A pixel within eps of a half is marked with slot -2 and
-  // redone by nearest_ray (llround rounds half away from zero). Branch-free (bitwise tests,
-  // selects), so that the compiler vectorizes the row.
-  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52
-  const std::int64_t shift_bits = std::bit_cast<std::int64_t>(kShift);
-  const double near_half = 0.5 - eps_;
-  int close_count = 0;
-  for (int x = 0; x < width; ++x) {
+  // it is among the pixels redone by nearest_ray, marked -2 (llround rounds half away from zero).
+  // Branch-free (bitwise tests, selects), so that the compiler vectorizes a row of them.
+  std::int32_t slot(int x) const {
+    constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52
+    const std::int64_t shift_bits = std::bit_cast<std::int64_t>(kShift);
     const double c1 = b1 + x * dx1, c2 = b2 + x * dx2;
     const double s1 = c1 + kShift, s2 = c2 + kShift;
     const double r1 = c1 - (s1 - kShift), r2 = c2 - (s2 - kShift);  // in [-1/2, 1/2]
@@ -227,17 +242,139 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) 
                        i2 = std::bit_cast<std::int64_t>(s2) - shift_bits;
     // One compare of the larger |r|: fewer mask operations than four compares of r1 and r2.
     const bool close = std::max(std::fabs(r1), std::fabs(r2)) > near_half;
-    close_count += close;
-    slot[x] = close ? -2 : slot_of(i1, i2);
+    return close ? -2 : slot_of(i1, i2);
   }
-  if (close_count > 0) {
-    for (int x = 0; x < width; ++x) {
-      if (slot[x] != -2) continue;
-      const auto k = nearest_ray(view_, screen_.pixel_center(x, y));
-      slot[x] = slot_of(k[0], k[1]);
+};
+
+#if defined(__AVX512F__)
+// The float pass over a row: 16 pixels per step, each block relative to the nearest integer n of
+// its first pixel's coordinates (in double), so that the float lanes hold only f + j dx (|f| <=
+// 1/2, j < 16) and the bound of the PixelRayMap constructor holds. A pixel within 1/2 -
+// near_half of a half is marked -3 and mapped again in double. Returns whether any was marked.
+bool float_slots(const DoubleRow& d, int width, float near_half, std::int32_t* slot) {
+  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52, as in DoubleRow::slot
+  const std::int64_t shift_bits = std::bit_cast<std::int64_t>(kShift);
+  // Block origins beyond 2^29 of the rectangle are clamped: rows and cols are at most 2^28 and a
+  // block's lanes lie within 1 + 15 * 16 of its origin, so its lanes stay outside (and in int32).
+  constexpr std::int64_t kFar = std::int64_t{1} << 29;
+  // All lanes, zero-masked: GCC 12's unmasked forms of these intrinsics warn (an undefined
+  // vector initialized from itself).
+  constexpr __mmask16 kAll = 0xFFFF;
+  const __m512 lanes = _mm512_set_ps(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+  const __m512 p1 = _mm512_mul_ps(lanes, _mm512_set1_ps(static_cast<float>(d.dx1)));
+  const __m512 p2 = _mm512_mul_ps(lanes, _mm512_set1_ps(static_cast<float>(d.dx2)));
+  const __m512 nh = _mm512_set1_ps(near_half);
+  const __m512i rows = _mm512_set1_epi32(static_cast<int>(d.rows)),
+                cols = _mm512_set1_epi32(static_cast<int>(d.cols));
+  const __m512i miss = _mm512_set1_epi32(-1), again = _mm512_set1_epi32(-3);
+  // Per group of 8 blocks (128 pixels), in double: each block's nearest integers (as offsets
+  // into the rectangle, clamped) and fractions.
+  const __m512d starts = _mm512_set_pd(112, 96, 80, 64, 48, 32, 16, 0);
+  const __m512d shift = _mm512_set1_pd(kShift);
+  const __m512i far_lo = _mm512_set1_epi64(-kFar), far_hi = _mm512_set1_epi64(kFar);
+  constexpr __mmask8 kAll8 = 0xFF;
+  alignas(32) float f1[8], f2[8];
+  alignas(32) std::int32_t o1[8], o2[8];
+  auto block_starts = [&](__m512d x0, double b, double dx, std::int64_t k_min, float* f,
+                          std::int32_t* o) {
+    const __m512d base = _mm512_add_pd(_mm512_set1_pd(b), _mm512_mul_pd(x0, _mm512_set1_pd(dx)));
+    const __m512d sum = _mm512_add_pd(base, shift);
+    _mm256_store_ps(f,
+                    _mm512_maskz_cvtpd_ps(kAll8, _mm512_sub_pd(base, _mm512_sub_pd(sum, shift))));
+    const __m512i n =
+        _mm512_sub_epi64(_mm512_castpd_si512(sum), _mm512_set1_epi64(shift_bits + k_min));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(o),
+                       _mm512_maskz_cvtepi64_epi32(
+                           kAll8, _mm512_maskz_min_epi64(
+                                      kAll8, _mm512_maskz_max_epi64(kAll8, n, far_lo), far_hi)));
+  };
+  __mmask16 marked = 0;
+  for (int g = 0; g < width; g += 128) {
+    const __m512d x0 = _mm512_add_pd(_mm512_set1_pd(g), starts);
+    block_starts(x0, d.b1, d.dx1, d.k1_min, f1, o1);
+    block_starts(x0, d.b2, d.dx2, d.k2_min, f2, o2);
+    const int blocks = std::min(8, (width - g + 15) / 16);
+    for (int j = 0; j < blocks; ++j) {
+      const int x = g + 16 * j;
+      const __m512 t1 = _mm512_add_ps(_mm512_set1_ps(f1[j]), p1);
+      const __m512 t2 = _mm512_add_ps(_mm512_set1_ps(f2[j]), p2);
+      const __m512 q1 =
+          _mm512_maskz_roundscale_ps(kAll, t1, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+      const __m512 q2 =
+          _mm512_maskz_roundscale_ps(kAll, t2, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+      const __m512 far = _mm512_maskz_max_ps(kAll, _mm512_abs_ps(_mm512_sub_ps(t1, q1)),
+                                             _mm512_abs_ps(_mm512_sub_ps(t2, q2)));
+      const __mmask16 close = _mm512_cmp_ps_mask(far, nh, _CMP_GT_OQ);
+      const __m512i r =
+          _mm512_add_epi32(_mm512_maskz_cvtps_epi32(kAll, q1), _mm512_set1_epi32(o1[j]));
+      const __m512i c =
+          _mm512_add_epi32(_mm512_maskz_cvtps_epi32(kAll, q2), _mm512_set1_epi32(o2[j]));
+      const __mmask16 in = _mm512_cmplt_epu32_mask(r, rows) & _mm512_cmplt_epu32_mask(c, cols);
+      __m512i s = _mm512_mask_add_epi32(miss, in, _mm512_mullo_epi32(r, cols), c);
+      s = _mm512_mask_mov_epi32(s, close, again);
+      const int left = width - x;
+      const auto keep = static_cast<__mmask16>(left >= 16 ? 0xFFFF : (1u << left) - 1);
+      _mm512_mask_storeu_epi32(slot + x, keep, s);
+      marked |= close & keep;
     }
   }
-  return close_count;
+  return marked != 0;
+}
+#endif
+
+}  // namespace
+
+int PixelRayMap::nearest_slots_double(int y, const RayImage& rays, std::int32_t* slot) const {
+  return nearest_slots(y, rays, slot, false);
+}
+
+int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const {
+  return nearest_slots(y, rays, slot, float_near_half_ > 0);
+}
+
+int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot,
+                               bool float_pass) const {
+  if (rays.rows * rays.cols >= std::numeric_limits<std::int32_t>::max()) {
+    throw std::length_error("nearest_slots: a ray image of 2^31 rays or more");
+  }
+  const DoubleRow d{k0_[0] + y * dy_[0],
+                    k0_[1] + y * dy_[1],
+                    dx_[0],
+                    dx_[1],
+                    0.5 - eps_,
+                    rays.k1_min,
+                    rays.k2_min,
+                    static_cast<std::uint64_t>(rays.rows),
+                    static_cast<std::uint64_t>(rays.cols)};
+  const int width = screen_.width;
+  bool marked = false;  // some pixels are marked -2 (nearest_ray) or -3 (the double map)
+#if defined(__AVX512F__)
+  if (float_pass && rays.rows <= kMaxImageEntries && rays.cols <= kMaxImageEntries) {
+    marked = float_slots(d, width, float_near_half_, slot);
+  } else {
+    float_pass = false;
+  }
+#else
+  float_pass = false;
+#endif
+  if (!float_pass) {
+    int close = 0;
+    for (int x = 0; x < width; ++x) {
+      const std::int32_t v = d.slot(x);
+      slot[x] = v;
+      close += v == -2;
+    }
+    marked = close > 0;
+  }
+  int redone = 0;
+  for (int x = 0; marked && x < width; ++x) {
+    if (slot[x] == -3) slot[x] = d.slot(x);
+    if (slot[x] != -2) continue;
+    const auto k = nearest_ray(view_, screen_.pixel_center(x, y));
+    slot[x] = d.slot_of(k[0], k[1]);
+    ++redone;
+  }
+  return redone;
 }
 
 }  // namespace drc

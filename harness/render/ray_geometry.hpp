@@ -118,13 +118,24 @@ class PixelRayMap {
   /// ray, or -1 outside the ray rectangle. Returns how many pixels needed nearest_ray itself.
   /// 32-bit slots (the warp gathers 16 per instruction): a ray image of 2^31 rays or more, which
   /// no memory budget admits (8 GiB per payload array), is refused with std::length_error.
+  /// With AVX-512 a row is mapped 16 pixels at a time in float (the same slots, bit for bit, and
+  /// the same count: see float_near_half_).
   int nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const;
+  /// nearest_slots without the float pass: the stepped map in double for every pixel.
+  int nearest_slots_double(int y, const RayImage& rays, std::int32_t* slot) const;
 
  private:
+  int nearest_slots(int y, const RayImage& rays, std::int32_t* slot, bool float_pass) const;
+
   const View& view_;
   const Screen& screen_;
   double k0_[2]{}, dx_[2]{}, dy_[2]{};
   double eps_ = 0;
+  // The float pass: a pixel whose float coordinates lie within 1/2 - float_near_half_ of a half
+  // is mapped again in double (float_near_half_ <= 1/2 - eps_ - the float pass's error bound, so
+  // every pixel the double map would hand to nearest_ray is among them). 0: no float pass (a
+  // screen coarser than 16 voxels per pixel, whose error bound would be too wide).
+  float float_near_half_ = 0;
 };
 
 }  // namespace drc

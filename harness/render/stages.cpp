@@ -442,9 +442,10 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
           // without its depths.
           for (std::size_t c0 = 0; c0 < cols; c0 += kMissChunk) {
             const std::size_t c1 = std::min(cols, c0 + kMissChunk);
-            bool any = false;
-            for (std::size_t c = c0; c < c1; ++c) any |= ray_depth[c] >= 0;
-            if (!any) {
+            // Whether any ray of the chunk hits, as a max (a bool |= reduction stays scalar).
+            std::int32_t deepest = -1;
+            for (std::size_t c = c0; c < c1; ++c) deepest = std::max(deepest, ray_depth[c]);
+            if (deepest < 0) {
               for (std::size_t c = c0; c < c1; ++c) out_dv[c] = kMiss;
               continue;
             }
