@@ -136,16 +136,16 @@ void HitPoints::reset(const View& view) {
   }
 }
 
-void HitPoints::voxel_depth_row(std::int64_t k1, std::int64_t k2_first, std::size_t n,
-                                const std::int32_t* __restrict hit_x,
-                                float* __restrict depth) const {
-  const std::int64_t* __restrict f1 = f1_.data();
-  const std::int64_t* __restrict f2 = f2_.data();
-  const double* __restrict t0 = term_[0].data();
-  const double* __restrict t1 = term_[1].data();
-  const double* __restrict t2 = term_[2].data();
-  const int from0 = from_[0], from1 = from_[1], from2 = from_[2];
-  const double radius = radius_;
+namespace {
+
+// voxel_depth_row for one assignment of the normalized coordinates q to the original axes' terms
+// (axis a's term is read at q[Fa]): compile-time, so that the loop picks no q at run time.
+template <int F0, int F1, int F2>
+void voxel_depth_row_as(std::int64_t k1, std::int64_t k2_first, std::size_t n,
+                        const std::int32_t* __restrict hit_x, const std::int64_t* __restrict f1,
+                        const std::int64_t* __restrict f2, const double* __restrict t0,
+                        const double* __restrict t1, const double* __restrict t2, double radius,
+                        float* __restrict depth) {
   for (std::size_t c = 0; c < n; ++c) {
     const std::int32_t x = hit_x[c];
     const bool hit = x >= 0;
@@ -153,9 +153,34 @@ void HitPoints::voxel_depth_row(std::int64_t k1, std::int64_t k2_first, std::siz
     // A miss reads the tables at q = 0 (always in range) and writes -1.
     const std::int64_t q[3] = {xi, hit ? f1[xi] - k1 : 0,
                                hit ? f2[xi] - (k2_first + static_cast<std::int64_t>(c)) : 0};
-    auto pick = [&](int from) { return from == 0 ? q[0] : from == 1 ? q[1] : q[2]; };
-    const double d = ((t0[pick(from0)] + t1[pick(from1)]) + t2[pick(from2)]) + radius;
+    const double d = ((t0[q[F0]] + t1[q[F1]]) + t2[q[F2]]) + radius;
     depth[c] = hit ? static_cast<float>(d) : -1.0f;
+  }
+}
+
+}  // namespace
+
+void HitPoints::voxel_depth_row(std::int64_t k1, std::int64_t k2_first, std::size_t n,
+                                const std::int32_t* __restrict hit_x,
+                                float* __restrict depth) const {
+  const auto row = [&](auto&& f) {
+    f(k1, k2_first, n, hit_x, f1_.data(), f2_.data(), term_[0].data(), term_[1].data(),
+      term_[2].data(), radius_, depth);
+  };
+  // from_ is a permutation of {0, 1, 2}.
+  switch (from_[0] * 3 + from_[1]) {
+    case 0 * 3 + 1:
+      return row(voxel_depth_row_as<0, 1, 2>);
+    case 0 * 3 + 2:
+      return row(voxel_depth_row_as<0, 2, 1>);
+    case 1 * 3 + 0:
+      return row(voxel_depth_row_as<1, 0, 2>);
+    case 1 * 3 + 2:
+      return row(voxel_depth_row_as<1, 2, 0>);
+    case 2 * 3 + 0:
+      return row(voxel_depth_row_as<2, 0, 1>);
+    default:
+      return row(voxel_depth_row_as<2, 1, 0>);
   }
 }
 
