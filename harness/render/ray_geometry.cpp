@@ -239,6 +239,11 @@ PixelRayMap::PixelRayMap(const View& view, const Screen& screen) : view_(view), 
 
 namespace {
 
+// M = 1.5 * 2^52, the shift of DoubleRow::slot's rounding (and of the float pass's block starts),
+// and its bits.
+constexpr double kShift = 6755399441055744.0;
+const std::int64_t kShiftBits = std::bit_cast<std::int64_t>(kShift);
+
 // The stepped map of one row in double (PixelRayMap::nearest_slots_double), pixel by pixel.
 struct DoubleRow {
   double b1, b2, dx1, dx2, near_half;
@@ -258,13 +263,11 @@ struct DoubleRow {
   // it is among the pixels redone by nearest_ray, marked -2 (llround rounds half away from zero).
   // Branch-free (bitwise tests, selects), so that the compiler vectorizes a row of them.
   std::int32_t slot(int x) const {
-    constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52
-    const std::int64_t shift_bits = std::bit_cast<std::int64_t>(kShift);
     const double c1 = b1 + x * dx1, c2 = b2 + x * dx2;
     const double s1 = c1 + kShift, s2 = c2 + kShift;
     const double r1 = c1 - (s1 - kShift), r2 = c2 - (s2 - kShift);  // in [-1/2, 1/2]
-    const std::int64_t i1 = std::bit_cast<std::int64_t>(s1) - shift_bits,
-                       i2 = std::bit_cast<std::int64_t>(s2) - shift_bits;
+    const std::int64_t i1 = std::bit_cast<std::int64_t>(s1) - kShiftBits,
+                       i2 = std::bit_cast<std::int64_t>(s2) - kShiftBits;
     // One compare of the larger |r|: fewer mask operations than four compares of r1 and r2.
     const bool close = std::max(std::fabs(r1), std::fabs(r2)) > near_half;
     return close ? -2 : slot_of(i1, i2);
@@ -277,8 +280,6 @@ struct DoubleRow {
 // 1/2, j < 16) and the bound of the PixelRayMap constructor holds. A pixel within 1/2 -
 // near_half of a half is marked -3 and mapped again in double. Returns whether any was marked.
 bool float_slots(const DoubleRow& d, int width, float near_half, std::int32_t* slot) {
-  constexpr double kShift = 6755399441055744.0;  // 1.5 * 2^52, as in DoubleRow::slot
-  const std::int64_t shift_bits = std::bit_cast<std::int64_t>(kShift);
   // Block origins beyond 2^29 of the rectangle are clamped: rows and cols are at most 2^28 and a
   // block's lanes lie within 1 + 15 * 16 of its origin, so its lanes stay outside (and in int32).
   constexpr std::int64_t kFar = std::int64_t{1} << 29;
@@ -307,7 +308,7 @@ bool float_slots(const DoubleRow& d, int width, float near_half, std::int32_t* s
     _mm256_store_ps(f,
                     _mm512_maskz_cvtpd_ps(kAll8, _mm512_sub_pd(base, _mm512_sub_pd(sum, shift))));
     const __m512i n =
-        _mm512_sub_epi64(_mm512_castpd_si512(sum), _mm512_set1_epi64(shift_bits + k_min));
+        _mm512_sub_epi64(_mm512_castpd_si512(sum), _mm512_set1_epi64(kShiftBits + k_min));
     _mm256_store_si256(reinterpret_cast<__m256i*>(o),
                        _mm512_maskz_cvtepi64_epi32(
                            kAll8, _mm512_maskz_min_epi64(
