@@ -351,6 +351,72 @@ TEST(ImageStages, FloatMapEqualsDoubleMapAndNearestRay) {
   EXPECT_GT(checked, 1000000u) << pixels;
 }
 
+// The nearest warp maps and gathers only PixelRayMap::pixels_near the rays holding the hits: no
+// pixel outside those pixels may have its nearest ray (nearest_ray's) in the rectangle, and the
+// pixels kept lie near it (within a ray and three pixel steps), on random views, screens (coarse
+// to much finer than the rays) and rectangles (single rays to the whole ray image).
+TEST(ImageStages, PixelsNearHoldEveryPixelWhoseRayIsInTheRectangle) {
+  std::uint64_t state = 1999;
+  auto next = [&](std::int64_t lo, std::int64_t hi) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + static_cast<std::int64_t>((state >> 33) % static_cast<std::uint64_t>(hi - lo + 1));
+  };
+  std::uint64_t outside = 0, kept = 0, empty_rows = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const Dims dims{next(1, 300), next(1, 300), next(1, 200)};
+    IVec3 d{next(-9, 9), next(-9, 9), next(-9, 9)};
+    if (trial % 5 == 0) d = {0, next(0, 1) != 0 ? 1 : -1, 0};
+    if (d == IVec3{0, 0, 0}) d = {3, 1, 2};
+    const View view(dims, d);
+    const int sizes[] = {0, 7, 60, 400, 900};
+    const Screen screen = make_screen(view, sizes[trial % 5]);
+    const PixelRayMap map(view, screen);
+    for (int rect = 0; rect < 4; ++rect) {
+      std::int64_t k1a = next(view.k1_min(), view.k1_max()),
+                   k1b = next(view.k1_min(), view.k1_max());
+      std::int64_t k2a = next(view.k2_min(), view.k2_max()),
+                   k2b = next(view.k2_min(), view.k2_max());
+      if (rect == 0) k1b = k1a, k2b = k2a;  // one ray
+      if (rect == 3)
+        k1a = view.k1_min(), k1b = view.k1_max(), k2a = view.k2_min(), k2b = view.k2_max();
+      if (k1a > k1b) std::swap(k1a, k1b);
+      if (k2a > k2b) std::swap(k2a, k2b);
+      for (int y = 0; y < screen.height; y += 3) {
+        const auto [x0, x1] = map.pixels_near(y, k1a, k1b, k2a, k2b);
+        ASSERT_LE(0, x0);
+        ASSERT_LE(x1, screen.width);
+        if (x0 >= x1) ++empty_rows;
+        for (int x = 0; x < screen.width; ++x) {
+          if (x >= x0 && x < x1) {
+            ++kept;
+            // Near the rectangle: within a ray and three pixel steps of it.
+            const double k[2] = {map.k1(x, y), map.k2(x, y)};
+            const double lo[2] = {static_cast<double>(k1a), static_cast<double>(k2a)};
+            const double hi[2] = {static_cast<double>(k1b), static_cast<double>(k2b)};
+            for (int j = 0; j < 2; ++j) {
+              const double step =
+                  std::fabs(j == 0 ? map.k1(1, y) - map.k1(0, y) : map.k2(1, y) - map.k2(0, y));
+              const double margin = 1.0 + 3.0 * step + 1e-6;
+              ASSERT_GE(k[j], lo[j] - margin) << view.describe() << " " << x << "," << y;
+              ASSERT_LE(k[j], hi[j] + margin) << view.describe() << " " << x << "," << y;
+            }
+            continue;
+          }
+          ++outside;
+          const auto k = nearest_ray(view, screen.pixel_center(x, y));
+          const bool in = k[0] >= k1a && k[0] <= k1b && k[1] >= k2a && k[1] <= k2b;
+          ASSERT_FALSE(in) << view.describe() << " width " << screen.width << " pixel " << x << ","
+                           << y << " ray " << k[0] << "," << k[1] << " kept [" << x0 << ", " << x1
+                           << ")";
+        }
+      }
+    }
+  }
+  EXPECT_GT(outside, 100000u);
+  EXPECT_GT(kept, 100000u);
+  EXPECT_GT(empty_rows, 0u);
+}
+
 TEST(ImageStages, BilinearWithinTheMapMargin) {
   const Volume volume = test_volume();
   std::uint64_t pixels = 0, hit_changed = 0;
@@ -415,6 +481,44 @@ TEST(ImageStages, FrameReusedAcrossProjectionsAndStages) {
             << projection_name(c.projection) << " " << normal_mode_name(fx.normals) << " "
             << warp_name(w) << " " << shading_name(fx.shading);
       }
+    }
+  }
+}
+
+// The nearest warp writes the pixels away from the hits as misses without mapping them: a screen
+// reused from a frame whose hits covered them must come out as a fresh frame's, every bit (a
+// small blob in a corner after the c60 filling the view, with and without normals).
+TEST(ImageStages, PixelsAwayFromTheHitsAreClearedInAReusedFrame) {
+  const Volume full = test_volume();
+  Volume blob(full.dims(), DType::u8);
+  for (std::int64_t z = 1; z < 3; ++z)
+    for (std::int64_t y = 15; y < 17; ++y)
+      for (std::int64_t x = 2; x < 4; ++x) blob.data<std::uint8_t>()[blob.index(x, y, z)] = 200;
+  const KernelInfo& fr = find_kernel("fr_ray");
+  for (const IVec3& d : kDirections) {
+    const View view(full.dims(), d);
+    const Screen screen = make_screen(view);
+    RenderParams params;
+    complete_params(params, full);
+    ImageEffects plain;
+    plain.normals = NormalMode::none;
+    plain.shading = Shading::none;
+    ImageEffects lit;
+    lit.normals = NormalMode::zbuffer_central;
+    lit.shading = Shading::lambert;
+    for (const ImageEffects& fx : {plain, lit}) {
+      Frame frame;
+      render_frame(fr, KernelInput{full, view, screen, params}, {}, frame, nullptr, fx);
+      std::size_t covered = 0;
+      for (std::uint8_t h : frame.screen.hit) covered += h;
+      const KernelInput small{blob, view, screen, params};
+      render_frame(fr, small, {}, frame, nullptr, fx);
+      const Frame fresh = render_frame(fr, small, {}, nullptr, fx);
+      std::size_t hits = 0;
+      for (std::uint8_t h : fresh.screen.hit) hits += h;
+      ASSERT_GT(covered, 4 * hits + 10);  // the c60 covered far more pixels than the blob
+      ASSERT_EQ(screen_difference(frame.screen, fresh.screen), "")
+          << view.describe() << " normals " << normal_mode_name(fx.normals);
     }
   }
 }

@@ -275,11 +275,12 @@ struct DoubleRow {
 };
 
 #if defined(__AVX512F__)
-// The float pass over a row: 16 pixels per step, each block relative to the nearest integer n of
-// its first pixel's coordinates (in double), so that the float lanes hold only f + j dx (|f| <=
-// 1/2, j < 16) and the bound of the PixelRayMap constructor holds. A pixel within 1/2 -
-// near_half of a half is marked -3 and mapped again in double. Returns whether any was marked.
-bool float_slots(const DoubleRow& d, int width, float near_half, std::int32_t* slot) {
+// The float pass over pixels [x_begin, x_end) of a row: 16 pixels per step, each block relative to
+// the nearest integer n of its first pixel's coordinates (in double), so that the float lanes hold
+// only f + j dx (|f| <= 1/2, j < 16) and the bound of the PixelRayMap constructor holds. A pixel
+// within 1/2 - near_half of a half is marked -3 and mapped again in double. Returns whether any was
+// marked.
+bool float_slots(const DoubleRow& d, int x_begin, int x_end, float near_half, std::int32_t* slot) {
   // Block origins beyond 2^29 of the rectangle are clamped: rows and cols are at most 2^28 and a
   // block's lanes lie within 1 + 15 * 16 of its origin, so its lanes stay outside (and in int32).
   constexpr std::int64_t kFar = std::int64_t{1} << 29;
@@ -315,11 +316,11 @@ bool float_slots(const DoubleRow& d, int width, float near_half, std::int32_t* s
                                       kAll8, _mm512_maskz_max_epi64(kAll8, n, far_lo), far_hi)));
   };
   __mmask16 marked = 0;
-  for (int g = 0; g < width; g += 128) {
+  for (int g = x_begin; g < x_end; g += 128) {
     const __m512d x0 = _mm512_add_pd(_mm512_set1_pd(g), starts);
     block_starts(x0, d.b1, d.dx1, d.k1_min, f1, o1);
     block_starts(x0, d.b2, d.dx2, d.k2_min, f2, o2);
-    const int blocks = std::min(8, (width - g + 15) / 16);
+    const int blocks = std::min(8, (x_end - g + 15) / 16);
     for (int j = 0; j < blocks; ++j) {
       const int x = g + 16 * j;
       const __m512 t1 = _mm512_add_ps(_mm512_set1_ps(f1[j]), p1);
@@ -338,7 +339,7 @@ bool float_slots(const DoubleRow& d, int width, float near_half, std::int32_t* s
       const __mmask16 in = _mm512_cmplt_epu32_mask(r, rows) & _mm512_cmplt_epu32_mask(c, cols);
       __m512i s = _mm512_mask_add_epi32(miss, in, _mm512_mullo_epi32(r, cols), c);
       s = _mm512_mask_mov_epi32(s, close, again);
-      const int left = width - x;
+      const int left = x_end - x;
       const auto keep = static_cast<__mmask16>(left >= 16 ? 0xFFFF : (1u << left) - 1);
       _mm512_mask_storeu_epi32(slot + x, keep, s);
       marked |= close & keep;
@@ -351,14 +352,45 @@ bool float_slots(const DoubleRow& d, int width, float near_half, std::int32_t* s
 }  // namespace
 
 int PixelRayMap::nearest_slots_double(int y, const RayImage& rays, std::int32_t* slot) const {
-  return nearest_slots(y, rays, slot, false);
+  return nearest_slots(y, rays, slot, 0, screen_.width, false);
 }
 
 int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const {
-  return nearest_slots(y, rays, slot, float_near_half_ > 0);
+  return nearest_slots(y, rays, slot, 0, screen_.width, float_near_half_ > 0);
 }
 
-int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot,
+int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0,
+                               int x1) const {
+  return nearest_slots(y, rays, slot, x0, x1, float_near_half_ > 0);
+}
+
+std::pair<int, int> PixelRayMap::pixels_near(int y, std::int64_t k1_lo, std::int64_t k1_hi,
+                                             std::int64_t k2_lo, std::int64_t k2_hi) const {
+  const double width = screen_.width;
+  double lo = 0, hi = width;  // the pixels x in [lo, hi] kept so far
+  const std::int64_t k_lo[2] = {k1_lo, k2_lo}, k_hi[2] = {k1_hi, k2_hi};
+  for (int j = 0; j < 2; ++j) {
+    // k(x) = b + x dx must stay within [k_lo - 1, k_hi + 1]: a pixel whose nearest ray is in
+    // [k_lo, k_hi] has exact coordinates within 1/2 of it and stepped ones within eps() < 1/2.
+    const double b = k0_[j] + y * dy_[j], dx = dx_[j];
+    const double l = static_cast<double>(k_lo[j]) - 1.0 - b,
+                 h = static_cast<double>(k_hi[j]) + 1.0 - b;
+    if (std::fabs(dx) * width < 1e-9) {  // k does not move along the row
+      if (l > 0 || h < 0) return {0, 0};
+      continue;
+    }
+    const double xa = (dx > 0 ? l : h) / dx, xb = (dx > 0 ? h : l) / dx;
+    lo = std::max(lo, xa);
+    hi = std::min(hi, xb);
+  }
+  if (!(lo <= hi)) return {0, 0};
+  // One pixel more on each side covers the rounding of the divisions and of the row's steps.
+  const int x0 = static_cast<int>(std::max(0.0, std::floor(lo) - 1.0));
+  const int x1 = static_cast<int>(std::min(width, std::ceil(hi) + 2.0));
+  return {x0, std::max(x0, x1)};
+}
+
+int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0, int x1,
                                bool float_pass) const {
   if (rays.rows * rays.cols >= std::numeric_limits<std::int32_t>::max()) {
     throw std::length_error("nearest_slots: a ray image of 2^31 rays or more");
@@ -372,11 +404,10 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot,
                     rays.k2_min,
                     static_cast<std::uint64_t>(rays.rows),
                     static_cast<std::uint64_t>(rays.cols)};
-  const int width = screen_.width;
   bool marked = false;  // some pixels are marked -2 (nearest_ray) or -3 (the double map)
 #if defined(__AVX512F__)
   if (float_pass && rays.rows <= kMaxImageEntries && rays.cols <= kMaxImageEntries) {
-    marked = float_slots(d, width, float_near_half_, slot);
+    marked = float_slots(d, x0, x1, float_near_half_, slot);
   } else {
     float_pass = false;
   }
@@ -385,7 +416,7 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot,
 #endif
   if (!float_pass) {
     int close = 0;
-    for (int x = 0; x < width; ++x) {
+    for (int x = x0; x < x1; ++x) {
       const std::int32_t v = d.slot(x);
       slot[x] = v;
       close += v == -2;
@@ -393,7 +424,7 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot,
     marked = close > 0;
   }
   int redone = 0;
-  for (int x = 0; marked && x < width; ++x) {
+  for (int x = x0; marked && x < x1; ++x) {
     if (slot[x] == -3) slot[x] = d.slot(x);
     if (slot[x] != -2) continue;
     const auto k = nearest_ray(view_, screen_.pixel_center(x, y));

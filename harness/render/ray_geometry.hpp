@@ -8,6 +8,7 @@
 #pragma once
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "harness/core/frame.hpp"
@@ -121,11 +122,21 @@ class PixelRayMap {
   /// With AVX-512 a row is mapped 16 pixels at a time in float (the same slots, bit for bit, and
   /// the same count: see float_near_half_).
   int nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const;
+  /// nearest_slots for pixels [x0, x1) of row y only (slot[x] for x in that range).
+  int nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0, int x1) const;
   /// nearest_slots without the float pass: the stepped map in double for every pixel.
   int nearest_slots_double(int y, const RayImage& rays, std::int32_t* slot) const;
 
+  /// The pixels [x0, x1) of row y outside of which no pixel's nearest ray (nearest_ray's, exact)
+  /// lies in the rays [k1_lo, k1_hi] x [k2_lo, k2_hi]: the row's stepped coordinates kept within
+  /// one ray of that rectangle (half a ray for the rounding, eps() for the stepping), widened by
+  /// a pixel. x0 >= x1 if the row has none.
+  std::pair<int, int> pixels_near(int y, std::int64_t k1_lo, std::int64_t k1_hi, std::int64_t k2_lo,
+                                  std::int64_t k2_hi) const;
+
  private:
-  int nearest_slots(int y, const RayImage& rays, std::int32_t* slot, bool float_pass) const;
+  int nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0, int x1,
+                    bool float_pass) const;
 
   const View& view_;
   const Screen& screen_;

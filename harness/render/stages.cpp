@@ -71,6 +71,9 @@ struct StageBuffers::Impl {
   RayPayload ray;
   tbb::enumerable_thread_specific<ThreadRows> rows;
   std::atomic<std::uint64_t> fallbacks{0};
+  // The rays [k1_lo, k1_hi] x [k2_lo, k2_hi] that hold every hit of the last first-hit payload
+  // (k1_lo > k1_hi: no hit). The nearest warp maps and gathers only the pixels near them.
+  std::atomic<std::int64_t> k1_lo{0}, k1_hi{-1}, k2_lo{0}, k2_hi{-1};
   // The screen normals the last pass left at zero (its buffer's address and size; none: null): a
   // nearest first-hit warp without normals then writes no normals, 12 of a pixel's 25 bytes of
   // stores, where it would write zeros over zeros. Every pass that may leave a normal non-zero
@@ -415,8 +418,30 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
   const HitPoints& points = b.points;
   const std::size_t n = img.depth.size();
   out.size(n);
+  const auto none = static_cast<std::int64_t>(std::max<std::size_t>(n, 1));
+  b.k1_lo = none;
+  b.k1_hi = -1;
+  b.k2_lo = none;
+  b.k2_hi = -1;
   tbb::parallel_for(
       tbb::blocked_range<std::int64_t>(0, img.rows, kRowGrain), [&](const auto& range) {
+        // The rows and columns (of the rectangle) with hits among this task's rows.
+        std::int64_t r_lo = none, r_hi = -1, c_lo = none, c_hi = -1;
+        const auto note = [&](std::int64_t r, const std::int32_t* ray_depth, std::size_t c0,
+                              std::size_t c1) {
+          r_lo = std::min(r_lo, r);
+          r_hi = r;
+          if (static_cast<std::int64_t>(c0) < c_lo) {
+            std::size_t c = c0;
+            while (ray_depth[c] < 0) ++c;
+            c_lo = std::min(c_lo, static_cast<std::int64_t>(c));
+          }
+          if (static_cast<std::int64_t>(c1) - 1 > c_hi) {
+            std::size_t c = c1 - 1;
+            while (ray_depth[c] < 0) --c;
+            c_hi = std::max(c_hi, static_cast<std::int64_t>(c));
+          }
+        };
         for (std::int64_t r = range.begin(); r < range.end(); ++r) {
           const std::int64_t k1 = r + img.k1_min;
           const std::size_t base = static_cast<std::size_t>(r * img.cols);
@@ -435,6 +460,12 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
                   hit_x[c] < 0 ? -1.0f : static_cast<float>(points.entry_depth(k1, k2, hit_x[c]));
             }
             pack_row(0, cols, ray_depth, depth, value, out_dv);
+            for (std::size_t c0 = 0; c0 < cols; c0 += kMissChunk) {
+              const std::size_t c1 = std::min(cols, c0 + kMissChunk);
+              std::int32_t deepest = -1;
+              for (std::size_t c = c0; c < c1; ++c) deepest = std::max(deepest, ray_depth[c]);
+              if (deepest >= 0) note(r, ray_depth, c0, c1);
+            }
             continue;
           }
           // Voxel depths in chunks of kMissChunk rays: a chunk without a hit (most of a ray
@@ -449,11 +480,25 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
               for (std::size_t c = c0; c < c1; ++c) out_dv[c] = kMiss;
               continue;
             }
+            note(r, ray_depth, c0, c1);
             points.voxel_depth_row(k1, img.k2_min + static_cast<std::int64_t>(c0), c1 - c0,
                                    hit_x + c0, depth + c0);
             pack_row(c0, c1, ray_depth, depth, value, out_dv);
           }
         }
+        if (r_hi < 0) return;
+        const auto lower = [](std::atomic<std::int64_t>& a, std::int64_t v) {
+          for (std::int64_t cur = a.load(); v < cur && !a.compare_exchange_weak(cur, v);) {
+          }
+        };
+        const auto raise = [](std::atomic<std::int64_t>& a, std::int64_t v) {
+          for (std::int64_t cur = a.load(); v > cur && !a.compare_exchange_weak(cur, v);) {
+          }
+        };
+        lower(b.k1_lo, r_lo + img.k1_min);
+        raise(b.k1_hi, r_hi + img.k1_min);
+        lower(b.k2_lo, c_lo + img.k2_min);
+        raise(b.k2_hi, c_hi + img.k2_min);
       });
   out.depth_value[n] = RayPayload::pack(-1.0f, 0.0f);
   out.nx[n] = out.ny[n] = out.nz[n] = 0.0f;
@@ -496,13 +541,14 @@ void gather_row(std::size_t width, const std::int32_t* __restrict slot, std::int
   }
 }
 
+// Pixels [i, i + width) of the screen, from their slots.
 template <bool kNormals, bool kLambert, bool kWriteNormals = true>
 void gather_first_hit(const RayPayload& p, const std::int32_t* slot, std::size_t width,
-                      std::size_t sentinel, const Vec3& u, ScreenImage& s, std::size_t row) {
+                      std::size_t sentinel, const Vec3& u, ScreenImage& s, std::size_t i) {
   gather_row<kNormals, kLambert, kWriteNormals>(
       width, slot, static_cast<std::int32_t>(sentinel), p.depth_value.data(), p.nx.data(),
-      p.ny.data(), p.nz.data(), u[0], u[1], u[2], s.hit.data() + row, s.depth.data() + row,
-      s.value.data() + row, s.shade.data() + row, s.normal.data() + 3 * row);
+      p.ny.data(), p.nz.data(), u[0], u[1], u[2], s.hit.data() + i, s.depth.data() + i,
+      s.value.data() + i, s.shade.data() + i, s.normal.data() + 3 * i);
 }
 
 // First hit: depth, value, the ray's normal (if the normals ran) and the hit mask or the Lambert
@@ -518,18 +564,38 @@ struct FirstHitPayload {
   bool zero_normals;  // the screen's normals are all zero already (and stay so: normals off)
   Vec3 u;
   ScreenImage& s;
+  const StageBuffers::Impl& b;  // the payload's hit rectangle
 
-  void nearest_row(std::size_t row, std::size_t width, const std::int32_t* slot) const {
-    const std::size_t sentinel = img.depth.size();
-    if (normals && lambert)
-      return gather_first_hit<true, true>(ray, slot, width, sentinel, u, s, row);
-    if (normals) return gather_first_hit<true, false>(ray, slot, width, sentinel, u, s, row);
+  /// The pixels of row y that may hit: those near the rays of the hit rectangle.
+  std::pair<int, int> pixels_that_may_hit(const PixelRayMap& map, int y) const {
+    if (b.k1_lo > b.k1_hi) return {0, 0};
+    return map.pixels_near(y, b.k1_lo, b.k1_hi, b.k2_lo, b.k2_hi);
+  }
+  /// Pixels [x0, x1) of the row from `row`, from their slots (slot[x]).
+  void nearest_row(std::size_t row, int x0, int x1, const std::int32_t* slot) const {
+    if (x0 >= x1) return;
+    const std::size_t sentinel = img.depth.size(), i = row + static_cast<std::size_t>(x0);
+    const auto n = static_cast<std::size_t>(x1 - x0);
+    const std::int32_t* sl = slot + x0;
+    if (normals && lambert) return gather_first_hit<true, true>(ray, sl, n, sentinel, u, s, i);
+    if (normals) return gather_first_hit<true, false>(ray, sl, n, sentinel, u, s, i);
     if (lambert && zero_normals)
-      return gather_first_hit<false, true, false>(ray, slot, width, sentinel, u, s, row);
-    if (lambert) return gather_first_hit<false, true>(ray, slot, width, sentinel, u, s, row);
-    if (zero_normals)
-      return gather_first_hit<false, false, false>(ray, slot, width, sentinel, u, s, row);
-    gather_first_hit<false, false>(ray, slot, width, sentinel, u, s, row);
+      return gather_first_hit<false, true, false>(ray, sl, n, sentinel, u, s, i);
+    if (lambert) return gather_first_hit<false, true>(ray, sl, n, sentinel, u, s, i);
+    if (zero_normals) return gather_first_hit<false, false, false>(ray, sl, n, sentinel, u, s, i);
+    gather_first_hit<false, false>(ray, sl, n, sentinel, u, s, i);
+  }
+  /// Pixels [x0, x1) of the row from `row`, which miss: what a gather of a miss writes.
+  void misses(std::size_t row, int x0, int x1) const {
+    if (x0 >= x1) return;
+    const std::size_t i0 = row + static_cast<std::size_t>(x0),
+                      i1 = row + static_cast<std::size_t>(x1);
+    std::fill(s.hit.begin() + i0, s.hit.begin() + i1, std::uint8_t{0});
+    std::fill(s.depth.begin() + i0, s.depth.begin() + i1, -1.0f);
+    std::fill(s.value.begin() + i0, s.value.begin() + i1, 0.0f);
+    std::fill(s.shade.begin() + i0, s.shade.begin() + i1, 0.0f);
+    if (normals || !zero_normals)
+      std::fill(s.normal.begin() + 3 * i0, s.normal.begin() + 3 * i1, 0.0f);
   }
   void bilinear(std::size_t i, const std::int64_t slot[4], const std::int64_t k1[4],
                 const std::int64_t k2[4], const double wt[4]) const {
@@ -583,9 +649,11 @@ struct ProjectionPayload {
         s.rgb[3 * i + a] = static_cast<float>(std::clamp(rgb[a], 0.0, 1.0));
     }
   }
-  void nearest_row(std::size_t row, std::size_t width, const std::int32_t* slot) const {
-    for (std::size_t x = 0; x < width; ++x) nearest(row + x, slot[x]);
+  std::pair<int, int> pixels_that_may_hit(const PixelRayMap&, int) const { return {0, s.width}; }
+  void nearest_row(std::size_t row, int x0, int x1, const std::int32_t* slot) const {
+    for (int x = x0; x < x1; ++x) nearest(row + static_cast<std::size_t>(x), slot[x]);
   }
+  void misses(std::size_t, int, int) const {}
   void nearest(std::size_t i, std::int64_t slot) const {
     double rgb[3] = {0, 0, 0};
     if (slot < 0) {
@@ -633,9 +701,17 @@ void warp(const View& view, const Screen& screen, const RayImage& img, Warp mode
     for (int y = range.begin(); y < range.end(); ++y) {
       const std::size_t row = static_cast<std::size_t>(y) * w;
       if (mode == Warp::nearest) {
-        const int redone = map.nearest_slots(y, img, t.slot.data());
-        if (redone > 0) b.fallbacks += static_cast<std::uint64_t>(redone);
-        payload.nearest_row(row, w, t.slot.data());
+        // Only the pixels that may hit are mapped and gathered; the others are misses.
+        const auto [x0, x1] = payload.pixels_that_may_hit(map, y);
+        if (x0 < x1) {
+          const int redone = map.nearest_slots(y, img, t.slot.data(), x0, x1);
+          if (redone > 0) b.fallbacks += static_cast<std::uint64_t>(redone);
+          payload.nearest_row(row, x0, x1, t.slot.data());
+          payload.misses(row, 0, x0);
+          payload.misses(row, x1, width);
+        } else {
+          payload.misses(row, 0, width);
+        }
         continue;
       }
       for (int x = 0; x < width; ++x) {
@@ -739,7 +815,7 @@ void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const Ray
       fill_ray_payload(img, b, entry);
       const bool nearest = effects.warp == Warp::nearest;
       const FirstHitPayload payload{
-          img, b.points, b.ray, times.normals_ran, shaded, entry, zero_normals && nearest, u, s};
+          img, b.points, b.ray, times.normals_ran, shaded, entry, zero_normals && nearest, u, s, b};
       warp(in.view, in.screen, img, effects.warp, payload, b);
       if (!times.normals_ran && nearest) {  // every pixel's normal is 0 now
         b.zero_normals = s.normal.data();

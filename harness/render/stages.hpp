@@ -2,7 +2,9 @@
 // warp of the ray image onto the screen, and shading. Each runs in parallel over rows on oneTBB,
 // steps the geometry (harness/render/ray_geometry.hpp) instead of setting it up per pixel, and
 // fuses with the stage it feeds where nothing else reads between them (Lambert shading runs inside
-// the warp of a first-hit ray image and inside the pixel normals). Its buffers live in
+// the warp of a first-hit ray image and inside the pixel normals). The nearest first-hit warp
+// maps and gathers only the pixels near the rectangle of rays that hold the hits; the others are
+// written as misses. Its buffers live in
 // StageBuffers, kept across frames: a steady frame allocates nothing. The images are the
 // reference definitions' bit for bit (nearest warp, every normal mode and shading); the bilinear
 // warp weighs the stepped ray coordinates, within 2^-30 of the reference's (tests/
@@ -31,8 +33,9 @@ class StageBuffers {
 
   struct Impl;
   Impl& impl();
-  /// Pixels of the last nearest warp whose stepped ray coordinate lay within the map's margin of
-  /// a rounding boundary, so nearest_ray rounded them itself.
+  /// Pixels of the last nearest warp (of those it mapped: the pixels near its hits) whose stepped
+  /// ray coordinate lay within the map's margin of a rounding boundary, so nearest_ray rounded
+  /// them itself.
   std::uint64_t nearest_fallbacks() const;
 
  private:
