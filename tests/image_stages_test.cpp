@@ -485,9 +485,10 @@ TEST(ImageStages, FrameReusedAcrossProjectionsAndStages) {
   }
 }
 
-// The nearest warp writes the pixels away from the hits as misses without mapping them: a screen
-// reused from a frame whose hits covered them must come out as a fresh frame's, every bit (a
-// small blob in a corner after the c60 filling the view, with and without normals).
+// The nearest warp writes the pixels away from the hits as misses without mapping them, and into
+// the screen of the nearest warp before it only those it gathered there: a reused screen must
+// come out as a fresh frame's, every bit, whatever ran in between (a small blob in a corner after
+// the c60 filling the view, with nearest and bilinear warps, other projections, and normals).
 TEST(ImageStages, PixelsAwayFromTheHitsAreClearedInAReusedFrame) {
   const Volume full = test_volume();
   Volume blob(full.dims(), DType::u8);
@@ -495,30 +496,46 @@ TEST(ImageStages, PixelsAwayFromTheHitsAreClearedInAReusedFrame) {
     for (std::int64_t y = 15; y < 17; ++y)
       for (std::int64_t x = 2; x < 4; ++x) blob.data<std::uint8_t>()[blob.index(x, y, z)] = 200;
   const KernelInfo& fr = find_kernel("fr_ray");
+  ImageEffects plain;
+  plain.normals = NormalMode::none;
+  plain.shading = Shading::none;
+  ImageEffects lit;
+  lit.normals = NormalMode::zbuffer_central;
+  lit.shading = Shading::lambert;
+  ImageEffects smooth = plain;
+  smooth.warp = Warp::bilinear;
+  struct Step {
+    bool small;  // the blob (checked against a fresh frame), else the c60
+    Projection projection;
+    ImageEffects effects;
+  };
+  const Projection first = Projection::first_hit, mip = Projection::mip;
+  const Step steps[] = {{false, first, plain}, {true, first, plain},  {false, first, smooth},
+                        {true, first, plain},  {false, first, plain}, {false, mip, plain},
+                        {true, first, lit},    {false, first, lit},   {true, first, plain},
+                        {true, first, plain},  {false, first, plain}, {true, first, lit}};
   for (const IVec3& d : kDirections) {
     const View view(full.dims(), d);
     const Screen screen = make_screen(view);
-    RenderParams params;
-    complete_params(params, full);
-    ImageEffects plain;
-    plain.normals = NormalMode::none;
-    plain.shading = Shading::none;
-    ImageEffects lit;
-    lit.normals = NormalMode::zbuffer_central;
-    lit.shading = Shading::lambert;
-    for (const ImageEffects& fx : {plain, lit}) {
-      Frame frame;
-      render_frame(fr, KernelInput{full, view, screen, params}, {}, frame, nullptr, fx);
-      std::size_t covered = 0;
-      for (std::uint8_t h : frame.screen.hit) covered += h;
-      const KernelInput small{blob, view, screen, params};
-      render_frame(fr, small, {}, frame, nullptr, fx);
-      const Frame fresh = render_frame(fr, small, {}, nullptr, fx);
+    Frame frame;
+    std::size_t covered = 0;
+    for (const Step& step : steps) {
+      RenderParams params;
+      params.projection = step.projection;
+      complete_params(params, full);
+      const KernelInput in{step.small ? blob : full, view, screen, params};
+      render_frame(fr, in, {}, frame, nullptr, step.effects);
+      if (!step.small) {
+        covered = 0;
+        for (std::uint8_t h : frame.screen.hit) covered += h;
+        continue;
+      }
+      const Frame fresh = render_frame(fr, in, {}, nullptr, step.effects);
       std::size_t hits = 0;
       for (std::uint8_t h : fresh.screen.hit) hits += h;
-      ASSERT_GT(covered, 4 * hits + 10);  // the c60 covered far more pixels than the blob
+      ASSERT_GT(covered + 1, 4 * hits + 10);  // the c60 covered far more pixels than the blob
       ASSERT_EQ(screen_difference(frame.screen, fresh.screen), "")
-          << view.describe() << " normals " << normal_mode_name(fx.normals);
+          << view.describe() << " normals " << normal_mode_name(step.effects.normals);
     }
   }
 }

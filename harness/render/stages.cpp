@@ -80,6 +80,14 @@ struct StageBuffers::Impl {
   // (or a screen written by anyone else: another buffer) forgets it.
   const float* zero_normals = nullptr;
   std::size_t zero_normals_size = 0;
+  // The screen of the last nearest first-hit warp (its hit buffer's address and size; none: null)
+  // and, per row, the pixels [first, second) it gathered there: it wrote every other pixel of the
+  // row as a miss. A miss has the same bits whatever the effects (hit 0, depth -1, value 0, shade
+  // 0, normal 0), so the next such warp into the same screen writes again only the misses among
+  // the pixels gathered before. Every other pass forgets it (as zero_normals).
+  const std::uint8_t* miss_screen = nullptr;
+  std::size_t miss_screen_size = 0;
+  std::vector<std::pair<int, int>> gathered;
 };
 
 StageBuffers::StageBuffers() = default;
@@ -564,7 +572,8 @@ struct FirstHitPayload {
   bool zero_normals;  // the screen's normals are all zero already (and stay so: normals off)
   Vec3 u;
   ScreenImage& s;
-  const StageBuffers::Impl& b;  // the payload's hit rectangle
+  StageBuffers::Impl& b;  // the payload's hit rectangle, the rows gathered before
+  bool known_misses;      // b.gathered holds the last nearest warp's rows of this screen
 
   /// The pixels of row y that may hit: those near the rays of the hit rectangle.
   std::pair<int, int> pixels_that_may_hit(const PixelRayMap& map, int y) const {
@@ -585,8 +594,22 @@ struct FirstHitPayload {
     if (zero_normals) return gather_first_hit<false, false, false>(ray, sl, n, sentinel, u, s, i);
     gather_first_hit<false, false>(ray, sl, n, sentinel, u, s, i);
   }
+  /// The pixels of row y (from `row`) outside [x0, x1), which miss, unless they were misses of
+  /// the last nearest warp into this screen already.
+  void misses(int y, std::size_t row, int x0, int x1) const {
+    std::pair<int, int>& before = b.gathered[static_cast<std::size_t>(y)];
+    const int b0 = known_misses ? before.first : 0, b1 = known_misses ? before.second : s.width;
+    if (x0 < x1) {
+      miss_range(row, b0, std::min(x0, b1));
+      miss_range(row, std::max(x1, b0), b1);
+      before = {x0, x1};
+    } else {
+      miss_range(row, b0, b1);
+      before = {0, 0};
+    }
+  }
   /// Pixels [x0, x1) of the row from `row`, which miss: what a gather of a miss writes.
-  void misses(std::size_t row, int x0, int x1) const {
+  void miss_range(std::size_t row, int x0, int x1) const {
     if (x0 >= x1) return;
     const std::size_t i0 = row + static_cast<std::size_t>(x0),
                       i1 = row + static_cast<std::size_t>(x1);
@@ -653,7 +676,7 @@ struct ProjectionPayload {
   void nearest_row(std::size_t row, int x0, int x1, const std::int32_t* slot) const {
     for (int x = x0; x < x1; ++x) nearest(row + static_cast<std::size_t>(x), slot[x]);
   }
-  void misses(std::size_t, int, int) const {}
+  void misses(int, std::size_t, int, int) const {}
   void nearest(std::size_t i, std::int64_t slot) const {
     double rgb[3] = {0, 0, 0};
     if (slot < 0) {
@@ -707,11 +730,8 @@ void warp(const View& view, const Screen& screen, const RayImage& img, Warp mode
           const int redone = map.nearest_slots(y, img, t.slot.data(), x0, x1);
           if (redone > 0) b.fallbacks += static_cast<std::uint64_t>(redone);
           payload.nearest_row(row, x0, x1, t.slot.data());
-          payload.misses(row, 0, x0);
-          payload.misses(row, x1, width);
-        } else {
-          payload.misses(row, 0, width);
         }
+        payload.misses(y, row, x0, x1);
         continue;
       }
       for (int x = 0; x < width; ++x) {
@@ -797,6 +817,10 @@ void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const Ray
   const bool zero_normals = b.zero_normals == s.normal.data() && b.zero_normals != nullptr &&
                             b.zero_normals_size == s.normal.size();
   b.zero_normals = nullptr;  // set again below by a pass that leaves every normal zero
+  const bool known_misses = b.miss_screen == s.hit.data() && b.miss_screen != nullptr &&
+                            b.miss_screen_size == s.hit.size() &&
+                            b.gathered.size() == static_cast<std::size_t>(s.height);
+  b.miss_screen = nullptr;  // set again below by a nearest first-hit warp
   if (kernel.space == IndexSpace::rays) {
     const bool first_hit = in.params.projection == Projection::first_hit;
     if (first_hit && effects.normals != NormalMode::none) {
@@ -814,12 +838,18 @@ void run_image_stages(const KernelInfo& kernel, const KernelInput& in, const Ray
       const bool entry = effects.fr_depth == FrDepth::entry;
       fill_ray_payload(img, b, entry);
       const bool nearest = effects.warp == Warp::nearest;
+      b.gathered.resize(static_cast<std::size_t>(s.height));
       const FirstHitPayload payload{
-          img, b.points, b.ray, times.normals_ran, shaded, entry, zero_normals && nearest, u, s, b};
+          img, b.points, b.ray, times.normals_ran,      shaded, entry, zero_normals && nearest,
+          u,   s,        b,     known_misses && nearest};
       warp(in.view, in.screen, img, effects.warp, payload, b);
       if (!times.normals_ran && nearest) {  // every pixel's normal is 0 now
         b.zero_normals = s.normal.data();
         b.zero_normals_size = s.normal.size();
+      }
+      if (nearest) {  // b.gathered holds this warp's rows
+        b.miss_screen = s.hit.data();
+        b.miss_screen_size = s.hit.size();
       }
     } else {
       // No surface: no normals stage; the warp carries the projection value (and colour).
