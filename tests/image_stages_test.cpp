@@ -382,7 +382,7 @@ TEST(ImageStages, PixelsNearHoldEveryPixelWhoseRayIsInTheRectangle) {
       if (k1a > k1b) std::swap(k1a, k1b);
       if (k2a > k2b) std::swap(k2a, k2b);
       for (int y = 0; y < screen.height; y += 3) {
-        const auto [x0, x1] = map.pixels_near(y, k1a, k1b, k2a, k2b);
+        const auto [x0, x1] = map.pixels_near(y, RayWindow{k1a, k1b, k2a, k2b});
         ASSERT_LE(0, x0);
         ASSERT_LE(x1, screen.width);
         if (x0 >= x1) ++empty_rows;

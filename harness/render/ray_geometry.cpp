@@ -249,11 +249,14 @@ struct DoubleRow {
   double b1, b2, dx1, dx2, near_half;
   std::int64_t k1_min, k2_min;
   std::uint64_t rows, cols;
+  // The slots kept: rows [r_lo, r_lo + r_n) and columns [c_lo, c_lo + c_n) of the rectangle.
+  std::uint64_t r_lo, r_n, c_lo, c_n;
 
   std::int32_t slot_of(std::int64_t k1, std::int64_t k2) const {
     const auto r = static_cast<std::uint64_t>(k1 - k1_min),
                c = static_cast<std::uint64_t>(k2 - k2_min);
-    return ((r < rows) & (c < cols)) != 0 ? static_cast<std::int32_t>(r * cols + c) : -1;
+    return ((r - r_lo < r_n) & (c - c_lo < c_n)) != 0 ? static_cast<std::int32_t>(r * cols + c)
+                                                      : -1;
   }
   // The nearest integer by the 1.5 * 2^52 shift: k + M rounds k to an integer in the low bits of
   // the sum's mantissa (|k| < 2^51), (k + M) - M is that integer as a double and the sum's bits
@@ -291,8 +294,11 @@ bool float_slots(const DoubleRow& d, int x_begin, int x_end, float near_half, st
   const __m512 p1 = _mm512_mul_ps(lanes, _mm512_set1_ps(static_cast<float>(d.dx1)));
   const __m512 p2 = _mm512_mul_ps(lanes, _mm512_set1_ps(static_cast<float>(d.dx2)));
   const __m512 nh = _mm512_set1_ps(near_half);
-  const __m512i rows = _mm512_set1_epi32(static_cast<int>(d.rows)),
-                cols = _mm512_set1_epi32(static_cast<int>(d.cols));
+  const __m512i cols = _mm512_set1_epi32(static_cast<int>(d.cols));
+  const __m512i r_lo = _mm512_set1_epi32(static_cast<int>(d.r_lo)),
+                r_n = _mm512_set1_epi32(static_cast<int>(d.r_n)),
+                c_lo = _mm512_set1_epi32(static_cast<int>(d.c_lo)),
+                c_n = _mm512_set1_epi32(static_cast<int>(d.c_n));
   const __m512i miss = _mm512_set1_epi32(-1), again = _mm512_set1_epi32(-3);
   // Per group of 8 blocks (128 pixels), in double: each block's nearest integers (as offsets
   // into the rectangle, clamped) and fractions.
@@ -336,7 +342,8 @@ bool float_slots(const DoubleRow& d, int x_begin, int x_end, float near_half, st
           _mm512_add_epi32(_mm512_maskz_cvtps_epi32(kAll, q1), _mm512_set1_epi32(o1[j]));
       const __m512i c =
           _mm512_add_epi32(_mm512_maskz_cvtps_epi32(kAll, q2), _mm512_set1_epi32(o2[j]));
-      const __mmask16 in = _mm512_cmplt_epu32_mask(r, rows) & _mm512_cmplt_epu32_mask(c, cols);
+      const __mmask16 in = _mm512_cmplt_epu32_mask(_mm512_sub_epi32(r, r_lo), r_n) &
+                           _mm512_cmplt_epu32_mask(_mm512_sub_epi32(c, c_lo), c_n);
       __m512i s = _mm512_mask_add_epi32(miss, in, _mm512_mullo_epi32(r, cols), c);
       s = _mm512_mask_mov_epi32(s, close, again);
       const int left = x_end - x;
@@ -351,24 +358,29 @@ bool float_slots(const DoubleRow& d, int x_begin, int x_end, float near_half, st
 
 }  // namespace
 
+namespace {
+RayWindow whole(const RayImage& rays) {
+  return {rays.k1_min, rays.k1_min + rays.rows - 1, rays.k2_min, rays.k2_min + rays.cols - 1};
+}
+}  // namespace
+
 int PixelRayMap::nearest_slots_double(int y, const RayImage& rays, std::int32_t* slot) const {
-  return nearest_slots(y, rays, slot, 0, screen_.width, false);
+  return nearest_slots(y, rays, slot, 0, screen_.width, whole(rays), false);
 }
 
 int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const {
-  return nearest_slots(y, rays, slot, 0, screen_.width, float_near_half_ > 0);
+  return nearest_slots(y, rays, slot, 0, screen_.width, whole(rays), float_near_half_ > 0);
 }
 
-int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0,
-                               int x1) const {
-  return nearest_slots(y, rays, slot, x0, x1, float_near_half_ > 0);
+int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0, int x1,
+                               const RayWindow& within) const {
+  return nearest_slots(y, rays, slot, x0, x1, within, float_near_half_ > 0);
 }
 
-std::pair<int, int> PixelRayMap::pixels_near(int y, std::int64_t k1_lo, std::int64_t k1_hi,
-                                             std::int64_t k2_lo, std::int64_t k2_hi) const {
+std::pair<int, int> PixelRayMap::pixels_near(int y, const RayWindow& rays) const {
   const double width = screen_.width;
   double lo = 0, hi = width;  // the pixels x in [lo, hi] kept so far
-  const std::int64_t k_lo[2] = {k1_lo, k2_lo}, k_hi[2] = {k1_hi, k2_hi};
+  const std::int64_t k_lo[2] = {rays.k1_lo, rays.k2_lo}, k_hi[2] = {rays.k1_hi, rays.k2_hi};
   for (int j = 0; j < 2; ++j) {
     // k(x) = b + x dx must stay within [k_lo - 1, k_hi + 1]: a pixel whose nearest ray is in
     // [k_lo, k_hi] has exact coordinates within 1/2 of it and stepped ones within eps() < 1/2.
@@ -391,10 +403,16 @@ std::pair<int, int> PixelRayMap::pixels_near(int y, std::int64_t k1_lo, std::int
 }
 
 int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0, int x1,
-                               bool float_pass) const {
+                               const RayWindow& within, bool float_pass) const {
   if (rays.rows * rays.cols >= std::numeric_limits<std::int32_t>::max()) {
     throw std::length_error("nearest_slots: a ray image of 2^31 rays or more");
   }
+  // The window as rows and columns of the rectangle (empty: no slot kept).
+  const std::int64_t r_lo = std::max<std::int64_t>(within.k1_lo - rays.k1_min, 0),
+                     r_hi = std::min<std::int64_t>(within.k1_hi - rays.k1_min, rays.rows - 1),
+                     c_lo = std::max<std::int64_t>(within.k2_lo - rays.k2_min, 0),
+                     c_hi = std::min<std::int64_t>(within.k2_hi - rays.k2_min, rays.cols - 1);
+  const bool none = r_lo > r_hi || c_lo > c_hi;
   const DoubleRow d{k0_[0] + y * dy_[0],
                     k0_[1] + y * dy_[1],
                     dx_[0],
@@ -403,7 +421,11 @@ int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot, 
                     rays.k1_min,
                     rays.k2_min,
                     static_cast<std::uint64_t>(rays.rows),
-                    static_cast<std::uint64_t>(rays.cols)};
+                    static_cast<std::uint64_t>(rays.cols),
+                    static_cast<std::uint64_t>(none ? 0 : r_lo),
+                    static_cast<std::uint64_t>(none ? 0 : r_hi - r_lo + 1),
+                    static_cast<std::uint64_t>(none ? 0 : c_lo),
+                    static_cast<std::uint64_t>(none ? 0 : c_hi - c_lo + 1)};
   bool marked = false;  // some pixels are marked -2 (nearest_ray) or -3 (the double map)
 #if defined(__AVX512F__)
   if (float_pass && rays.rows <= kMaxImageEntries && rays.cols <= kMaxImageEntries) {

@@ -101,6 +101,11 @@ class HitPoints {
   std::array<int, 3> from_{};
 };
 
+/// Rays [k1_lo, k1_hi] x [k2_lo, k2_hi] of a ray image (k1_lo > k1_hi or k2_lo > k2_hi: none).
+struct RayWindow {
+  std::int64_t k1_lo, k1_hi, k2_lo, k2_hi;
+};
+
 /// The pixel-to-ray map of a screen, stepped: ray_coordinates(view, screen.pixel_center(x, y)) is
 /// affine in (x, y), k(x, y) = k(0, y) + x dk/dx, evaluated here with one multiply-add per pixel.
 /// Its values lie within eps() of the reference's; the nearest rays of a row are the reference's
@@ -122,21 +127,22 @@ class PixelRayMap {
   /// With AVX-512 a row is mapped 16 pixels at a time in float (the same slots, bit for bit, and
   /// the same count: see float_near_half_).
   int nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const;
-  /// nearest_slots for pixels [x0, x1) of row y only (slot[x] for x in that range).
-  int nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0, int x1) const;
+  /// nearest_slots for pixels [x0, x1) of row y only (slot[x] for x in that range), and -1 for
+  /// the pixels whose nearest ray lies outside `within` (rays of the rectangle).
+  int nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0, int x1,
+                    const RayWindow& within) const;
   /// nearest_slots without the float pass: the stepped map in double for every pixel.
   int nearest_slots_double(int y, const RayImage& rays, std::int32_t* slot) const;
 
   /// The pixels [x0, x1) of row y outside of which no pixel's nearest ray (nearest_ray's, exact)
-  /// lies in the rays [k1_lo, k1_hi] x [k2_lo, k2_hi]: the row's stepped coordinates kept within
-  /// one ray of that rectangle (half a ray for the rounding, eps() for the stepping), widened by
-  /// a pixel. x0 >= x1 if the row has none.
-  std::pair<int, int> pixels_near(int y, std::int64_t k1_lo, std::int64_t k1_hi, std::int64_t k2_lo,
-                                  std::int64_t k2_hi) const;
+  /// lies in `rays`: the row's stepped coordinates kept within one ray of that window (half a
+  /// ray for the rounding, eps() for the stepping), widened by a pixel. x0 >= x1 if the row has
+  /// none.
+  std::pair<int, int> pixels_near(int y, const RayWindow& rays) const;
 
  private:
   int nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0, int x1,
-                    bool float_pass) const;
+                    const RayWindow& within, bool float_pass) const;
 
   const View& view_;
   const Screen& screen_;

@@ -10,6 +10,7 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "harness/render/ray_geometry.hpp"
@@ -71,9 +72,9 @@ struct StageBuffers::Impl {
   RayPayload ray;
   tbb::enumerable_thread_specific<ThreadRows> rows;
   std::atomic<std::uint64_t> fallbacks{0};
-  // The rays [k1_lo, k1_hi] x [k2_lo, k2_hi] that hold every hit of the last first-hit payload
-  // (k1_lo > k1_hi: no hit). The nearest warp maps and gathers only the pixels near them.
-  std::atomic<std::int64_t> k1_lo{0}, k1_hi{-1}, k2_lo{0}, k2_hi{-1};
+  // The rays that hold every hit of the last first-hit payload (empty: no hit), its only rays
+  // written. The nearest warp maps and gathers only the pixels near them, from their slots.
+  RayWindow hits{0, -1, 0, -1};
   // The screen normals the last pass left at zero (its buffer's address and size; none: null): a
   // nearest first-hit warp without normals then writes no normals, 12 of a pixel's 25 bytes of
   // stores, where it would write zeros over zeros. Every pass that may leave a normal non-zero
@@ -419,37 +420,74 @@ void pack_row(std::size_t c0, std::size_t c1, const std::int32_t* __restrict ray
   }
 }
 
-// The per-ray part of a first-hit payload: depth, value and hit of every ray (normals:
-// ray_normals), and the sentinel slot, in parallel over ray rows.
+// The rays holding every hit of a first-hit ray image, in parallel over rows: per chunk of
+// kMissChunk rays a max of the discrete depths, and where a chunk hits beyond the window so far,
+// its first or last hit.
+RayWindow hit_window(const RayImage& img) {
+  constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
+  std::atomic<std::int64_t> r_lo{kNone}, r_hi{-1}, c_lo{kNone}, c_hi{-1};
+  tbb::parallel_for(
+      tbb::blocked_range<std::int64_t>(0, img.rows, kRowGrain), [&](const auto& range) {
+        std::int64_t t_r_lo = kNone, t_r_hi = -1, t_c_lo = kNone, t_c_hi = -1;
+        const auto cols = static_cast<std::size_t>(img.cols);
+        for (std::int64_t r = range.begin(); r < range.end(); ++r) {
+          const std::int32_t* ray_depth = img.depth.data() + static_cast<std::size_t>(r) * cols;
+          for (std::size_t c0 = 0; c0 < cols; c0 += kMissChunk) {
+            const std::size_t c1 = std::min(cols, c0 + kMissChunk);
+            // Whether any ray of the chunk hits, as a max (a bool |= reduction stays scalar).
+            std::int32_t deepest = -1;
+            for (std::size_t c = c0; c < c1; ++c) deepest = std::max(deepest, ray_depth[c]);
+            if (deepest < 0) continue;
+            t_r_lo = std::min(t_r_lo, r);
+            t_r_hi = r;
+            if (static_cast<std::int64_t>(c0) < t_c_lo) {
+              std::size_t c = c0;
+              while (ray_depth[c] < 0) ++c;
+              t_c_lo = std::min(t_c_lo, static_cast<std::int64_t>(c));
+            }
+            if (static_cast<std::int64_t>(c1) - 1 > t_c_hi) {
+              std::size_t c = c1 - 1;
+              while (ray_depth[c] < 0) --c;
+              t_c_hi = std::max(t_c_hi, static_cast<std::int64_t>(c));
+            }
+          }
+        }
+        if (t_r_hi < 0) return;
+        const auto lower = [](std::atomic<std::int64_t>& x, std::int64_t v) {
+          for (std::int64_t cur = x.load(); v < cur && !x.compare_exchange_weak(cur, v);) {
+          }
+        };
+        const auto raise = [](std::atomic<std::int64_t>& x, std::int64_t v) {
+          for (std::int64_t cur = x.load(); v > cur && !x.compare_exchange_weak(cur, v);) {
+          }
+        };
+        lower(r_lo, t_r_lo);
+        raise(r_hi, t_r_hi);
+        lower(c_lo, t_c_lo);
+        raise(c_hi, t_c_hi);
+      });
+  if (r_hi < 0) return {0, -1, 0, -1};
+  return {r_lo + img.k1_min, r_hi + img.k1_min, c_lo + img.k2_min, c_hi + img.k2_min};
+}
+
+// The per-ray part of a first-hit payload: depth, value and hit of the rays in b.hits, the
+// window of the hits (normals: ray_normals), and the sentinel slot, in parallel over ray rows.
+// The nearest warp reads no other ray's (its slots are the window's), so the rest is not
+// written.
 void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
   RayPayload& out = b.ray;
   const HitPoints& points = b.points;
   const std::size_t n = img.depth.size();
   out.size(n);
-  const auto none = static_cast<std::int64_t>(std::max<std::size_t>(n, 1));
-  b.k1_lo = none;
-  b.k1_hi = -1;
-  b.k2_lo = none;
-  b.k2_hi = -1;
+  b.hits = hit_window(img);
+  out.depth_value[n] = RayPayload::pack(-1.0f, 0.0f);
+  out.nx[n] = out.ny[n] = out.nz[n] = 0.0f;
+  if (b.hits.k1_lo > b.hits.k1_hi) return;
+  const std::int64_t r_lo = b.hits.k1_lo - img.k1_min, r_hi = b.hits.k1_hi - img.k1_min;
+  const auto c_lo = static_cast<std::size_t>(b.hits.k2_lo - img.k2_min),
+             c_hi = static_cast<std::size_t>(b.hits.k2_hi - img.k2_min);
   tbb::parallel_for(
-      tbb::blocked_range<std::int64_t>(0, img.rows, kRowGrain), [&](const auto& range) {
-        // The rows and columns (of the rectangle) with hits among this task's rows.
-        std::int64_t r_lo = none, r_hi = -1, c_lo = none, c_hi = -1;
-        const auto note = [&](std::int64_t r, const std::int32_t* ray_depth, std::size_t c0,
-                              std::size_t c1) {
-          r_lo = std::min(r_lo, r);
-          r_hi = r;
-          if (static_cast<std::int64_t>(c0) < c_lo) {
-            std::size_t c = c0;
-            while (ray_depth[c] < 0) ++c;
-            c_lo = std::min(c_lo, static_cast<std::int64_t>(c));
-          }
-          if (static_cast<std::int64_t>(c1) - 1 > c_hi) {
-            std::size_t c = c1 - 1;
-            while (ray_depth[c] < 0) --c;
-            c_hi = std::max(c_hi, static_cast<std::int64_t>(c));
-          }
-        };
+      tbb::blocked_range<std::int64_t>(r_lo, r_hi + 1, kRowGrain), [&](const auto& range) {
         for (std::int64_t r = range.begin(); r < range.end(); ++r) {
           const std::int64_t k1 = r + img.k1_min;
           const std::size_t base = static_cast<std::size_t>(r * img.cols);
@@ -462,54 +500,31 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
           float* __restrict depth = t.depth.data();
           std::uint64_t* __restrict out_dv = out.depth_value.data() + base;
           if (entry) {
-            for (std::size_t c = 0; c < cols; ++c) {
+            for (std::size_t c = c_lo; c <= c_hi; ++c) {
               const auto k2 = static_cast<std::int64_t>(c) + img.k2_min;
               depth[c] =
                   hit_x[c] < 0 ? -1.0f : static_cast<float>(points.entry_depth(k1, k2, hit_x[c]));
             }
-            pack_row(0, cols, ray_depth, depth, value, out_dv);
-            for (std::size_t c0 = 0; c0 < cols; c0 += kMissChunk) {
-              const std::size_t c1 = std::min(cols, c0 + kMissChunk);
-              std::int32_t deepest = -1;
-              for (std::size_t c = c0; c < c1; ++c) deepest = std::max(deepest, ray_depth[c]);
-              if (deepest >= 0) note(r, ray_depth, c0, c1);
-            }
+            pack_row(c_lo, c_hi + 1, ray_depth, depth, value, out_dv);
             continue;
           }
           // Voxel depths in chunks of kMissChunk rays: a chunk without a hit (most of a ray
           // rectangle's corners: its rays miss the object or the volume) is written as misses
           // without its depths.
-          for (std::size_t c0 = 0; c0 < cols; c0 += kMissChunk) {
-            const std::size_t c1 = std::min(cols, c0 + kMissChunk);
-            // Whether any ray of the chunk hits, as a max (a bool |= reduction stays scalar).
+          for (std::size_t c0 = c_lo; c0 <= c_hi; c0 += kMissChunk) {
+            const std::size_t c1 = std::min(c_hi + 1, c0 + kMissChunk);
             std::int32_t deepest = -1;
             for (std::size_t c = c0; c < c1; ++c) deepest = std::max(deepest, ray_depth[c]);
             if (deepest < 0) {
               for (std::size_t c = c0; c < c1; ++c) out_dv[c] = kMiss;
               continue;
             }
-            note(r, ray_depth, c0, c1);
             points.voxel_depth_row(k1, img.k2_min + static_cast<std::int64_t>(c0), c1 - c0,
                                    hit_x + c0, depth + c0);
             pack_row(c0, c1, ray_depth, depth, value, out_dv);
           }
         }
-        if (r_hi < 0) return;
-        const auto lower = [](std::atomic<std::int64_t>& a, std::int64_t v) {
-          for (std::int64_t cur = a.load(); v < cur && !a.compare_exchange_weak(cur, v);) {
-          }
-        };
-        const auto raise = [](std::atomic<std::int64_t>& a, std::int64_t v) {
-          for (std::int64_t cur = a.load(); v > cur && !a.compare_exchange_weak(cur, v);) {
-          }
-        };
-        lower(b.k1_lo, r_lo + img.k1_min);
-        raise(b.k1_hi, r_hi + img.k1_min);
-        lower(b.k2_lo, c_lo + img.k2_min);
-        raise(b.k2_hi, c_hi + img.k2_min);
       });
-  out.depth_value[n] = RayPayload::pack(-1.0f, 0.0f);
-  out.nx[n] = out.ny[n] = out.nz[n] = 0.0f;
 }
 
 // One screen row of the nearest warp of a first-hit image: a gather of each pixel's ray payload
@@ -577,9 +592,11 @@ struct FirstHitPayload {
 
   /// The pixels of row y that may hit: those near the rays of the hit rectangle.
   std::pair<int, int> pixels_that_may_hit(const PixelRayMap& map, int y) const {
-    if (b.k1_lo > b.k1_hi) return {0, 0};
-    return map.pixels_near(y, b.k1_lo, b.k1_hi, b.k2_lo, b.k2_hi);
+    if (b.hits.k1_lo > b.hits.k1_hi) return {0, 0};
+    return map.pixels_near(y, b.hits);
   }
+  /// The rays whose payload the nearest warp reads.
+  RayWindow window() const { return b.hits; }
   /// Pixels [x0, x1) of the row from `row`, from their slots (slot[x]).
   void nearest_row(std::size_t row, int x0, int x1, const std::int32_t* slot) const {
     if (x0 >= x1) return;
@@ -673,6 +690,9 @@ struct ProjectionPayload {
     }
   }
   std::pair<int, int> pixels_that_may_hit(const PixelRayMap&, int) const { return {0, s.width}; }
+  RayWindow window() const {
+    return {img.k1_min, img.k1_min + img.rows - 1, img.k2_min, img.k2_min + img.cols - 1};
+  }
   void nearest_row(std::size_t row, int x0, int x1, const std::int32_t* slot) const {
     for (int x = x0; x < x1; ++x) nearest(row + static_cast<std::size_t>(x), slot[x]);
   }
@@ -727,7 +747,7 @@ void warp(const View& view, const Screen& screen, const RayImage& img, Warp mode
         // Only the pixels that may hit are mapped and gathered; the others are misses.
         const auto [x0, x1] = payload.pixels_that_may_hit(map, y);
         if (x0 < x1) {
-          const int redone = map.nearest_slots(y, img, t.slot.data(), x0, x1);
+          const int redone = map.nearest_slots(y, img, t.slot.data(), x0, x1, payload.window());
           if (redone > 0) b.fallbacks += static_cast<std::uint64_t>(redone);
           payload.nearest_row(row, x0, x1, t.slot.data());
         }
