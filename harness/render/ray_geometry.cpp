@@ -358,18 +358,12 @@ bool float_slots(const DoubleRow& d, int x_begin, int x_end, float near_half, st
 
 }  // namespace
 
-namespace {
-RayWindow whole(const RayImage& rays) {
-  return {rays.k1_min, rays.k1_min + rays.rows - 1, rays.k2_min, rays.k2_min + rays.cols - 1};
-}
-}  // namespace
-
 int PixelRayMap::nearest_slots_double(int y, const RayImage& rays, std::int32_t* slot) const {
-  return nearest_slots(y, rays, slot, 0, screen_.width, whole(rays), false);
+  return nearest_slots(y, rays, slot, 0, screen_.width, whole_window(rays), false);
 }
 
 int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot) const {
-  return nearest_slots(y, rays, slot, 0, screen_.width, whole(rays), float_near_half_ > 0);
+  return nearest_slots(y, rays, slot, 0, screen_.width, whole_window(rays), float_near_half_ > 0);
 }
 
 int PixelRayMap::nearest_slots(int y, const RayImage& rays, std::int32_t* slot, int x0, int x1,

@@ -105,6 +105,10 @@ class HitPoints {
 struct RayWindow {
   std::int64_t k1_lo, k1_hi, k2_lo, k2_hi;
 };
+/// Every ray of `rays`' rectangle.
+inline RayWindow whole_window(const RayImage& rays) {
+  return {rays.k1_min, rays.k1_min + rays.rows - 1, rays.k2_min, rays.k2_min + rays.cols - 1};
+}
 
 /// The pixel-to-ray map of a screen, stepped: ray_coordinates(view, screen.pixel_center(x, y)) is
 /// affine in (x, y), k(x, y) = k(0, y) + x dk/dx, evaluated here with one multiply-add per pixel.

@@ -420,54 +420,51 @@ void pack_row(std::size_t c0, std::size_t c1, const std::int32_t* __restrict ray
   }
 }
 
+// Whether any of the rays [c0, c1) of a row hits, as a max of their discrete depths (a bool |=
+// reduction stays scalar).
+bool chunk_hits(const std::int32_t* ray_depth, std::size_t c0, std::size_t c1) {
+  std::int32_t deepest = -1;
+  for (std::size_t c = c0; c < c1; ++c) deepest = std::max(deepest, ray_depth[c]);
+  return deepest >= 0;
+}
+
 // The rays holding every hit of a first-hit ray image, in parallel over rows: per chunk of
-// kMissChunk rays a max of the discrete depths, and where a chunk hits beyond the window so far,
-// its first or last hit.
+// kMissChunk rays chunk_hits, and where a chunk hits beyond the window so far, its first or last
+// hit. Rows and columns of the rectangle here; empty: r_lo > r_hi.
 RayWindow hit_window(const RayImage& img) {
   constexpr std::int64_t kNone = std::numeric_limits<std::int64_t>::max();
-  std::atomic<std::int64_t> r_lo{kNone}, r_hi{-1}, c_lo{kNone}, c_hi{-1};
-  tbb::parallel_for(
-      tbb::blocked_range<std::int64_t>(0, img.rows, kRowGrain), [&](const auto& range) {
-        std::int64_t t_r_lo = kNone, t_r_hi = -1, t_c_lo = kNone, t_c_hi = -1;
+  const RayWindow none{kNone, -1, kNone, -1};
+  const RayWindow w = tbb::parallel_reduce(
+      tbb::blocked_range<std::int64_t>(0, img.rows, kRowGrain), none,
+      [&](const auto& range, RayWindow t) {
         const auto cols = static_cast<std::size_t>(img.cols);
         for (std::int64_t r = range.begin(); r < range.end(); ++r) {
           const std::int32_t* ray_depth = img.depth.data() + static_cast<std::size_t>(r) * cols;
           for (std::size_t c0 = 0; c0 < cols; c0 += kMissChunk) {
             const std::size_t c1 = std::min(cols, c0 + kMissChunk);
-            // Whether any ray of the chunk hits, as a max (a bool |= reduction stays scalar).
-            std::int32_t deepest = -1;
-            for (std::size_t c = c0; c < c1; ++c) deepest = std::max(deepest, ray_depth[c]);
-            if (deepest < 0) continue;
-            t_r_lo = std::min(t_r_lo, r);
-            t_r_hi = r;
-            if (static_cast<std::int64_t>(c0) < t_c_lo) {
+            if (!chunk_hits(ray_depth, c0, c1)) continue;
+            t.k1_lo = std::min(t.k1_lo, r);
+            t.k1_hi = std::max(t.k1_hi, r);
+            if (static_cast<std::int64_t>(c0) < t.k2_lo) {
               std::size_t c = c0;
               while (ray_depth[c] < 0) ++c;
-              t_c_lo = std::min(t_c_lo, static_cast<std::int64_t>(c));
+              t.k2_lo = std::min(t.k2_lo, static_cast<std::int64_t>(c));
             }
-            if (static_cast<std::int64_t>(c1) - 1 > t_c_hi) {
+            if (static_cast<std::int64_t>(c1) - 1 > t.k2_hi) {
               std::size_t c = c1 - 1;
               while (ray_depth[c] < 0) --c;
-              t_c_hi = std::max(t_c_hi, static_cast<std::int64_t>(c));
+              t.k2_hi = std::max(t.k2_hi, static_cast<std::int64_t>(c));
             }
           }
         }
-        if (t_r_hi < 0) return;
-        const auto lower = [](std::atomic<std::int64_t>& x, std::int64_t v) {
-          for (std::int64_t cur = x.load(); v < cur && !x.compare_exchange_weak(cur, v);) {
-          }
-        };
-        const auto raise = [](std::atomic<std::int64_t>& x, std::int64_t v) {
-          for (std::int64_t cur = x.load(); v > cur && !x.compare_exchange_weak(cur, v);) {
-          }
-        };
-        lower(r_lo, t_r_lo);
-        raise(r_hi, t_r_hi);
-        lower(c_lo, t_c_lo);
-        raise(c_hi, t_c_hi);
+        return t;
+      },
+      [](const RayWindow& x, const RayWindow& y) {
+        return RayWindow{std::min(x.k1_lo, y.k1_lo), std::max(x.k1_hi, y.k1_hi),
+                         std::min(x.k2_lo, y.k2_lo), std::max(x.k2_hi, y.k2_hi)};
       });
-  if (r_hi < 0) return {0, -1, 0, -1};
-  return {r_lo + img.k1_min, r_hi + img.k1_min, c_lo + img.k2_min, c_hi + img.k2_min};
+  if (w.k1_hi < 0) return {0, -1, 0, -1};
+  return {w.k1_lo + img.k1_min, w.k1_hi + img.k1_min, w.k2_lo + img.k2_min, w.k2_hi + img.k2_min};
 }
 
 // The per-ray part of a first-hit payload: depth, value and hit of the rays in b.hits, the
@@ -513,9 +510,7 @@ void fill_ray_payload(const RayImage& img, StageBuffers::Impl& b, bool entry) {
           // without its depths.
           for (std::size_t c0 = c_lo; c0 <= c_hi; c0 += kMissChunk) {
             const std::size_t c1 = std::min(c_hi + 1, c0 + kMissChunk);
-            std::int32_t deepest = -1;
-            for (std::size_t c = c0; c < c1; ++c) deepest = std::max(deepest, ray_depth[c]);
-            if (deepest < 0) {
+            if (!chunk_hits(ray_depth, c0, c1)) {
               for (std::size_t c = c0; c < c1; ++c) out_dv[c] = kMiss;
               continue;
             }
@@ -690,9 +685,7 @@ struct ProjectionPayload {
     }
   }
   std::pair<int, int> pixels_that_may_hit(const PixelRayMap&, int) const { return {0, s.width}; }
-  RayWindow window() const {
-    return {img.k1_min, img.k1_min + img.rows - 1, img.k2_min, img.k2_min + img.cols - 1};
-  }
+  RayWindow window() const { return whole_window(img); }
   void nearest_row(std::size_t row, int x0, int x1, const std::int32_t* slot) const {
     for (int x = x0; x < x1; ++x) nearest(row + static_cast<std::size_t>(x), slot[x]);
   }

@@ -4,8 +4,8 @@
 // fuses with the stage it feeds where nothing else reads between them (Lambert shading runs inside
 // the warp of a first-hit ray image and inside the pixel normals). The nearest first-hit warp
 // maps and gathers only the pixels near the rectangle of rays that hold the hits; the others are
-// written as misses. Its buffers live in
-// StageBuffers, kept across frames: a steady frame allocates nothing. The images are the
+// written as misses. Its buffers live in StageBuffers, kept across frames: a steady frame
+// allocates nothing. The images are the
 // reference definitions' bit for bit (nearest warp, every normal mode and shading); the bilinear
 // warp weighs the stepped ray coordinates, within 2^-30 of the reference's (tests/
 // image_stages_test.cpp). No stage depends on the tiling: any thread count gives the same bits.
