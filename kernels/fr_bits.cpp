@@ -44,6 +44,7 @@
 
 #include "harness/core/bit_slices.hpp"
 #include "harness/core/fr_walk.hpp"
+#include "harness/core/prefetch.hpp"
 #include "harness/core/ray_counts.hpp"
 #include "harness/core/slice_layout.hpp"
 #include "kernels/kernels.hpp"
@@ -138,13 +139,9 @@ struct Scratch {
 
 /// Prefetches what the cast of a slice reads (its row index, pieces and kept words: contiguous
 /// arrays), a few slices ahead: hardware prefetchers do not follow the jump from one slice's
-/// arrays to the next one's.
+/// arrays to the next one's. (harness/core/prefetch.hpp: why these calls were once compiled to
+/// nothing.)
 constexpr std::int64_t kPrefetchSlices = 2;
-inline void prefetch_lines(const void* begin, std::size_t bytes) {
-  const auto a0 = reinterpret_cast<std::uintptr_t>(begin) & ~std::uintptr_t{63};
-  const std::uintptr_t a1 = reinterpret_cast<std::uintptr_t>(begin) + bytes;
-  for (std::uintptr_t a = a0; a < a1; a += 64) __builtin_prefetch(reinterpret_cast<const void*>(a));
-}
 void prefetch_slice(const BitSlices::Slice& sl, std::int64_t Y) {
   prefetch_lines(sl.row_begin.data(), static_cast<std::size_t>(Y + 1) * sizeof(std::uint32_t));
   prefetch_lines(sl.pieces.data(), sl.pieces.size() * sizeof(BitPiece));

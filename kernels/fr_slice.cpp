@@ -47,6 +47,7 @@
 
 #include "harness/core/fr_walk.hpp"
 #include "harness/core/lane_test.hpp"
+#include "harness/core/prefetch.hpp"
 #include "harness/core/projection.hpp"
 #include "harness/core/slice_layout.hpp"
 #include "kernels/kernels.hpp"
@@ -88,12 +89,9 @@ inline bool bit_set(const std::uint64_t* row, std::int64_t b) {
 /// the copy are never dereferenced, so they are formed as integers).
 template <class T>
 inline void prefetch_run(const T* voxels, std::int64_t index, std::int64_t n) {
-  const auto begin =
-      reinterpret_cast<std::uintptr_t>(voxels) + static_cast<std::uintptr_t>(index) * sizeof(T);
-  const std::uintptr_t end = begin + static_cast<std::uintptr_t>(n) * sizeof(T);
-  for (std::uintptr_t a = begin & ~std::uintptr_t{63}; a < end; a += 64) {
-    __builtin_prefetch(reinterpret_cast<const void*>(a));
-  }
+  prefetch_lines(
+      reinterpret_cast<std::uintptr_t>(voxels) + static_cast<std::uintptr_t>(index) * sizeof(T),
+      static_cast<std::size_t>(n) * sizeof(T));
 }
 
 /// The SliceLayout copy: (x, y, z) at x*Y*Z + (Y-1-y)*Z + (Z-1-z).

@@ -30,6 +30,12 @@ set_tests_properties(cli_performance_peers PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME cli_tool_help COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/tool_help.sh ${PROJECT_SOURCE_DIR})
 # tools/regenerate_results.sh refuses bad arguments and a dirty tree before it measures anything.
 add_test(NAME cli_regenerate_results COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/regenerate_results.sh ${PROJECT_SOURCE_DIR})
+# The timed casts' software prefetches are in the object code (GCC once deleted fr_bits' slice
+# prefetch silently: harness/core/prefetch.hpp). x86-64 only: it reads prefetcht0 instructions.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_OBJDUMP)
+  add_test(NAME prefetch_codegen COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/prefetch_codegen.py
+           ${CMAKE_OBJDUMP} $<TARGET_FILE:drc>)
+endif()
 add_test(NAME results_schema COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/results_schema.sh $<TARGET_FILE:drc>)
 # Bad input never costs data (issue 15): 200+ refusals over commands, files, outputs, configs and
 # merge, a full disk, FIFOs, device nodes, concurrent runs and a 50-kill soak; bombs' peak memory
