@@ -138,10 +138,11 @@ struct Scratch {
 };
 
 /// Prefetches what the cast of a slice reads (its row index, pieces and kept words: contiguous
-/// arrays), a few slices ahead: hardware prefetchers do not follow the jump from one slice's
-/// arrays to the next one's. (harness/core/prefetch.hpp: why these calls were once compiled to
-/// nothing.)
-constexpr std::int64_t kPrefetchSlices = 2;
+/// arrays), one slice ahead: hardware prefetchers do not follow the jump from one slice's
+/// arrays to the next one's. Side by side (fr_bits 512^3, 3 rounds), one slice ahead cast in
+/// 0.94-0.98x the time of two, and four took 1.03x the time of one; L2 prefetches (two or four
+/// ahead) 1.08-1.10x. harness/core/prefetch.hpp: why these calls were once compiled to nothing.
+constexpr std::int64_t kPrefetchSlices = 1;
 void prefetch_slice(const BitSlices::Slice& sl, std::int64_t Y) {
   prefetch_lines(sl.row_begin.data(), static_cast<std::size_t>(Y + 1) * sizeof(std::uint32_t));
   prefetch_lines(sl.pieces.data(), sl.pieces.size() * sizeof(BitPiece));
