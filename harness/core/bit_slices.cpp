@@ -37,8 +37,8 @@ BinarizationKey binarization_key(DType dtype, double threshold) {
 
 namespace {
 
-// One slice: rows of the copy compared 64 elements at a time; the non-zero words of each row
-// kept in runs cut into pieces of at most kMaxPieceWords.
+// One slice: rows of the copy compared 64 elements at a time; each row's non-zero words kept in
+// pieces of at most kMaxPieceWords (the header says how).
 template <class T>
 void binarize_slice(const T* slice, std::int64_t Y, std::int64_t Z, const LaneTest<T>& test,
                     BitSlices::Slice& out) {
@@ -50,24 +50,26 @@ void binarize_slice(const T* slice, std::int64_t Y, std::int64_t Z, const LaneTe
   for (std::int64_t yr = 0; yr < Y; ++yr) {
     out.row_begin[static_cast<std::size_t>(yr)] = static_cast<std::uint32_t>(out.pieces.size());
     const T* row = slice + yr * Z;
-    std::uint32_t run = 0;  // words in the current piece
+    std::int64_t first = -1;  // first word of the row's current piece (-1: none yet)
     for (std::int64_t w = 0; w < words; ++w) {
       // The copy is padded by 64 elements: a compare past the row's end reads the next row or
       // the padding, masked off here.
       std::uint64_t bits = object_bits64(row + 64 * w, test.t) & test.possible;
       if (w == words - 1) bits &= tail;
-      if (bits == 0) {
-        run = 0;
-        continue;
-      }
-      if (run == 0 || run == BitSlices::kMaxPieceWords) {
+      if (bits == 0) continue;
+      if (first < 0 || w - first >= BitSlices::kMaxPieceWords) {
         out.pieces.push_back({static_cast<std::uint32_t>(out.words.size()),
                               static_cast<std::uint32_t>(w) << 3, static_cast<std::uint32_t>(yr)});
-        run = 0;
+        first = w;
+      }
+      // The zero words since the piece's last word join it.
+      BitPiece& piece = out.pieces.back();
+      while (first + piece.len() < w) {
+        out.words.push_back(0);
+        ++piece.word_len;
       }
       out.words.push_back(bits);
-      ++run;
-      ++out.pieces.back().word_len;
+      ++piece.word_len;
     }
   }
   out.row_begin[static_cast<std::size_t>(Y)] = static_cast<std::uint32_t>(out.pieces.size());

@@ -5,10 +5,15 @@
 // zr + F2(x) - Z + 1) (fr-lines.md §4): a slice is the ray image's bit matrix shifted by whole
 // cells, so one AND of a slice word with 64 live rays decides 64 voxels.
 //
-// Only the non-zero words of a row are kept: each maximal run of them, cut into pieces of at most
-// kMaxPieceWords words, so that a piece and the carry word of its shift fill one 512-bit register.
-// Pieces of a row are in increasing word order. A voxel of a word that is not kept is proven empty
-// by that word being zero.
+// Only the words of a row up to kMaxPieceWords from a non-zero word are kept, in pieces of at most
+// kMaxPieceWords words, so that a piece and the carry word of its shift fill one 512-bit register:
+// a piece starts at a non-zero word and takes every word up to the last non-zero word within
+// kMaxPieceWords of its start, the zero words between included. So two runs of a row that fit one
+// register are one piece: the cast loads and stores the alive words once for them, where two
+// pieces would store and then load two overlapping, unequal ranges, a load that waits for the
+// store (no store-to-load forwarding). Pieces of a row are in increasing word order. A voxel of a
+// word that is not kept is proven empty by that word being zero; a kept zero word's voxels are
+// tested (ANDed with their live rays), as every kept word's.
 //
 // What it depends on: the layout's view class (dims, major axis, signs: SliceLayout::
 // layout_matches) and the binarization of the threshold in the voxel type (two thresholds that
@@ -26,7 +31,7 @@
 namespace drc {
 
 /// One piece: `len` (1..7) consecutive words of row `row` starting at word `word` (bit 64 * word
-/// is zr = 64 * word), stored at words[offset] of its slice.
+/// is zr = 64 * word), stored at words[offset] of its slice; its first and last words are non-zero.
 struct BitPiece {
   std::uint32_t offset;
   std::uint32_t word_len;  // word << 3 | len
