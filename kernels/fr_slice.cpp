@@ -85,8 +85,8 @@ inline bool bit_set(const std::uint64_t* row, std::int64_t b) {
   return ((row[b >> 6] >> (b & 63)) & 1) != 0;
 }
 
-/// Prefetches the cache lines of elements [index, index + n) of `voxels` (a hint: addresses past
-/// the copy are never dereferenced, so they are formed as integers).
+/// Prefetches the cache lines of elements [index, index + n) of `voxels` (prefetch_lines: a hint,
+/// formed as integers, so a range past the copy is harmless).
 template <class T>
 inline void prefetch_run(const T* voxels, std::int64_t index, std::int64_t n) {
   prefetch_lines(

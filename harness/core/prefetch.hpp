@@ -5,9 +5,9 @@
 // nothing, but it is a side effect the compiler must keep. GCC 12 at -O2/-O3 takes a function that
 // does nothing but __builtin_prefetch for one without side effects, and when it does not inline
 // such a function it deletes the calls to it. fr_bits' prefetch of a slice's three arrays (a
-// function of three such loops) was compiled to nothing that way until 2026-12-24; with it back,
-// fr_bits' cast took 0.87-0.90x the time at 512^3. tests/prefetch_codegen.py checks the timed
-// casts' object code for the loops.
+// function of three such loops) was compiled to nothing that way until 2d88e79; with it back,
+// fr_bits' cast took 0.88-0.94x the time at 512^3. tests/cli/prefetch_codegen.py (ctest
+// prefetch_codegen) checks the drc binary's object code for the loops.
 #pragma once
 #include <cstddef>
 #include <cstdint>
